@@ -1,0 +1,196 @@
+"""Flap control laws (Eqs. 24–27): one compiled law, used by the propagator and by the policies.
+
+A law maps the deviation from the moving equilibrium and the rates to flap *deflections*
+``a_i ∈ [−1, 1]``; the torque is then ``u_i = τ_i,max(θ) L(a_i)`` (Eq. 25–27), so the
+commanded torque saturates at ``τ_i,max(θ)`` exactly as in the paper:
+
+* none: ``a = 0``;
+* velocity-proportional (the paper's, Eq. 24): ``u_i = −sat(μ_i q_i', τ_i,max(θ))``;
+* saturated PD: ``u_i = −sat(kp_i (q_i − q_i,e) + kd_i q_i', τ_i,max(θ))`` with
+  ``q_1,e = ψ_e(θ)`` and ``q_2,e = 0``;
+* fixed: a given deflection pair (the environment's action, held over the interval).
+
+The policy classes (:class:`ProportionalController`, :class:`PDController`,
+:class:`ZeroController`) expose SB3's ``predict`` and compute their action from the
+observation alone, through the same compiled :func:`law_deflection`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from . import observation as ob
+from .orbit import lift_inverse
+from .params import LIFT_CURVES
+
+CTRL_NONE, CTRL_PROPORTIONAL, CTRL_PD, CTRL_FIXED = 0, 1, 2, 3
+N_CTRL = 5
+
+
+@njit(cache=True)
+def _deflection(u: float, tau: float, lift_code: float) -> float:
+    """Deflection producing the torque ``sat(u, τ)`` for bound ``τ`` [-]."""
+    if tau <= 0.0:
+        return 0.0
+    y = min(1.0, max(-1.0, u / tau))
+    return lift_inverse(y, lift_code)
+
+
+@njit(cache=True)
+def law_deflection(c: np.ndarray, dev_psi: float, dpsi: float, phi: float, dphi: float,
+                   tau1: float, tau2: float, lift_code: float) -> tuple[float, float]:
+    """Flap deflections ``(a_1, a_2)`` of the control law ``c`` (layout: code, gains…).
+
+    :param dev_psi: pitch deviation from the moving equilibrium ``ψ − ψ_e(θ)`` [rad].
+    :param dpsi: pitch rate ``ψ'`` [rad/rad]. :param phi: roll ``φ`` [rad].
+    :param dphi: roll rate ``φ'`` [rad/rad].
+    :param tau1: ``τ_1,max(θ)`` [-]. :param tau2: ``τ_2,max(θ)`` [-].
+    """
+    code = c[0]
+    if code == CTRL_PROPORTIONAL:
+        return (_deflection(-c[1] * dpsi, tau1, lift_code),
+                _deflection(-c[2] * dphi, tau2, lift_code))
+    if code == CTRL_PD:
+        return (_deflection(-(c[1] * dev_psi + c[2] * dpsi), tau1, lift_code),
+                _deflection(-(c[3] * phi + c[4] * dphi), tau2, lift_code))
+    if code == CTRL_FIXED:
+        return min(1.0, max(-1.0, c[1])), min(1.0, max(-1.0, c[2]))
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def law_deflection_obs(c: np.ndarray, obs: np.ndarray, lift_code: float, out: np.ndarray) -> None:
+    """:func:`law_deflection` for each row of a batch of observations (layout of
+    :mod:`gym_libration.observation`), written into ``out`` of shape (N, 2)."""
+    for i in range(obs.shape[0]):
+        o = obs[i]
+        ratio = o[ob.TAU_RATIO]
+        a1, a2 = law_deflection(c, o[ob.DEV_PSI], o[ob.DPSI], o[ob.PHI], o[ob.DPHI],
+                                ratio * o[ob.TAU1_P], ratio * o[ob.TAU2_P], lift_code)
+        out[i, 0] = a1
+        out[i, 1] = a2
+
+
+def _finite(name: str, v: float, nonneg: bool = True) -> float:
+    v = float(v)
+    if not np.isfinite(v) or (nonneg and v < 0):
+        rng = "[0, inf)" if nonneg else "(-inf, inf)"
+        raise ValueError(f"{name}={v!r} must be a finite number in {rng}")
+    return v
+
+
+@dataclass(frozen=True)
+class NoControl:
+    """No flap deflection."""
+
+    def as_array(self) -> np.ndarray:
+        return np.array([CTRL_NONE, 0.0, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Proportional:
+    """The paper's velocity-proportional law (Eq. 24): ``u_i = −sat(μ_i q_i', τ_i,max(θ))``.
+
+    :param mu1: pitch gain ``μ1`` [-]. :param mu2: roll gain ``μ2`` [-].
+    """
+
+    mu1: float = 1.0
+    mu2: float = 1.0
+
+    def __post_init__(self) -> None:
+        _finite("mu1", self.mu1)
+        _finite("mu2", self.mu2)
+
+    def as_array(self) -> np.ndarray:
+        return np.array([CTRL_PROPORTIONAL, self.mu1, self.mu2, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class PD:
+    """Saturated PD law about the moving equilibrium:
+    ``u_i = −sat(kp_i (q_i − q_i,e) + kd_i q_i', τ_i,max(θ))``.
+
+    :param kp1: pitch stiffness gain [-]. :param kd1: pitch rate gain [-].
+    :param kp2: roll stiffness gain [-]. :param kd2: roll rate gain [-].
+    """
+
+    kp1: float = 0.0
+    kd1: float = 1.0
+    kp2: float = 0.0
+    kd2: float = 1.0
+
+    def __post_init__(self) -> None:
+        for k in ("kp1", "kd1", "kp2", "kd2"):
+            _finite(k, getattr(self, k), nonneg=False)
+
+    def as_array(self) -> np.ndarray:
+        return np.array([CTRL_PD, self.kp1, self.kd1, self.kp2, self.kd2])
+
+
+@dataclass(frozen=True)
+class FixedDeflection:
+    """Constant deflections ``(a_1, a_2)`` [-], clipped to ``[−1, 1]``."""
+
+    a1: float = 0.0
+    a2: float = 0.0
+
+    def as_array(self) -> np.ndarray:
+        return np.array([CTRL_FIXED, self.a1, self.a2, 0.0, 0.0])
+
+
+ControlLaw = NoControl | Proportional | PD | FixedDeflection
+
+
+class _LawPolicy:
+    """SB3-style policy evaluating a compiled law on observations."""
+
+    law: ControlLaw
+
+    def __init__(self, law: ControlLaw, lift_curve: str = "linear") -> None:
+        if lift_curve not in LIFT_CURVES:
+            raise ValueError(f"lift_curve must be one of {LIFT_CURVES}, got {lift_curve!r}")
+        self.law = law
+        self._c = law.as_array()
+        self._lift = float(LIFT_CURVES.index(lift_curve))
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """Action(s) for one observation of shape (D,) or a batch of shape (N, D)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        obs2 = np.atleast_2d(obs)
+        if obs2.shape[1] < ob.OBS_DIM:
+            raise ValueError(f"observation must have {ob.OBS_DIM} columns, got shape {obs.shape}")
+        out = np.empty((obs2.shape[0], 2))
+        law_deflection_obs(self._c, obs2, self._lift, out)
+        act = out.astype(np.float32)
+        return (act[0] if single else act), state
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.law})"
+
+
+class ProportionalController(_LawPolicy):
+    """The paper's velocity-proportional controller (Eqs. 24–25) as a policy."""
+
+    def __init__(self, mu1: float = 1.0, mu2: float = 1.0, lift_curve: str = "linear") -> None:
+        super().__init__(Proportional(mu1, mu2), lift_curve)
+
+
+class PDController(_LawPolicy):
+    """Saturated PD about the moving equilibrium as a policy."""
+
+    def __init__(self, kp1: float = 0.0, kd1: float = 1.0, kp2: float = 0.0, kd2: float = 1.0,
+                 lift_curve: str = "linear") -> None:
+        super().__init__(PD(kp1, kd1, kp2, kd2), lift_curve)
+
+
+class ZeroController(_LawPolicy):
+    """No control: zero deflection."""
+
+    def __init__(self) -> None:
+        super().__init__(NoControl())

@@ -1,0 +1,237 @@
+"""Frozen, validated physical parameters of the libration problem.
+
+The parameter object follows gymnax's ``EnvParams``: an immutable dataclass that
+is validated once and packed into a flat ``float64`` vector (:meth:`LibrationParams.as_array`)
+for the compiled propagator. Randomising parameters is just building another object.
+
+Symbols follow Modi & Shrivastava; every torque is normalised by ``I θ̇²`` [-].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+import numpy as np
+
+#: Mean equatorial Earth radius [km] (``R`` in Eq. 16).
+EARTH_RADIUS_KM = 6378.137
+#: The paper's perigee altitude, 200 statute miles [km].
+PAPER_PERIGEE_ALT_KM = 321.87
+#: Lift curves the flaps may have: ``L(a)`` maps a deflection fraction to a torque fraction.
+LIFT_CURVES = ("linear", "sine")
+
+# Unit conversions for the paper's imperial constructors.
+_FT = 0.3048  # m per ft
+_SLUG = 14.59390294  # kg per slug
+_MILE_KM = 1.609344
+
+# Layout of the packed parameter vector used by the compiled code.
+P_K, P_E, P_BFP, P_N, P_RRP, P_TAU1, P_TAU2, P_C1, P_LIFT = range(9)
+N_PARAMS = 9
+
+
+def _check(name: str, value: Any, lo: float, hi: float, lo_open: bool, hi_open: bool) -> float:
+    """Return ``float(value)`` or raise ``ValueError`` naming the field and the allowed range."""
+    lb = "(" if lo_open else "["
+    rb = ")" if hi_open else "]"
+    allowed = f"{lb}{lo:g}, {hi:g}{rb}"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number in {allowed}, got {value!r}") from None
+    if isinstance(value, bool) or not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite number in {allowed}, got {value!r}")
+    below = v <= lo if lo_open else v < lo
+    above = v >= hi if hi_open else v > hi
+    if below or above:
+        raise ValueError(f"{name}={v!r} is outside the allowed range {allowed}")
+    return v
+
+
+def c1_from_K(K: float) -> float:
+    """Cylinder shape factor ``C1 = π D0/(4 L0) = π √[(1−K)/(12(1+K))]`` (Eq. 20) [-].
+
+    :param K: inertia parameter ``(I − I_zz)/I`` [-], ``0 < K ≤ 1``.
+    """
+    K = _check("K", K, 0.0, 1.0, True, False)
+    return math.pi * math.sqrt((1.0 - K) / (12.0 * (1.0 + K)))
+
+
+@dataclass(frozen=True)
+class LibrationParams:
+    """Parameters of an axisymmetric gravity-gradient satellite with aerodynamic flaps.
+
+    :param K: inertia parameter ``(I − I_zz)/I`` [-], ``0 < K ≤ 1``.
+    :param e: orbit eccentricity [-], ``0 ≤ e < 1``.
+    :param B_fp: aerodynamic coefficient at perigee (Eq. 19) [-], ``≥ 0``.
+    :param n: density exponent of Eq. 16 [-]; default −6 (the paper's range is −5 to −7).
+    :param perigee_alt_km: perigee altitude ``r_p − R`` [km]; default 321.87 (200 miles).
+    :param tau1_max: pitch flap torque bound at perigee ``(τ_1,max)_p`` (Eq. 26) [-].
+    :param tau2_max: roll flap torque bound at perigee ``(τ_2,max)_p`` (Eq. 26) [-].
+    :param lift_curve: flap lift curve ``L(a)``: ``"linear"`` (``L(a) = a``) or ``"sine"``
+        (``L(a) = sin(πa/2)``); both have ``L(±1) = ±1``.
+    :param C1: cylinder shape factor (Eq. 20); ``None`` derives it from ``K``.
+    """
+
+    K: float = 1.0
+    e: float = 0.0
+    B_fp: float = 0.0
+    n: float = -6.0
+    perigee_alt_km: float = PAPER_PERIGEE_ALT_KM
+    tau1_max: float = 2.0
+    tau2_max: float = 2.0
+    lift_curve: str = "linear"
+    C1: float | None = None
+
+    def __post_init__(self) -> None:
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 (frozen dataclass)
+        set_("K", _check("K", self.K, 0.0, 1.0, True, False))
+        set_("e", _check("e", self.e, 0.0, 1.0, False, True))
+        set_("B_fp", _check("B_fp", self.B_fp, 0.0, 1e3, False, False))
+        set_("n", _check("n", self.n, -20.0, 0.0, False, False))
+        set_("perigee_alt_km", _check("perigee_alt_km", self.perigee_alt_km, 0.0, 1e5, True, False))
+        set_("tau1_max", _check("tau1_max", self.tau1_max, 0.0, 1e3, False, False))
+        set_("tau2_max", _check("tau2_max", self.tau2_max, 0.0, 1e3, False, False))
+        if self.lift_curve not in LIFT_CURVES:
+            raise ValueError(f"lift_curve must be one of {LIFT_CURVES}, got {self.lift_curve!r}")
+        if self.C1 is None:
+            set_("C1", c1_from_K(self.K))
+        else:
+            set_("C1", _check("C1", self.C1, 0.0, 10.0, False, False))
+
+    # -- derived quantities ---------------------------------------------------------------
+    @property
+    def R_over_rp(self) -> float:
+        """Earth radius over perigee radius ``R/r_p`` [-] (Eq. 22)."""
+        return EARTH_RADIUS_KM / (EARTH_RADIUS_KM + self.perigee_alt_km)
+
+    def as_array(self) -> np.ndarray:
+        """Pack into the float64 vector the compiled propagator reads (layout ``P_*``)."""
+        p = np.empty(N_PARAMS)
+        p[P_K], p[P_E], p[P_BFP], p[P_N] = self.K, self.e, self.B_fp, self.n
+        p[P_RRP], p[P_TAU1], p[P_TAU2] = self.R_over_rp, self.tau1_max, self.tau2_max
+        p[P_C1], p[P_LIFT] = self.C1, float(LIFT_CURVES.index(self.lift_curve))
+        return p
+
+    def replace(self, **changes: Any) -> "LibrationParams":
+        """A copy with some fields changed (re-validated). ``C1`` is re-derived when ``K`` changes."""
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; known: {field_names()}")
+        if "K" in changes and "C1" not in changes:
+            changes["C1"] = None
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of every field (JSON-serialisable)."""
+        return asdict(self)
+
+    # -- constructors from physical quantities -------------------------------------------
+    @classmethod
+    def from_physical(
+        cls,
+        *,
+        K: float,
+        e: float,
+        rho_p: float,
+        C_D: float,
+        eps: float,
+        D0: float,
+        L0: float,
+        I: float,
+        perigee_alt_km: float = PAPER_PERIGEE_ALT_KM,
+        flap_area: float | None = None,
+        n_flaps: int = 2,
+        C_L_max: float | None = None,
+        arm: float | None = None,
+        units: str = "si",
+        **kwargs: Any,
+    ) -> "LibrationParams":
+        """Build from the satellite's physical data (Eqs. 19, 20, 26).
+
+        Lengths in m, density in kg/m³, inertia in kg·m² for ``units="si"``; ft, slug/ft³
+        and slug·ft² for ``units="imperial"``. ``C1`` is taken from the geometry
+        ``π D0/(4 L0)`` (Eq. 20). Without flap data the torque bounds keep their defaults.
+        """
+        B_fp = b_fp_from_physical(rho_p, C_D, eps, D0, L0, I, perigee_alt_km, units)
+        c1 = math.pi * _check("D0", D0, 0.0, math.inf, True, True) / (
+            4.0 * _check("L0", L0, 0.0, math.inf, True, True)
+        )
+        if flap_area is not None:
+            tau = tau_max_from_physical(rho_p, perigee_alt_km, flap_area, n_flaps,
+                                        C_L_max if C_L_max is not None else 0.2,
+                                        arm if arm is not None else 1.0, I, units)
+            kwargs.setdefault("tau1_max", tau)
+            kwargs.setdefault("tau2_max", tau)
+        return cls(K=K, e=e, B_fp=B_fp, perigee_alt_km=perigee_alt_km, C1=c1, **kwargs)
+
+
+def field_names() -> list[str]:
+    """Names of the fields of :class:`LibrationParams`."""
+    return [f.name for f in fields(LibrationParams)]
+
+
+def _perigee_radius_m(perigee_alt_km: float) -> float:
+    alt = _check("perigee_alt_km", perigee_alt_km, 0.0, 1e5, True, False)
+    return (EARTH_RADIUS_KM + alt) * 1e3
+
+
+def _to_si(units: str, rho: float, lengths: tuple[float, ...], I: float) -> tuple[float, tuple[float, ...], float]:
+    if units == "si":
+        return rho, lengths, I
+    if units == "imperial":
+        return rho * _SLUG / _FT**3, tuple(x * _FT for x in lengths), I * _SLUG * _FT**2
+    raise ValueError(f"units must be 'si' or 'imperial', got {units!r}")
+
+
+def b_fp_from_physical(rho_p: float, C_D: float, eps: float, D0: float, L0: float, I: float,
+                       perigee_alt_km: float = PAPER_PERIGEE_ALT_KM, units: str = "si") -> float:
+    """Aerodynamic coefficient at perigee (Eq. 19) [-].
+
+    ``B_fp = ρ_p C_D ε D0 L0 v_p² / (2 I θ̇_p²)`` with ``v_p = r_p θ̇_p`` at perigee, so
+    ``B_fp = ρ_p C_D ε D0 L0 r_p² / (2 I)``.
+
+    :param rho_p: density at perigee [kg/m³ or slug/ft³].
+    :param C_D: drag coefficient [-].
+    :param eps: offset of the centre of pressure from the centre of mass [m or ft].
+    :param D0: cylinder diameter [m or ft].
+    :param L0: cylinder length [m or ft].
+    :param I: transverse moment of inertia [kg·m² or slug·ft²].
+    """
+    for name, v in (("rho_p", rho_p), ("C_D", C_D), ("eps", eps), ("D0", D0), ("L0", L0)):
+        _check(name, v, 0.0, math.inf, False, True)
+    _check("I", I, 0.0, math.inf, True, True)
+    rho, (eps_, d0, l0), inertia = _to_si(units, rho_p, (eps, D0, L0), I)
+    rp = _perigee_radius_m(perigee_alt_km)
+    return rho * C_D * eps_ * d0 * l0 * rp**2 / (2.0 * inertia)
+
+
+def tau_max_from_physical(rho_p: float, perigee_alt_km: float, flap_area: float, n_flaps: int,
+                          C_L_max: float, arm: float, I: float, units: str = "si") -> float:
+    """Normalised flap torque bound at perigee (Eq. 26) [-].
+
+    ``τ_max = ρ v² A_f C_L,max l_m / (2 I θ̇²) = ρ_p r_p² (n_flaps A_f) C_L,max l_m / (2 I)``
+    at perigee. The paper's example (600 slug·ft², 200 miles, 3.0e−13 slug/ft³, two
+    3 ft × 3 ft flaps, 5 ft arm, C_L,max = 0.2) gives about 2.17.
+
+    :param flap_area: area of one flap [m² or ft²].
+    :param n_flaps: number of flaps acting on the axis [-].
+    :param arm: moment arm ``l_m`` [m or ft].
+    """
+    _check("rho_p", rho_p, 0.0, math.inf, False, True)
+    _check("flap_area", flap_area, 0.0, math.inf, False, True)
+    _check("n_flaps", n_flaps, 1, 1e6, False, False)
+    _check("C_L_max", C_L_max, 0.0, math.inf, False, True)
+    _check("arm", arm, 0.0, math.inf, False, True)
+    _check("I", I, 0.0, math.inf, True, True)
+    rho, (arm_,), inertia = _to_si(units, rho_p, (arm,), I)
+    area = flap_area * (_FT**2 if units == "imperial" else 1.0)
+    rp = _perigee_radius_m(perigee_alt_km)
+    return rho * rp**2 * n_flaps * area * C_L_max * arm_ / (2.0 * inertia)
+
+
+def perigee_alt_from_miles(miles: float) -> float:
+    """Statute miles to km (the paper quotes perigee altitudes in miles)."""
+    return float(miles) * _MILE_KM
