@@ -1,0 +1,90 @@
+"""Drawing of the paper's figures (matplotlib, Agg backend, imported lazily).
+
+Each function takes computed results (no physics here) and writes one PNG. They are used by
+``scripts/reproduce_figures.py`` and by the CLI's ``--png`` options.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+#: Figure resolution [dots per inch]; small enough for PNGs under 200 KB.
+DPI = 90
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: str) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    _pyplot().close(fig)
+
+
+def plot_stability_maps(maps: Sequence[Any], path: str, title: str | None = None) -> None:
+    """Allowable impulsive disturbances (Figs. 3, 7): one panel per ``K``, one boundary per
+    ``(e, B_fp)``; a single map also shows its stable grid cells.
+
+    :param maps: :class:`gym_libration.stability.StabilityMap` objects.
+    """
+    plt = _pyplot()
+    Ks = sorted({m.params.K for m in maps}, reverse=True)
+    ncol = min(2, len(Ks))
+    nrow = (len(Ks) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 4.2 * nrow), squeeze=False)
+    for ax, K in zip(axes.ravel(), Ks):
+        sel = [m for m in maps if m.params.K == K]
+        if len(maps) == 1:
+            m = sel[0]
+            ax.pcolormesh(m.dpsi, m.dphi, m.mask.astype(float), cmap="Greys", vmin=0, vmax=2.5,
+                          shading="nearest")
+        for m in sel:
+            lab = f"e={m.params.e:g}" + (f", B_fp={m.params.B_fp:g}" if m.params.B_fp else "")
+            ax.plot(m.boundary[:, 0], m.boundary[:, 1], lw=1.2, label=lab)
+        ax.axhline(0, color="k", lw=0.4)
+        ax.axvline(0, color="k", lw=0.4)
+        ax.set_xlabel("ψ0' [rad/rad]")
+        ax.set_ylabel("φ0' [rad/rad]")
+        ax.set_title(f"K = {K:g}")
+        ax.legend(fontsize=7, loc="upper right")
+    for ax in axes.ravel()[len(Ks):]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    _save(fig, path)
+
+
+def plot_lines(path: str, panels: Sequence[dict], title: str | None = None,
+               ncol: int = 2) -> None:
+    """Generic panels of curves.
+
+    :param panels: each ``{"title", "xlabel", "ylabel", "lines": [(x, y, label, style)],
+        "hlines": [y, ...] (optional)}``.
+    """
+    plt = _pyplot()
+    ncol = min(ncol, len(panels))
+    nrow = (len(panels) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 3.2 * nrow), squeeze=False)
+    for ax, p in zip(axes.ravel(), panels):
+        for x, y, label, style in p["lines"]:
+            ax.plot(x, y, style, lw=1.0, ms=3, label=label)
+        for y in p.get("hlines", []):
+            ax.axhline(y, color="k", lw=0.5, ls=":")
+        ax.set_title(p.get("title", ""), fontsize=9)
+        ax.set_xlabel(p.get("xlabel", ""))
+        ax.set_ylabel(p.get("ylabel", ""))
+        if any(label for _, _, label, _ in p["lines"]):
+            ax.legend(fontsize=7)
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    _save(fig, path)
