@@ -1,0 +1,172 @@
+"""Configuration of a libration environment and the draw of an episode start.
+
+Shared by :class:`~gym_libration.envs.libration.LibrationEnv` and
+:class:`~gym_libration.envs.vector.LibrationVectorEnv`, so that one env and one member of the
+vector env draw the same episode from the same generator (the vector env's member ``i`` seeded
+with ``seed + i`` equals a single env seeded with ``seed + i``, as in ``SyncVectorEnv``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from gymnasium import spaces
+
+from .. import observation as ob
+from ..dynamics import equilibrium_pitch
+from ..params import LibrationParams
+from . import defaults as D
+from .step import N_RW, RATE_BOUND, RW_ACTION, RW_ANGLE, RW_DELTA, RW_RATE, RW_TUMBLE
+
+#: Parameters that domain randomization may draw, with the widest range allowed [-].
+RANDOMIZABLE = {"K": (0.0, 1.0), "e": (0.0, 0.9), "B_fp": (0.0, 10.0)}
+#: Keys of ``reset(options=...)``.
+RESET_OPTIONS = ("state", "theta0", "params")
+
+
+def observation_space() -> spaces.Box:
+    """The observation space: :mod:`gym_libration.observation`'s layout with finite bounds
+    (angles ±π and ±π/2, rates ±``RATE_BOUND``, τ ratio [0, 2], flap bounds and ``B_fp``
+    [0, 1000] (the parameters' limits), K and e [0, 1])."""
+    big = 1e3
+    low = np.zeros(ob.OBS_DIM, dtype=np.float32)
+    high = np.full(ob.OBS_DIM, big, dtype=np.float32)
+    low[[ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI, ob.COS_TH, ob.SIN_TH]] = (
+        -math.pi, -RATE_BOUND, -0.5 * math.pi, -RATE_BOUND, -1.0, -1.0)
+    high[[ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI, ob.COS_TH, ob.SIN_TH, ob.TAU_RATIO, ob.K, ob.E]] = (
+        math.pi, RATE_BOUND, 0.5 * math.pi, RATE_BOUND, 1.0, 1.0, 2.0, 1.0, 1.0)
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+def _real(name: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
+    allowed = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+    if isinstance(v, bool):
+        raise ValueError(f"{name} must be a number in {allowed}, got {v!r}")
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number in {allowed}, got {v!r}") from None
+    if not math.isfinite(x) or (x <= lo if lo_open else x < lo) or x > hi:
+        raise ValueError(f"{name}={v!r} is outside the allowed range {allowed}")
+    return x
+
+
+def _ranges(randomize: bool | Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+    if randomize is False or randomize is None:
+        return {}
+    if randomize is True:
+        return dict(D.RANDOMIZE_RANGES)
+    if not isinstance(randomize, Mapping):
+        raise ValueError(f"randomize must be a bool or a mapping of {sorted(RANDOMIZABLE)} to "
+                         f"(low, high), got {randomize!r}")
+    out = {}
+    for k, v in randomize.items():
+        if k not in RANDOMIZABLE:
+            raise ValueError(f"randomize: unknown parameter {k!r}; allowed: {sorted(RANDOMIZABLE)}")
+        lo_max, hi_max = RANDOMIZABLE[k]
+        try:
+            lo, hi = v
+        except (TypeError, ValueError):
+            raise ValueError(f"randomize[{k!r}] must be a pair (low, high), got {v!r}") from None
+        lo = _real(f"randomize[{k!r}] low", lo, lo_max, hi_max, lo_open=(k == "K"))
+        hi = _real(f"randomize[{k!r}] high", hi, lo, hi_max)
+        out[k] = (lo, hi)
+    return out
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Validated settings of an environment (see the env docstring for each argument)."""
+
+    params: LibrationParams
+    step_deg: float = D.STEP_DEG
+    disturbance: float = D.DISTURBANCE
+    randomize: dict[str, tuple[float, float]] = field(default_factory=dict)
+    reward_weights: np.ndarray = field(default_factory=lambda: np.zeros(N_RW))
+
+    @property
+    def h(self) -> float:
+        """Control interval [rad]."""
+        return math.radians(self.step_deg)
+
+    @property
+    def steps_per_orbit(self) -> int:
+        """Control decisions per orbit."""
+        return int(round(360.0 / self.step_deg))
+
+    @classmethod
+    def build(cls, *, K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
+              perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
+              tau1_max: float | None = None, tau2_max: float | None = None,
+              lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
+              disturbance: float = D.DISTURBANCE, randomize: bool | Mapping = False,
+              w_angle: float = 1.0, w_rate: float = 1.0, huber_delta: float = 0.02,
+              action_cost: float = 0.01, tumble_penalty: float = 20.0) -> "EnvConfig":
+        """Validate the environment keywords (ValueError naming the field and its range)."""
+        params = LibrationParams(
+            K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km,
+            tau1_max=tau_max if tau1_max is None else tau1_max,
+            tau2_max=tau_max if tau2_max is None else tau2_max, lift_curve=lift_curve)
+        step_deg = _real("step_deg", step_deg, 0.0, 90.0, lo_open=True)
+        per = 360.0 / step_deg
+        if abs(per - round(per)) > 1e-9 * per:
+            raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of "
+                             f"control intervals (e.g. 1, 2, 3, 4, 5, 6)")
+        rw = np.zeros(N_RW)
+        rw[RW_ANGLE] = _real("w_angle", w_angle, 0.0, 1e6)
+        rw[RW_RATE] = _real("w_rate", w_rate, 0.0, 1e6)
+        rw[RW_DELTA] = _real("huber_delta", huber_delta, 0.0, 1e3, lo_open=True)
+        rw[RW_ACTION] = _real("action_cost", action_cost, 0.0, 1e6)
+        rw[RW_TUMBLE] = _real("tumble_penalty", tumble_penalty, 0.0, 1e6)
+        return cls(params=params, step_deg=step_deg,
+                   disturbance=_real("disturbance", disturbance, 0.0, 10.0),
+                   randomize=_ranges(randomize), reward_weights=rw)
+
+    def draw_start(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None,
+                   base: LibrationParams | None = None
+                   ) -> tuple[LibrationParams, float, np.ndarray]:
+        """``(params, θ0, x0)`` of a new episode, drawn from ``rng`` in a fixed order.
+
+        Randomized parameters first (uniform over ``randomize``, in the order K, e, B_fp),
+        then the impulsive disturbance ``ψ0', φ0' ~ U[−d, d]`` from ``ψ0 = ψ_e(θ0)``,
+        ``φ0 = 0``. ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
+        fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
+        replaces the configured parameters (a vector env member's own set).
+        """
+        options = {k: v for k, v in (options or {}).items() if v is not None}
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
+        params = self.params if base is None else base
+        if self.randomize:
+            params = params.replace(**{k: float(rng.uniform(*self.randomize[k]))
+                                       for k in RANDOMIZABLE if k in self.randomize})
+        if "params" in options:
+            q = options["params"]
+            if isinstance(q, LibrationParams):
+                params = q
+            elif isinstance(q, Mapping):
+                params = params.replace(**q)
+            else:
+                raise ValueError(f"reset option 'params' must be LibrationParams or a dict of "
+                                 f"fields, got {type(q).__name__}")
+        theta0 = _real("theta0", options.get("theta0", 0.0), -1e6, 1e6)
+        if "state" in options:
+            x0 = np.asarray(options["state"], dtype=float)
+            if x0.shape != (4,) or not np.all(np.isfinite(x0)):
+                raise ValueError(f"reset option 'state' must be 4 finite numbers "
+                                 f"[psi, dpsi, phi, dphi], got {options['state']!r}")
+            if max(abs(x0[0]), abs(x0[2])) >= 0.5 * math.pi:
+                raise ValueError("reset option 'state': |psi| and |phi| must be < pi/2")
+            if max(abs(x0[1]), abs(x0[3])) > RATE_BOUND:
+                raise ValueError(f"reset option 'state': |dpsi| and |dphi| must be <= {RATE_BOUND:g}")
+        else:
+            d = self.disturbance
+            rates = rng.uniform(-d, d, size=2)
+            x0 = np.array([equilibrium_pitch(theta0, params.as_array()), rates[0], 0.0,
+                           rates[1]])
+        return params, theta0, x0

@@ -1,0 +1,256 @@
+"""``Libration-v0``: damp the librations of a gravity-oriented satellite with aerodynamic flaps."""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import DependencyNotInstalled
+
+from .. import observation as ob
+from ..params import LibrationParams
+from ..propagate import AXIS_NAMES
+from .config import EnvConfig, observation_space
+from .step import (
+    N_OUT, O_AXIS, O_PSI_E, O_R_ACTION, O_R_STATE, O_R_TUMBLE, O_SIGN, O_TAU1, O_TAU2, O_U1,
+    O_U2, step_member,
+)
+
+
+def _has_display() -> bool:
+    """Whether a window can be opened (always assumed off Linux)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
+    """
+    ## Description
+
+    Coupled pitch/roll librations of an axisymmetric gravity-gradient satellite in an elliptic
+    orbit through the atmosphere (Modi & Shrivastava, Eqs. 5, 21, 24–27). The independent
+    variable is the true anomaly θ [rad]; pitch ψ lies in the orbital plane, roll φ across
+    it; rates are per radian of true anomaly. The atmosphere's aerodynamic torque shifts the
+    stable attitude to a moving equilibrium ψ_e(θ) (the exact root of Eq. 21 with
+    ψ'' = ψ' = φ = 0). The agent deflects pitch and roll flaps to damp an impulsive
+    disturbance, as the paper's velocity-proportional controller does.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: deflections ``(a_1, a_2)`` of the pitch and roll flaps as
+    fractions of full deflection. The torque is ``u_i = τ_i,max(θ) L(a_i)`` (lift curve ``L``,
+    linear by default; ``τ_i,max(θ) = (τ_i,max)_p B_fE(θ)/B_fp``, Eq. 27), the deflection held
+    over the control interval. Out-of-range actions are clipped to [−1, 1]; a NaN or infinite
+    action, or one of the wrong shape, raises ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(12,) float32`` (layout of :mod:`gym_libration.observation`):
+
+    | idx | observation                              | unit    |
+    |-----|------------------------------------------|---------|
+    | 0   | ψ − ψ_e(θ)                               | rad     |
+    | 1   | ψ'                                       | rad/rad |
+    | 2   | φ                                        | rad     |
+    | 3   | φ'                                       | rad/rad |
+    | 4   | cos θ                                    | -       |
+    | 5   | sin θ                                    | -       |
+    | 6   | τ_max(θ)/τ_max,p = B_fE(θ)/B_fp          | -       |
+    | 7   | (τ_1,max)_p                              | -       |
+    | 8   | (τ_2,max)_p                              | -       |
+    | 9   | K                                        | -       |
+    | 10  | e                                        | -       |
+    | 11  | B_fp                                     | -       |
+
+    The system is nonautonomous: the phase (4, 5) and the flap authority (6) make the
+    observation Markov; the parameters (7–11) are always present (constant within an
+    episode) so one layout serves fixed and randomized parameters. The bounds are finite:
+    angles ±π and ±π/2, rates ±20 (observed rates are clipped there; a satellite that fast
+    is tumbling), τ ratio [0, 2], flap bounds and B_fp [0, 1000], K and e [0, 1].
+
+    ## Rewards
+
+    Per control interval ``[θ, θ+h]`` (components in ``info["rewards"]``)::
+
+        state  = −(h/2π)·(√(w_angle(Δψ² + φ²) + w_rate(ψ'² + φ'²) + δ²) − δ)
+        action = −(h/2π)·action_cost·(a_1² + a_2²)
+        tumble = −tumble_penalty on the interval where the satellite tumbles
+
+    with Δψ = ψ − ψ_e at the end of the interval. The state term is a pseudo-Huber penalty
+    integrated over true anomaly (in orbits): linear in the distance from the equilibrium down
+    to the knee δ = 0.02 (the damping metric's band), so that reaching the band fast pays;
+    a quadratic would hardly reward killing small residuals. The tumble penalty (20) exceeds
+    what the state term can cost over an episode, so tumbling never pays.
+
+    ## Starting State
+
+    By default the paper's impulsive disturbance at perigee: θ0 = 0, ψ0 = ψ_e(0), φ0 = 0,
+    ψ0', φ0' ~ U[−disturbance, disturbance] (default 1.5). ``reset(options=...)`` accepts
+    ``"state"`` (``[ψ, ψ', φ, φ']``, exact), ``"theta0"`` [rad] and ``"params"`` (a
+    :class:`~gym_libration.params.LibrationParams` or a dict of fields to change). With
+    ``randomize=True`` K, e and B_fp are drawn at every reset, uniformly over
+    K ∈ [0.5, 1], e ∈ [0, 0.1], B_fp ∈ [0.05, 0.5] (or the ranges given as a dict).
+    ``reset(seed=...)`` makes all of it reproducible.
+
+    ## Episode End
+
+    Terminated when the satellite tumbles (|ψ| or |φ| passes π/2, loss of gravity
+    orientation). Truncated by ``TimeLimit`` after ``max_episode_steps`` = 600 control
+    intervals (5 orbits at 3°); pass ``max_episode_steps`` to ``gym.make`` when changing
+    ``step_deg``.
+
+    ## Arguments
+
+    ``gym.make("Libration-v0", K=0.9, e=0.05, B_fp=0.1, n=-6, perigee_alt_km=321.87,
+    tau_max=2.0, tau1_max=None, tau2_max=None, lift_curve="linear", step_deg=3.0,
+    disturbance=1.5, randomize=False, w_angle=1.0, w_rate=1.0, huber_delta=0.02,
+    action_cost=0.01, tumble_penalty=20.0, render_mode=None)``. Bad values raise
+    ``ValueError`` naming the field and its allowed range; unknown keywords ``TypeError``.
+    ``LibrationCircular-v0`` is the same with ``e=0``.
+
+    ## Info
+
+    ``torques`` (u_1, u_2) applied over the interval, ``tau_max`` (τ_1,max(θ), τ_2,max(θ)) at
+    its start, ``psi_e`` ψ_e at its end [rad], ``theta`` [rad] and ``orbit`` (orbits since θ0)
+    at its end, ``tumbled``, ``tumble_axis`` ("pitch"/"roll"/None), ``tumble_sign``, and
+    ``rewards`` (``state``, ``action``, ``tumble``).
+
+    ## Rendering
+
+    ``render_mode="rgb_array"`` returns a ``uint8`` 400×600×3 frame drawn in plain numpy
+    (:mod:`gym_libration.render`: the orbit with the satellite, its axis against the local
+    vertical in pitch and in roll, the flap deflections). ``render_mode="human"`` shows the
+    same frame in a pygame-ce window (``pip install "gym-libration[render]"``, imported
+    lazily, ``DependencyNotInstalled`` otherwise) and pumps its events; without a display it
+    draws off-screen (SDL's dummy driver).
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+                             f"None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.config = EnvConfig.build(**kwargs)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = observation_space()
+        self._h = self.config.h
+        self._rw = self.config.reward_weights
+        self._params = self.config.params
+        self._p = self._params.as_array()
+        self._theta0 = 0.0
+        self._k = 0
+        self._x = np.zeros(4)
+        self._obs = np.zeros(ob.OBS_DIM, dtype=np.float32)
+        self._out = np.zeros(N_OUT)
+        self._psi_e = 0.0
+        self._last_action: np.ndarray | None = None
+        self._window: Any = None
+        self._clock: Any = None
+
+    # -- state accessors ----------------------------------------------------------------
+    @property
+    def params(self) -> LibrationParams:
+        """Parameters of the current episode."""
+        return self._params
+
+    @property
+    def theta(self) -> float:
+        """Current true anomaly [rad]."""
+        return self._theta0 + self._k * self._h
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current state ``[ψ, ψ', φ, φ']`` [rad, rad/rad] (a copy)."""
+        return self._x.copy()
+
+    # -- Gymnasium API --------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        params, theta0, x0 = self.config.draw_start(self.np_random, options)
+        self._params = params
+        self._p = params.as_array()
+        self._theta0 = theta0
+        self._k = 0
+        self._x[:] = x0
+        self._psi_e = ob.observe(theta0, self._x, self._p, self._obs)
+        self._last_action = None
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), {"theta": theta0, "orbit": 0.0, "psi_e": self._psi_e,
+                                  "params": params}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (2,):
+            raise ValueError(f"action must have shape (2,) [a1, a2], got {a.shape}")
+        a1, a2 = float(a[0]), float(a[1])
+        if not (math.isfinite(a1) and math.isfinite(a2)):
+            raise ValueError(f"action must be finite, got {action!r}")
+        theta = self._theta0 + self._k * self._h
+        o = self._out
+        step_member(theta, self._x, self._p, a1, a2, self._h, self._rw, self._obs, o)
+        self._k += 1
+        self._psi_e = o[O_PSI_E]
+        self._last_action = a
+        axis = int(o[O_AXIS])
+        rs, ra, rt = o[O_R_STATE], o[O_R_ACTION], o[O_R_TUMBLE]
+        info = {
+            "torques": (o[O_U1], o[O_U2]), "tau_max": (o[O_TAU1], o[O_TAU2]),
+            "psi_e": o[O_PSI_E], "theta": theta + self._h,
+            "orbit": self._k * self._h / (2.0 * math.pi),
+            "tumbled": axis != 0, "tumble_axis": AXIS_NAMES[axis], "tumble_sign": int(o[O_SIGN]),
+            "rewards": {"state": rs, "action": ra, "tumble": rt},
+        }
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), float(rs + ra + rt), axis != 0, False, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; use "
+                            'gym.make("Libration-v0", render_mode="rgb_array")')
+            return None
+        from ..render import render_frame
+
+        frame = render_frame(self.theta, self._x, self._params, self._psi_e, self._last_action)
+        if self.render_mode == "rgb_array":
+            return frame
+        try:
+            import pygame
+        except ImportError as exc:
+            raise DependencyNotInstalled(
+                'pygame is not installed; run `pip install "gym-libration[render]"` '
+                "(pygame-ce)") from exc
+        if self._window is None:
+            if not _has_display():  # headless: draw into SDL's off-screen driver
+                os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+            pygame.display.init()
+            self._window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
+            pygame.display.set_caption("Libration-v0")
+            self._clock = pygame.time.Clock()
+        pygame.event.pump()
+        self._window.blit(pygame.surfarray.make_surface(frame.transpose(1, 0, 2)), (0, 0))
+        pygame.display.flip()
+        self._clock.tick(self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._window is not None:
+            import pygame
+
+            pygame.display.quit()
+            self._window = None
+

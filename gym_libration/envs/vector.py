@@ -1,0 +1,243 @@
+"""``LibrationVectorEnv``: N satellites stepped in one compiled call (native vector env)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .. import observation as ob
+from ..dynamics import equilibrium_pitch
+from ..params import N_PARAMS, LibrationParams
+from . import defaults as D
+from .config import RESET_OPTIONS, EnvConfig, observation_space
+from .step import (
+    N_OUT, O_AXIS, O_PSI_E, O_R_ACTION, O_R_STATE, O_R_TUMBLE, O_TAU1, O_TAU2, O_U1, O_U2,
+    step_batch,
+)
+
+
+def _per_member(key: str, v: Any) -> bool:
+    """Whether reset option ``key`` holds one value per member (else one for all)."""
+    if not isinstance(v, (list, tuple, np.ndarray)):
+        return False
+    if key != "state":
+        return True
+    return len(v) > 0 and (v[0] is None or np.ndim(v[0]) == 1)
+
+
+class LibrationVectorEnv(VectorEnv):
+    """N independent ``Libration-v0`` satellites, stepped together by one parallel compiled call.
+
+    Member ``i`` is exactly a :class:`~gym_libration.envs.libration.LibrationEnv` under
+    ``TimeLimit``: same dynamics (RK4 over the control interval), observation, reward and
+    episode start, and, seeded with ``reset(seed=s)``, the same draws as a single env seeded
+    with ``s + i`` (``SyncVectorEnv``'s convention).
+
+    :param num_envs: number of satellites N.
+    :param max_episode_steps: truncation after this many control intervals (600 = 5 orbits).
+    :param params: optional per-member base parameter sets (N :class:`LibrationParams`);
+        otherwise every member uses the keywords. Randomization (``randomize``) redraws K, e,
+        B_fp of each member at each of its resets.
+    :param autoreset_mode: ``"NextStep"`` (default, Gymnasium 1.x: the step after a
+        termination or truncation resets that member, ignores its action and returns
+        reward 0 and no flags) or ``"SameStep"`` (the member is reset in the same step;
+        ``info["final_obs"]``/``info["final_info"]`` with masks ``"_final_obs"``).
+    :param kwargs: the keywords of ``Libration-v0`` (K, e, B_fp, …, reward weights).
+
+    ``info`` holds arrays over members: ``torques`` (N, 2), ``tau_max`` (N, 2), ``psi_e``,
+    ``orbit``, ``tumbled`` and ``rewards`` (``state``, ``action``, ``tumble``); members reset
+    in this step (NextStep) read zeros.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30,
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int = D.EPISODE_ORBITS * 120,
+                 render_mode: str | None = None, params: Sequence[LibrationParams] | None = None,
+                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+                 **kwargs: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
+                or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if isinstance(max_episode_steps, bool) or not isinstance(
+                max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+                             f"None, got {render_mode!r}")
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"autoreset_mode must be 'NextStep' or 'SameStep', "
+                             f"got {autoreset_mode!r}") from None
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode must be 'NextStep' or 'SameStep', got {mode}")
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.render_mode = render_mode
+        self.config = EnvConfig.build(**kwargs)
+        n = self.num_envs
+        if params is None:
+            self._base = [self.config.params] * n
+        else:
+            self._base = list(params)
+            if len(self._base) != n or not all(isinstance(q, LibrationParams) for q in self._base):
+                raise ValueError(f"params must be a sequence of {n} LibrationParams")
+        self.single_action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.action_space = batch_space(self.single_action_space, n)
+        self.single_observation_space = observation_space()
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self._h = self.config.h
+        self._rw = self.config.reward_weights
+        self._params: list[LibrationParams] = list(self._base)
+        self._P = np.ascontiguousarray([q.as_array() for q in self._base]).reshape(n, N_PARAMS)
+        self._X = np.zeros((n, 4))
+        self._theta0 = np.zeros(n)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._obs = np.zeros((n, ob.OBS_DIM), dtype=np.float32)
+        self._out = np.zeros((n, N_OUT))
+        self._prev_done = np.zeros(n, dtype=np.bool_)
+        self._no_skip = np.zeros(n, dtype=np.bool_)
+        self._last_action = np.zeros((n, 2))
+        self._rngs: list[np.random.Generator] | None = None
+
+    # -- members ----------------------------------------------------------------------------
+    @property
+    def params(self) -> list[LibrationParams]:
+        """Parameters of each member's current episode."""
+        return list(self._params)
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Current true anomaly of each member [rad]."""
+        return self._theta0 + self._steps * self._h
+
+    @property
+    def states(self) -> np.ndarray:
+        """Current states (N, 4) ``[ψ, ψ', φ, φ']`` (a copy)."""
+        return self._X.copy()
+
+    def _reset_member(self, i: int, options: Mapping[str, Any] | None) -> None:
+        params, theta0, x0 = self.config.draw_start(self._rngs[i], options, self._base[i])
+        self._params[i] = params
+        self._P[i] = params.as_array()
+        self._theta0[i] = theta0
+        self._X[i] = x0
+        self._steps[i] = 0
+        self._last_action[i] = 0.0
+        ob.observe(theta0, self._X[i], self._P[i], self._obs[i])
+
+    def _member_options(self, options: Mapping[str, Any] | None) -> list[dict[str, Any]]:
+        """Split vector reset options into per-member ones: each key holds one value for all
+        members or a sequence of N (``None`` entries leave that member's default)."""
+        n = self.num_envs
+        per: list[dict[str, Any]] = [{} for _ in range(n)]
+        if not options:
+            return per
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
+        for key, v in options.items():
+            if v is None:
+                continue
+            if _per_member(key, v):
+                vals = list(v)
+            else:
+                vals = [v] * n
+            if len(vals) != n:
+                raise ValueError(f"reset option {key!r} must hold one value or {n}, got {len(vals)}")
+            for i in range(n):
+                per[i][key] = vals[i]
+        return per
+
+    # -- Gymnasium API ------------------------------------------------------------------------
+    def reset(self, *, seed: int | Sequence[int] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        n = self.num_envs
+        if seed is None:
+            if self._rngs is None:
+                self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
+            super().reset(seed=None)
+        else:
+            seeds = [seed + i for i in range(n)] if isinstance(seed, (int, np.integer)) else list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int or {n} ints, got {len(seeds)}")
+            self._rngs = [seeding.np_random(int(s))[0] for s in seeds]
+            super().reset(seed=int(seeds[0]))
+        per = self._member_options(options)
+        for i in range(n):
+            self._reset_member(i, per[i])
+        self._prev_done[:] = False
+        return self._obs.copy(), {}
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                 dict[str, Any]]:
+        if self._rngs is None:
+            raise RuntimeError("call reset() before step()")
+        A = np.asarray(actions, dtype=np.float64)
+        if A.shape != (self.num_envs, 2):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 2), got {A.shape}")
+        if not np.all(np.isfinite(A)):
+            raise ValueError("actions must be finite (no NaN or inf)")
+        next_step = self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+        skip = self._prev_done if next_step else self._no_skip
+        step_batch(self._theta0 + self._steps * self._h, self._X, self._P, A, self._h, self._rw,
+                   skip, self._obs, self._out)
+        self._steps += 1
+        self._last_action[:] = np.clip(A, -1.0, 1.0)
+        out = self._out
+        terminated = out[:, O_AXIS] != 0.0
+        truncated = self._steps >= self.max_episode_steps
+        rewards = out[:, O_R_STATE] + out[:, O_R_ACTION] + out[:, O_R_TUMBLE]
+        info: dict[str, Any] = {
+            "torques": out[:, O_U1:O_U2 + 1].copy(), "tau_max": out[:, O_TAU1:O_TAU2 + 1].copy(),
+            "psi_e": out[:, O_PSI_E].copy(), "orbit": self._steps * (self._h / (2 * math.pi)),
+            "tumbled": terminated.copy(),
+            "rewards": {"state": out[:, O_R_STATE].copy(), "action": out[:, O_R_ACTION].copy(),
+                        "tumble": out[:, O_R_TUMBLE].copy()},
+        }
+        if next_step:
+            idx = np.flatnonzero(skip)
+            for i in idx:
+                self._reset_member(int(i), None)
+            if idx.size:
+                rewards[idx] = 0.0
+                terminated[idx] = False
+                truncated[idx] = False
+                for arr in (info["torques"], info["tau_max"], info["psi_e"], info["orbit"],
+                            *info["rewards"].values()):
+                    arr[idx] = 0.0
+                info["tumbled"][idx] = False
+            self._prev_done = terminated | truncated
+        else:
+            done = np.flatnonzero(terminated | truncated)
+            if done.size:
+                final_obs = np.empty(self.num_envs, dtype=object)
+                final_info = np.empty(self.num_envs, dtype=object)
+                for i in done:
+                    final_obs[i] = self._obs[i].copy()
+                    final_info[i] = {"orbit": float(info["orbit"][i]),
+                                     "tumbled": bool(terminated[i])}
+                    self._reset_member(int(i), None)
+                mask = np.zeros(self.num_envs, dtype=np.bool_)
+                mask[done] = True
+                info.update({"final_obs": final_obs, "_final_obs": mask,
+                             "final_info": final_info, "_final_info": mask.copy()})
+        return self._obs.copy(), rewards, terminated, truncated, info
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One ``rgb_array`` frame per member (see :mod:`gym_libration.render`)."""
+        if self.render_mode is None:
+            return None
+        from ..render import render_frame
+
+        return tuple(render_frame(float(t), self._X[i], self._params[i],
+                                  equilibrium_pitch(float(t), self._P[i]), self._last_action[i])
+                     for i, t in enumerate(self.theta))
