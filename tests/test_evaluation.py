@@ -1,0 +1,136 @@
+"""Evaluation: policy SPECs, the registry hook, saved SB3 models, the JSON result, and the
+reward's alignment with fast damping."""
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from gym_libration import Proportional, simulate
+from gym_libration.cli import main
+from gym_libration.control import PDController, ProportionalController, ZeroController
+from gym_libration.evaluation import (
+    evaluate, make_policy, policy_prefixes, register_policy, rollout, tuned_gains,
+)
+from gym_libration.metrics import damping_metrics
+from gym_libration.scenarios import Scenario, load_scenarios
+
+TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
+       Scenario(name="tumbles", K=0.5, e=0.05, dpsi0=2.0, dphi0=2.0, orbits=4)]
+
+
+def test_specs_build_the_named_controllers():
+    assert isinstance(make_policy("none"), ZeroController)
+    p = make_policy("proportional:mu1=1.5, mu2=0.5")
+    assert isinstance(p, ProportionalController) and p.law == Proportional(1.5, 0.5)
+    pd = make_policy("pd:kp1=1,kd1=2,kp2=3,kd2=4")
+    assert isinstance(pd, PDController) and (pd.law.kp2, pd.law.kd2) == (3.0, 4.0)
+    g = tuned_gains()
+    assert make_policy("tuned-proportional").law == Proportional(**g["proportional"])
+    assert make_policy("paper-proportional").law == Proportional(**g["paper"])
+    assert make_policy("tuned-pd").law.kd1 == g["pd"]["kd1"]
+
+
+@pytest.mark.parametrize("spec, exc, match", [
+    ("", ValueError, "non-empty"), ("bangbang", ValueError, "unknown policy 'bangbang'"),
+    ("proportional:mu3=1", ValueError, "mu1=..,mu2=.."), ("proportional:mu1=x", ValueError, "number"),
+    ("pd:kp1=nan", ValueError, "finite"), ("none:1", ValueError, "no argument"),
+    ("sb3:", ValueError, "path"), ("sb3:/no/such/model.zip", FileNotFoundError, "not found"),
+])
+def test_bad_specs_raise(spec, exc, match):
+    with pytest.raises(exc, match=match):
+        make_policy(spec)
+
+
+def test_register_policy_adds_a_prefix():
+    register_policy("test-const", lambda arg: ProportionalController(float(arg), float(arg)),
+                    overwrite=True)
+    assert "test-const" in policy_prefixes()
+    assert make_policy("test-const:3").law == Proportional(3.0, 3.0)
+    with pytest.raises(ValueError, match="already registered"):
+        register_policy("test-const", lambda arg: None)
+    with pytest.raises(ValueError, match="prefix"):
+        register_policy("a:b", lambda arg: None)
+
+
+def test_result_json_and_metrics_match_simulate():
+    res = evaluate("proportional:mu1=2,mu2=2", TWO)
+    json.dumps(res)  # JSON-ready
+    assert [r["name"] for r in res["scenarios"]] == ["easy", "tumbles"]
+    assert set(res["scenarios"][0]) == {"name", "damping_time_orbits", "tumbled", "residual_psi",
+                                        "residual_phi", "control_effort", "return"}
+    assert set(res["summary"]) >= {"median_damping_time_orbits", "settled_fraction", "tumbles"}
+    for sc, row in zip(TWO, res["scenarios"]):
+        tr = simulate(sc.params(), sc.initial_state(), sc.orbits, controller=Proportional(2, 2))
+        m = damping_metrics(tr.theta, tr.states, tr.torques, sc.params(), tr.tumbled)
+        assert row["tumbled"] == tr.tumbled
+        if m.settled:
+            assert row["damping_time_orbits"] == pytest.approx(m.damping_time_orbits)
+        else:
+            assert row["damping_time_orbits"] is None
+        assert row["control_effort"] == pytest.approx(m.control_effort, rel=1e-4)
+
+
+def test_summary_counts_inf_in_the_median_and_horizon_override():
+    res = evaluate("none", TWO)
+    assert res["summary"] == {"median_damping_time_orbits": None, "settled_fraction": 0.0,
+                              "tumbles": 1, "n_scenarios": 2}
+    ro = rollout("none", TWO, horizon_orbits=2)
+    assert list(ro.steps) == [240, ro.steps[1]] and ro.steps[1] < 240 and ro.tumbled[1]
+
+
+def test_returns_rank_tuned_above_paper_above_no_control_on_the_standard_suite():
+    std = load_scenarios("standard")
+    ret = {s: np.mean([r["return"] for r in evaluate(s, std)["scenarios"]])
+           for s in ("none", "paper-proportional", "tuned-proportional")}
+    assert ret["tuned-proportional"] > ret["paper-proportional"] > ret["none"]
+
+
+def _save_model(tmp_path, env_id, normalize):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    venv = DummyVecEnv([lambda: gym.make(env_id)])
+    if normalize:
+        venv = VecNormalize(venv)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=32, n_epochs=1, device="cpu", seed=0)
+    model.learn(32)
+    model.save(tmp_path / "model.zip")
+    if normalize:
+        venv.save(tmp_path / "vecnormalize.pkl")
+    return tmp_path / "model.zip"
+
+
+def test_sb3_models_load_with_their_normalization(tmp_path):
+    path = _save_model(tmp_path, "Libration-v0", normalize=True)
+    pol = make_policy(f"sb3:{path}")
+    assert pol.normalizer is not None
+    res = evaluate(f"sb3:{path}", TWO[:1])
+    assert res["scenarios"][0]["return"] < 0 and math.isfinite(res["scenarios"][0]["control_effort"])
+    obs = np.zeros((2, 12), np.float32)
+    a, _ = pol.predict(obs)
+    assert a.shape == (2, 2)
+
+
+def test_sb3_model_of_another_env_is_rejected(tmp_path):
+    path = _save_model(tmp_path, "Pendulum-v1", normalize=False)
+    with pytest.raises(ValueError, match=r"shape \(3,\).*\(12,\)"):
+        make_policy(f"sb3:{path}")
+
+
+def test_cli_json_table_and_errors(tmp_path, capsys):
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps([s.to_dict() for s in TWO]))
+    assert main(["evaluate", "--policy", "tuned-pd", "--scenarios", str(f), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["policy"] == "tuned-pd" and len(res["scenarios"]) == 2
+    assert main(["evaluate", "--policy", "none", "--scenarios", str(f), "--no-progress",
+                 "--plot", str(tmp_path / "r.png")]) == 0
+    out = capsys.readouterr().out
+    assert "easy" in out and "median damping time" in out and (tmp_path / "r.png").stat().st_size > 0
+    f.write_text('[{"name": "x", "K": 0}]')
+    assert main(["evaluate", "--policy", "none", "--scenarios", str(f)]) == 2
+    assert "field 'K'=0" in capsys.readouterr().err
+    assert main(["evaluate", "--policy", "nope", "--scenarios", "standard"]) == 2
