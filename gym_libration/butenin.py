@@ -41,8 +41,9 @@ simplification of the paper, kept here).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -211,7 +212,7 @@ def compare_with_numerical(K: float, e: float, dpsi0: float = 0.5, dphi0: float 
         return out
     th, num = tr.theta, tr.states
     osc = osculating(th, num, K, e)
-    per = int(round(360 / step_deg))
+    per = round(360 / step_deg)
     last = slice(len(th) - per, len(th))
     win = th <= 2 * math.pi * window_orbits
     a0, b10, b0, b20 = initial_constants(x0, K, e)

@@ -12,7 +12,9 @@ from :func:`gym_libration.metrics.damping_time`.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from itertools import pairwise
+from typing import Any
 
 import numpy as np
 
@@ -205,10 +207,10 @@ def stability_claims(maps: Sequence[Any]) -> dict[str, Any]:
                   if find(K, e1) and find(K, 0.0)}
         out["area_ratio_first_e"] = {"e": e1, "ratio": shrink}
         ag["shrinks_with_e"] = all(
-            all(find(K, a).area_grid >= find(K, b).area_grid for a, b in zip(es, es[1:])
+            all(find(K, a).area_grid >= find(K, b).area_grid for a, b in pairwise(es)
                 if find(K, a) and find(K, b)) for K in Ks if K >= 0.5)
         big = [K for K in Ks if K >= 0.5 and K in shrink]
-        ag["more_for_smaller_K"] = all(shrink[a] >= shrink[b] for a, b in zip(big, big[1:]))
+        ag["more_for_smaller_K"] = all(shrink[a] >= shrink[b] for a, b in pairwise(big))
         plane = {K: (ext_psi(find(K, e1)) / ext_psi(find(K, 0.0)),
                      ext_phi(find(K, e1)) / ext_phi(find(K, 0.0))) for K in big}
         out["extent_ratio_first_e"] = {"e": e1, "psi_phi": plane}

@@ -6,12 +6,11 @@ Each function takes computed results (no physics here) and writes one PNG. They 
 
 from __future__ import annotations
 
-from typing import Any, Sequence
-
-import numpy as np
+from collections.abc import Sequence
+from typing import Any
 
 #: Figure resolution [dots per inch]; small enough for PNGs under 200 KB.
-DPI = 90
+DPI = 72
 
 
 def _pyplot() -> Any:
@@ -29,33 +28,41 @@ def _save(fig: Any, path: str) -> None:
     _pyplot().close(fig)
 
 
-def plot_stability_maps(maps: Sequence[Any], path: str, title: str | None = None) -> None:
-    """Allowable impulsive disturbances (Figs. 3, 7): one panel per ``K``, one boundary per
-    ``(e, B_fp)``; a single map also shows its stable grid cells.
+def plot_stability_maps(maps: Sequence[Any], path: str, title: str | None = None,
+                        by_eccentricity: bool = False,
+                        dots: dict[float, Sequence[tuple[float, float]]] | None = None) -> None:
+    """Allowable impulsive disturbances (Figs. 3, 7): one panel per ``K`` (or per ``(K, e)``
+    with ``by_eccentricity``), one boundary per map; a single map also shows its stable cells.
 
     :param maps: :class:`gym_libration.stability.StabilityMap` objects.
+    :param dots: per ``K``, ``(ψ0', e)`` of periodic solutions drawn as dots on ``φ0' = 0``.
     """
     plt = _pyplot()
-    Ks = sorted({m.params.K for m in maps}, reverse=True)
-    ncol = min(2, len(Ks))
-    nrow = (len(Ks) + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 4.2 * nrow), squeeze=False)
-    for ax, K in zip(axes.ravel(), Ks):
-        sel = [m for m in maps if m.params.K == K]
+    key = (lambda m: (m.params.K, m.params.e)) if by_eccentricity else (lambda m: (m.params.K,))
+    groups = sorted({key(m) for m in maps}, key=lambda k: (-k[0],) + tuple(k[1:]))
+    ncol = min(3 if by_eccentricity else 2, len(groups))
+    nrow = (len(groups) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.9 * nrow), squeeze=False)
+    for ax, g in zip(axes.ravel(), groups):
+        sel = [m for m in maps if key(m) == g]
         if len(maps) == 1:
             m = sel[0]
             ax.pcolormesh(m.dpsi, m.dphi, m.mask.astype(float), cmap="Greys", vmin=0, vmax=2.5,
                           shading="nearest")
         for m in sel:
-            lab = f"e={m.params.e:g}" + (f", B_fp={m.params.B_fp:g}" if m.params.B_fp else "")
-            ax.plot(m.boundary[:, 0], m.boundary[:, 1], lw=1.2, label=lab)
+            lab = (f"B_fp={m.params.B_fp:g}" if by_eccentricity else f"e={m.params.e:g}"
+                   + (f", B_fp={m.params.B_fp:g}" if m.params.B_fp else ""))
+            ax.plot(m.boundary[:, 0], m.boundary[:, 1], lw=1.1, label=lab)
+        pts = (dots or {}).get(g[0], [])
+        if pts:
+            ax.plot([d for d, _ in pts], [0.0] * len(pts), "k.", ms=5)
         ax.axhline(0, color="k", lw=0.4)
         ax.axvline(0, color="k", lw=0.4)
         ax.set_xlabel("ψ0' [rad/rad]")
         ax.set_ylabel("φ0' [rad/rad]")
-        ax.set_title(f"K = {K:g}")
+        ax.set_title(f"K = {g[0]:g}" + (f", e = {g[1]:g}" if by_eccentricity else ""))
         ax.legend(fontsize=7, loc="upper right")
-    for ax in axes.ravel()[len(Ks):]:
+    for ax in axes.ravel()[len(groups):]:
         ax.set_visible(False)
     if title:
         fig.suptitle(title)

@@ -31,8 +31,9 @@ distinct (the Jordan-form case of the companion paper is not implemented).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -81,7 +82,7 @@ def linearize(params: LibrationParams, law: ControlLaw | None = None) -> LinearM
         raise ValueError(f"e={params.e!r}: the linearisation needs a circular orbit (e = 0)")
     law = NoControl() if law is None else law
     if not isinstance(law, (NoControl, Proportional, PD)):
-        raise ValueError(f"law must be NoControl, Proportional or PD, got {law!r}")
+        raise ValueError(f"law must be NoControl, Proportional or PD, got {law!r}")  # noqa: TRY004
     p = params.as_array()
     c = law.as_array()
     psi_e = equilibrium_pitch(0.0, p)

@@ -8,7 +8,11 @@ import numpy as np
 import pytest
 
 from gym_libration.butenin import (
-    compare_with_numerical, initial_constants, rates_corrected, rates_numerical, rates_printed,
+    compare_with_numerical,
+    initial_constants,
+    rates_corrected,
+    rates_numerical,
+    rates_printed,
     solution,
 )
 

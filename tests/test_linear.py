@@ -9,7 +9,11 @@ import pytest
 
 from gym_libration import PD, LibrationParams, Proportional
 from gym_libration.linear import (
-    best_damping_gains, closed_loop_eigenvalues, direct_eigenvalues, linearize, modified_eigen,
+    best_damping_gains,
+    closed_loop_eigenvalues,
+    direct_eigenvalues,
+    linearize,
+    modified_eigen,
 )
 
 

@@ -12,7 +12,7 @@ from gym_libration import LibrationParams
 from gym_libration.cli import main
 from gym_libration.stability import stability_map, stable_disturbances, sweep
 
-SMALL = dict(orbits=5, grid=(21, 11), n_rays=40)
+SMALL = {"orbits": 5, "grid": (21, 11), "n_rays": 40}
 
 
 @pytest.mark.parametrize("K", [1.0, 0.5])
@@ -65,7 +65,7 @@ def _masks(maps: list) -> list[np.ndarray]:
 
 def test_process_sweep_matches_serial() -> None:
     sets = [LibrationParams(K=1.0, e=0.05), LibrationParams(K=0.75, e=0.0)]
-    kw = dict(orbits=3, grid=(15, 9), n_rays=16)
+    kw = {"orbits": 3, "grid": (15, 9), "n_rays": 16}
     serial = sweep(sets, backend="serial", **kw)
     par = sweep(sets, backend="process", workers=2, **kw)
     for a, b in zip(serial, par):
@@ -77,7 +77,7 @@ def test_process_sweep_matches_serial() -> None:
 def test_ray_sweep_matches_serial() -> None:
     pytest.importorskip("ray")
     sets = [LibrationParams(K=1.0, e=0.05), LibrationParams(K=0.5, e=0.0)]
-    kw = dict(orbits=3, grid=(15, 9), n_rays=16)
+    kw = {"orbits": 3, "grid": (15, 9), "n_rays": 16}
     serial = sweep(sets, backend="serial", **kw)
     remote = sweep(sets, backend="ray", workers=2, **kw)
     for a, b in zip(serial, remote):

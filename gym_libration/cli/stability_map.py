@@ -13,7 +13,14 @@ import numpy as np
 
 from gym_libration.params import LibrationParams
 from gym_libration.stability import (
-    BACKENDS, DPHI_RANGE, DPSI_RANGE, GRID, StabilityMap, expected_work, stability_map, sweep,
+    BACKENDS,
+    DPHI_RANGE,
+    DPSI_RANGE,
+    GRID,
+    StabilityMap,
+    expected_work,
+    stability_map,
+    sweep,
 )
 
 
@@ -71,9 +78,9 @@ def run(args: argparse.Namespace) -> int:
 
     grid = _grid(args.grid)
     sets = [LibrationParams(K=k, e=e, B_fp=b) for k in args.K for e in args.e for b in args.Bfp]
-    kw = dict(orbits=args.orbits, grid=grid, dpsi_range=args.dpsi_range,
-              dphi_range=args.dphi_range, n_rays=args.rays, tol=args.tol, theta0=args.theta0,
-              step_deg=args.step_deg, method=args.method)
+    kw = {"orbits": args.orbits, "grid": grid, "dpsi_range": args.dpsi_range,
+              "dphi_range": args.dphi_range, "n_rays": args.rays, "tol": args.tol, "theta0": args.theta0,
+              "step_deg": args.step_deg, "method": args.method}
     if len(sets) == 1:
         with tqdm(total=expected_work(grid, args.dphi_range, args.rays), unit="traj",
                   disable=args.no_progress, leave=False) as bar:
