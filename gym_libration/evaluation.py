@@ -14,7 +14,9 @@ SPEC strings (:func:`make_policy`):
 * ``tuned-proportional``, ``tuned-pd``, ``paper-proportional``: gains read from
   ``gym_libration/data/tuned_gains.json`` (keys ``proportional``, ``pd``, ``paper``);
 * ``sb3:PATH``: a saved PPO or SAC model (``.zip``), normalised by ``vecnormalize.pkl`` next to
-  it when present;
+  it when present; a ``config.yml`` next to it (``agents/train.py``) is checked against the
+  observation layout and, for a residual agent, adds its base law
+  (:mod:`gym_libration.residual`);
 * any prefix added with :func:`register_policy` (e.g. ``optimal``).
 """
 
@@ -23,10 +25,11 @@ from __future__ import annotations
 import json
 import math
 import pickle
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable, Protocol, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -160,6 +163,7 @@ class SB3Policy:
                              f"the environment gives ({ob.OBS_DIM},)")
         self.model = model
         self.path = p
+        self.config = _model_config(p)
         self.normalizer = None
         vn = p.parent / "vecnormalize.pkl"
         if vn.is_file():
@@ -183,10 +187,32 @@ class SB3Policy:
         return f"SB3Policy({type(self.model).__name__}, {str(self.path)!r})"
 
 
+def _model_config(model_file: Path) -> dict[str, Any]:
+    """``config.yml`` beside a model (written by ``agents/train.py``), ``{}`` when absent;
+    ValueError when it records another observation layout than this package's."""
+    cfg = model_file.parent / "config.yml"
+    if not cfg.is_file():
+        return {}
+    import yaml
+
+    data = yaml.safe_load(cfg.read_text()) or {}
+    layout = data.get("observation")
+    if layout is not None and (layout.get("dim") != ob.OBS_DIM
+                               or list(layout.get("names", [])) != list(ob.NAMES)):
+        raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
+                         f"{layout}, this package produces {list(ob.NAMES)}; retrain it")
+    return data
+
+
 def _sb3(arg: str) -> Policy:
     if not arg:
         raise ValueError("policy 'sb3' needs a path: sb3:PATH")
-    return SB3Policy(arg)
+    pol = SB3Policy(arg)
+    if pol.config.get("residual"):  # a residual agent: tuned law + learned correction
+        from .residual import ResidualPolicy
+
+        return ResidualPolicy.from_config(pol, pol.config)
+    return pol
 
 
 def _none(arg: str) -> Policy:

@@ -99,7 +99,7 @@ def _number(name: str, v: Any, lo: float, hi: float, lo_open: bool = False,
 
 def _validate(s: Scenario) -> None:
     """Check every field (ValueError naming the field and its allowed range)."""
-    set_ = lambda k, v: object.__setattr__(s, k, v)  # noqa: E731 (frozen dataclass)
+    set_ = lambda k, v: object.__setattr__(s, k, v)
     if not isinstance(s.name, str) or not s.name.strip():
         raise ValueError(f"field 'name' must be a non-empty string, got {s.name!r}")
     set_("K", _number("K", s.K, 0.0, 1.0, lo_open=True))

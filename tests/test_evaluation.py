@@ -12,7 +12,12 @@ from gym_libration import Proportional, simulate
 from gym_libration.cli import main
 from gym_libration.control import PDController, ProportionalController, ZeroController
 from gym_libration.evaluation import (
-    evaluate, make_policy, policy_prefixes, register_policy, rollout, tuned_gains,
+    evaluate,
+    make_policy,
+    policy_prefixes,
+    register_policy,
+    rollout,
+    tuned_gains,
 )
 from gym_libration.metrics import damping_metrics
 from gym_libration.scenarios import Scenario, load_scenarios

@@ -7,7 +7,10 @@ import pytest
 
 from gym_libration.dynamics import equilibrium_pitch_array
 from gym_libration.metrics import (
-    control_effort, damping_metrics, damping_time, residual_amplitude,
+    control_effort,
+    damping_metrics,
+    damping_time,
+    residual_amplitude,
 )
 from gym_libration.params import LibrationParams
 

@@ -26,7 +26,7 @@ def test_shipped_suites_follow_the_issue_distribution():
     assert sum(s.e == 0 for s in std) >= 5 and sum(s.e > 0 for s in std) >= 25
     assert any(abs(s.dpsi0) >= 1.5 and abs(s.dphi0) >= 1.5 for s in std)  # hard cases
     # disjoint: no shared name and no shared parameter/initial-state tuple
-    key = lambda s: (s.K, s.e, s.B_fp, s.theta0, s.psi0, s.dpsi0, s.phi0, s.dphi0)  # noqa: E731
+    key = lambda s: (s.K, s.e, s.B_fp, s.theta0, s.psi0, s.dpsi0, s.phi0, s.dphi0)
     assert not {s.name for s in std} & {s.name for s in val}
     assert not {key(s) for s in std} & {key(s) for s in val}
 

@@ -31,7 +31,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     return p
 
 
-def _progress(enabled: bool):  # noqa: ANN202 (returns a callback and its closer)
+def _progress(enabled: bool):
     if not enabled:
         return None, lambda: None
     try:
@@ -56,7 +56,7 @@ def _table(result: dict) -> str:
             f"{'res_phi':>8s} {'effort':>8s} {'return':>9s}"]
     for r in result["scenarios"]:
         rows.append(f"{r['name'][:32]:32s} {_fmt(r['damping_time_orbits']):>9s} "
-                    f"{str(r['tumbled']):>7s} {_fmt(r['residual_psi'], '.4f'):>8s} "
+                    f"{r['tumbled']!s:>7s} {_fmt(r['residual_psi'], '.4f'):>8s} "
                     f"{_fmt(r['residual_phi'], '.4f'):>8s} {r['control_effort']:8.3f} "
                     f"{r['return']:9.3f}")
     s = result["summary"]

@@ -9,11 +9,11 @@ with ``seed + i`` equals a single env seeded with ``seed + i``, as in ``SyncVect
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
-
 from gymnasium import spaces
 
 from .. import observation as ob
@@ -105,7 +105,7 @@ class EnvConfig:
               lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
               disturbance: float = D.DISTURBANCE, randomize: bool | Mapping = False,
               w_angle: float = 1.0, w_rate: float = 1.0, huber_delta: float = 0.02,
-              action_cost: float = 0.01, tumble_penalty: float = 20.0) -> "EnvConfig":
+              action_cost: float = 0.01, tumble_penalty: float = 20.0) -> EnvConfig:
         """Validate the environment keywords (ValueError naming the field and its range)."""
         params = LibrationParams(
             K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km,

@@ -17,8 +17,18 @@ from ..params import LibrationParams
 from ..propagate import AXIS_NAMES
 from .config import EnvConfig, observation_space
 from .step import (
-    N_OUT, O_AXIS, O_PSI_E, O_R_ACTION, O_R_STATE, O_R_TUMBLE, O_SIGN, O_TAU1, O_TAU2, O_U1,
-    O_U2, step_member,
+    N_OUT,
+    O_AXIS,
+    O_PSI_E,
+    O_R_ACTION,
+    O_R_STATE,
+    O_R_TUMBLE,
+    O_SIGN,
+    O_TAU1,
+    O_TAU2,
+    O_U1,
+    O_U2,
+    step_member,
 )
 
 

@@ -8,7 +8,8 @@ truncation), so the adapter runs :class:`~gym_libration.envs.vector.LibrationVec
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium.vector import AutoresetMode

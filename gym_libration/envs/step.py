@@ -22,6 +22,7 @@ residual still pays, unlike a quadratic whose gradient vanishes in the damping b
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from numba import njit, prange
@@ -30,6 +31,12 @@ from ..observation import DEV_PSI, DPHI, DPSI, PHI, observe
 from ..orbit import b_fe_ratio, lift
 from ..params import P_LIFT, P_TAU1, P_TAU2
 from ..propagate import AXIS_NONE, AXIS_PITCH, AXIS_ROLL, HALF_PI, rk4_step
+
+# numba's OpenMP workers spin-wait between parallel regions by default; the vector env enters
+# one region per step, and on a loaded or shared machine (2 cores here) the spinning threads
+# starve the working ones (measured 1.2 ms instead of 19.6 ms per N = 1024 step under load).
+# libgomp reads this when the first parallel region starts; a user's own setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 #: Reward-weight vector layout: angle weight, rate weight, pseudo-Huber knee, action cost,
 #: tumble penalty.

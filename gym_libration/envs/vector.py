@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -17,7 +18,16 @@ from ..params import N_PARAMS, LibrationParams
 from . import defaults as D
 from .config import RESET_OPTIONS, EnvConfig, observation_space
 from .step import (
-    N_OUT, O_AXIS, O_PSI_E, O_R_ACTION, O_R_STATE, O_R_TUMBLE, O_TAU1, O_TAU2, O_U1, O_U2,
+    N_OUT,
+    O_AXIS,
+    O_PSI_E,
+    O_R_ACTION,
+    O_R_STATE,
+    O_R_TUMBLE,
+    O_TAU1,
+    O_TAU2,
+    O_U1,
+    O_U2,
     step_batch,
 )
 
