@@ -218,6 +218,22 @@ def test_proportional_through_the_env_reproduces_simulate():
     np.testing.assert_allclose(xs32, ref.states, rtol=0, atol=1e-4)
 
 
+def test_proportional_through_the_env_reproduces_the_simulate_cli(tmp_path):
+    from gym_libration.cli import main
+
+    csv = tmp_path / "traj.csv"
+    assert main(["simulate", "--K", "0.7", "--e", "0.08", "--Bfp", "0.2", "--controller",
+                 "proportional", "--mu1", "2.5", "--mu2", "1.5", "--psi0", "equilibrium",
+                 "--dpsi0", "1.0", "--dphi0", "1.4", "--orbits", "3", "--step-deg", "3",
+                 "--csv", str(csv)]) == 0
+    ref = np.loadtxt(csv, delimiter=",", skiprows=1)[:, 1:5]
+    p = LibrationParams(K=0.7, e=0.08, B_fp=0.2)
+    pol = ProportionalController(2.5, 1.5)
+    xs = _env_trajectory(p, [equilibrium_pitch(0.0, p.as_array()), 1.0, 0.0, 1.4], 3,
+                         lambda u, obs: pol.predict(obs)[0])
+    np.testing.assert_allclose(xs, ref, rtol=0, atol=1e-4)
+
+
 @pytest.mark.parametrize("K, B_fp", [(1.0, 0.05), (0.9, 0.1), (0.5, 0.3)])
 def test_paper_claim_proportional_gain_damps_worst_disturbance_within_three_orbits(K, B_fp):
     # Modi & Shrivastava: tau_max = 2, circular orbit, psi0' = phi0' = 2.0: "limited to three orbits"
