@@ -8,7 +8,7 @@
 #   eval_freq    env steps between validation-suite evaluations (median damping time)
 Libration-v0:
   n_envs: 16
-  n_timesteps: !!float 1e6
+  n_timesteps: !!float 3e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
   n_steps: 256
@@ -21,8 +21,9 @@ Libration-v0:
   clip_range: 0.2
   max_grad_norm: 0.5
   vf_coef: 0.5
-  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  policy_kwargs: "dict(log_std_init=-1.5, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   env_kwargs: "dict(randomize=True)"
-  residual: null
-  residual_scale: 1.0
-  eval_freq: 100000
+  residual: tuned-pd
+  residual_scale: 0.5
+  residual_gate: 0.1
+  eval_freq: 25000

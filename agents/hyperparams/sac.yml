@@ -4,21 +4,22 @@
 # Keys outside the zoo's vocabulary are read only by agents.train (see ppo.yml).
 Libration-v0:
   n_envs: 16
-  n_timesteps: !!float 5e5
+  n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 1e-3
   buffer_size: 300000
   batch_size: 512
-  learning_starts: 10000
+  learning_starts: 5000
   train_freq: 1
   gradient_steps: 2
-  gamma: 0.99
+  gamma: 0.98
   tau: 0.01
   ent_coef: 'auto'
   use_sde: False
   policy_kwargs: "dict(net_arch=[64, 64])"
   env_kwargs: "dict(randomize=True)"
-  residual: null
-  residual_scale: 1.0
-  eval_freq: 100000
+  residual: tuned-pd
+  residual_scale: 0.5
+  residual_gate: 0.1
+  eval_freq: 10000

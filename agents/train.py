@@ -1,0 +1,331 @@
+"""Train a PPO or SAC agent on ``Libration-v0`` (native vector env through the SB3 adapter).
+
+Usage (from the repository root, after ``pip install -e ".[train]"``)::
+
+    python -m agents.train --algo ppo --env Libration-v0 --timesteps 1000000 --seed 0 --out runs/ppo-0
+    python -m agents.train --algo sac ... --resume runs/sac-0/checkpoints/rl_model_200000_steps.zip
+
+Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, keyed by
+env id). Training uses domain randomization over the standard suite's parameter ranges (the
+env's ``randomize=True``; the randomized parameters are in the observation), so one agent serves
+the whole suite. Output directory::
+
+    OUT/config.yml args.yml versions.yml   the run's configuration (algo, hyperparameters, seed,
+                                           observation layout, residual base and gains, versions)
+    OUT/best/    model.zip + vecnormalize.pkl + the three files + evaluation.json:
+                 the model with the lowest median damping time on the VALIDATION suite
+    OUT/final/   the model at the end of training (same files)
+    OUT/checkpoints/  periodic checkpoints (model, VecNormalize statistics, SAC replay buffer)
+    OUT/tb/      TensorBoard logs;  OUT/monitor.csv  episode returns and lengths;
+    OUT/evaluations.csv  the validation history (timesteps, median damping time, tumbles, ...)
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import platform
+import re
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from gym_libration.envs import defaults as D
+
+from gym_libration.residual import base_controller
+
+from .residual import ResidualActionVecEnv, tuned_gains
+from .trained_agent import (
+    CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, live_policy, observation_layout,
+)
+from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
+
+ENV_IDS = ("Libration-v0", "LibrationCircular-v0")
+#: Scenario suite the evaluation callback selects the best model on (never the standard suite).
+SELECTION_SUITE = "validation"
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and of the packages a saved model depends on."""
+    import gymnasium
+    import numba
+    import stable_baselines3
+    import torch
+
+    import gym_libration
+
+    versions = {"python": platform.python_version(), "gym_libration": gym_libration.__version__,
+                "stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__,
+                "gymnasium": gymnasium.__version__, "numpy": np.__version__,
+                "numba": numba.__version__}
+    return {k: str(v) for k, v in versions.items()}
+
+
+def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]) -> Any:
+    """The native vector env of ``env_id`` with ``n_envs`` members as an SB3 ``VecEnv``
+    (member ``i`` seeded with ``seed + i``); ``LibrationCircular-v0`` fixes ``e = 0``."""
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+
+    if env_id not in ENV_IDS:
+        raise ValueError(f"env={env_id!r} is not supported; allowed: {list(ENV_IDS)}")
+    kw = dict(env_kwargs)
+    if env_id == "LibrationCircular-v0":
+        kw["e"] = 0.0
+        if isinstance(kw.get("randomize"), bool) and kw["randomize"]:
+            kw["randomize"] = {k: v for k, v in D.RANDOMIZE_RANGES.items() if k != "e"}
+    venv = LibrationSB3VecEnv(n_envs, **kw)
+    venv.seed(seed)
+    return venv
+
+
+def validation_summary(policy: Any, scenarios: Any) -> dict[str, Any]:
+    """The evaluation's summary of ``policy`` on ``scenarios`` (median damping time, ...)."""
+    from gym_libration.evaluation import evaluate
+
+    return evaluate(policy, scenarios)["summary"]
+
+
+def _selection_key(summary: dict[str, Any]) -> tuple[float, float]:
+    """Lower is better: (median damping time [orbits], −settled fraction); null is inf."""
+    med = summary.get("median_damping_time_orbits")
+    return (math.inf if med is None else float(med), -float(summary.get("settled_fraction", 0)))
+
+
+def _write_model_dir(folder: Path, model: Any, venv_norm: Any, meta: dict[str, dict]) -> None:
+    """Save ``model.zip`` (+ ``vecnormalize.pkl``) and the run's yml files into ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    model.save(folder / MODEL_FILE)
+    if venv_norm is not None:
+        venv_norm.save(str(folder / VECNORMALIZE_FILE))
+    for name, data in meta.items():
+        (folder / name).write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+class _ValidationCallback:
+    """Factory of the SB3 callback (imported lazily so ``--help`` needs no torch)."""
+
+    @staticmethod
+    def build(out: Path, config: dict, meta: dict, eval_freq: int, n_envs: int) -> Any:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        from gym_libration.scenarios import load_scenarios
+
+        scenarios = load_scenarios(SELECTION_SUITE)
+
+        class ValidationCallback(BaseCallback):
+            """At the start and every ``eval_freq`` env steps: evaluate on the validation suite;
+            keep the best model trained for at least ``eval_freq`` steps."""
+
+            def __init__(self) -> None:
+                super().__init__()
+                self.best: tuple[float, float] = (math.inf, math.inf)
+                self.last = -eval_freq
+                self.history = out / "evaluations.csv"
+
+            def _on_training_start(self) -> None:
+                self.last = self.num_timesteps - eval_freq  # evaluate the initial model too
+                if not self.history.exists():
+                    self.history.write_text("timesteps,median_damping_time_orbits,"
+                                            "settled_fraction,tumbles,wall_s\n")
+                best_json = out / "best" / "evaluation.json"
+                if best_json.is_file():  # resumed run: keep the best so far
+                    self.best = _selection_key(json.loads(best_json.read_text())["summary"])
+
+            def _on_step(self) -> bool:
+                if self.num_timesteps - self.last >= eval_freq:
+                    self.last = self.num_timesteps
+                    self.evaluate()
+                return True
+
+            def _on_training_end(self) -> None:
+                if self.num_timesteps != self.last:
+                    self.evaluate()
+
+            def evaluate(self) -> None:
+                norm = self.model.get_vec_normalize_env()
+                policy = live_policy(self.model, norm, config)
+                s = validation_summary(policy, scenarios)
+                key = _selection_key(s)
+                self.logger.record("eval/median_damping_time_orbits",
+                                   key[0] if math.isfinite(key[0]) else float("nan"))
+                self.logger.record("eval/settled_fraction", s["settled_fraction"])
+                self.logger.record("eval/tumbles", s["tumbles"])
+                with self.history.open("a", newline="") as fh:
+                    csv.writer(fh).writerow([self.num_timesteps, s["median_damping_time_orbits"],
+                                             s["settled_fraction"], s["tumbles"],
+                                             round(time.perf_counter() - T0, 1)])
+                # The untrained model (the base law itself for a residual agent) is logged
+                # as the reference but never selected.
+                if self.num_timesteps >= eval_freq and key < self.best:
+                    self.best = key
+                    _write_model_dir(out / "best", self.model, norm, meta)
+                    (out / "best" / "evaluation.json").write_text(json.dumps(
+                        {"suite": SELECTION_SUITE, "timesteps": self.num_timesteps,
+                         "summary": s}, indent=2) + "\n")
+
+        return ValidationCallback()
+
+
+T0 = time.perf_counter()
+
+
+def checkpoint_sibling(checkpoint: Path, kind: str) -> Path:
+    """The ``kind`` file (``"vecnormalize"`` or ``"replay_buffer"``) that SB3's
+    ``CheckpointCallback`` writes beside ``checkpoint`` (``<prefix>_<N>_steps.zip``)."""
+    m = re.fullmatch(r"(.*)_(\d+)_steps\.zip", checkpoint.name)
+    if not m:
+        raise ValueError(f"resume checkpoint {str(checkpoint)!r} is not named "
+                         f"'<prefix>_<N>_steps.zip' (as CheckpointCallback writes them)")
+    return checkpoint.with_name(f"{m.group(1)}_{kind}_{m.group(2)}_steps.pkl")
+
+
+def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
+          resume: Path | None = None, hyperparams: Path | None = None, threads: int = 1,
+          progress_bar: bool = True, eval_freq: int | None = None,
+          checkpoint_freq: int | None = None, argv: dict | None = None) -> Path:
+    """Train one agent; return the directory of the best model (``OUT/best``).
+
+    :param algo: ``"ppo"`` or ``"sac"``. :param env_id: ``"Libration-v0"`` (or the circular one).
+    :param timesteps: total env steps (a resumed run continues up to this total).
+    :param seed: seed of the networks, the env draws and the replay sampling.
+    :param out: output directory. :param resume: a checkpoint ``.zip`` to continue from.
+    :param hyperparams: a YAML file instead of ``agents/hyperparams/<algo>.yml``.
+    :param threads: torch and numba CPU threads (1 is fastest for these small batches). :param eval_freq: env steps between validations
+        (default from the hyperparameters). :param checkpoint_freq: env steps between checkpoints
+        (default: 4 per run).
+    """
+    import numba
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    global T0
+    T0 = time.perf_counter()
+    algo = check_algo(algo)
+    if env_id not in ENV_IDS:
+        raise ValueError(f"env={env_id!r} is not supported; allowed: {list(ENV_IDS)}")
+    if timesteps < 1:
+        raise ValueError(f"timesteps={timesteps!r} must be a whole number in [1, inf)")
+    if threads < 1:
+        raise ValueError(f"threads={threads!r} must be a whole number in [1, inf)")
+    if resume is not None and not Path(resume).is_file():
+        raise FileNotFoundError(f"resume checkpoint {str(resume)!r} not found")
+    torch.set_num_threads(threads)
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    set_random_seed(seed)
+    hp_raw = load_hyperparams(algo, env_id, hyperparams)
+    script, kwargs = split_hyperparams(hp_raw)
+    n_envs = int(script["n_envs"] or 1)
+    eval_freq = int(eval_freq or script["eval_freq"] or 50_000)
+    checkpoint_freq = int(checkpoint_freq or max(timesteps // 4, 1))
+    residual = script["residual"]
+    config = {
+        "algo": algo, "env_id": env_id, "seed": seed, "timesteps": timesteps,
+        "hyperparams": hp_raw, "env_kwargs": script["env_kwargs"],
+        "normalize": script["normalize"] or False, "observation": observation_layout(),
+        "residual": residual,
+        "residual_gains": tuned_gains(residual) if residual else None,
+        "residual_scale": float(script["residual_scale"] or 1.0),
+        "residual_gate": float(script["residual_gate"] or 0.0),
+        "selection": f"lowest median damping time on the '{SELECTION_SUITE}' suite",
+    }
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {CONFIG_FILE: config, "args.yml": argv or {}, "versions.yml": package_versions()}
+    for name, data in meta.items():
+        (out / name).write_text(yaml.safe_dump(data, sort_keys=False))
+
+    venv = make_vec_env(env_id, n_envs, seed, script["env_kwargs"])
+    venv = VecMonitor(venv, filename=str(out / "monitor.csv"))
+    if residual:
+        venv = ResidualActionVecEnv(venv, base_controller(residual, config["residual_gains"]),
+                                    config["residual_scale"], config["residual_gate"])
+    norm = script["normalize"]
+    if resume is not None and norm:
+        vn_file = checkpoint_sibling(Path(resume), "vecnormalize")
+        if not vn_file.is_file():
+            raise FileNotFoundError(f"resume: {vn_file} (the checkpoint's VecNormalize "
+                                    f"statistics) not found")
+        venv = VecNormalize.load(str(vn_file), venv)
+        venv.training = True
+    elif norm:
+        venv = VecNormalize(venv, **(norm if isinstance(norm, dict) else {}))
+    cls = {"ppo": PPO, "sac": SAC}[algo]
+    if resume is not None:
+        model = cls.load(resume, env=venv, device="cpu", tensorboard_log=str(out / "tb"))
+        buf = checkpoint_sibling(Path(resume), "replay_buffer")
+        if algo == "sac" and buf.is_file():
+            model.load_replay_buffer(buf)
+    else:
+        model = cls(script["policy"], venv, seed=seed, device="cpu", verbose=0,
+                    tensorboard_log=str(out / "tb"), **kwargs)
+    callbacks = CallbackList([
+        CheckpointCallback(max(checkpoint_freq // n_envs, 1), str(out / "checkpoints"),
+                           save_vecnormalize=bool(norm), save_replay_buffer=algo == "sac"),
+        _ValidationCallback.build(out, config, meta, eval_freq, n_envs),
+    ])
+    remaining = timesteps - model.num_timesteps
+    if remaining > 0:
+        model.learn(remaining, callback=callbacks, progress_bar=progress_bar,
+                    reset_num_timesteps=resume is None, tb_log_name=algo)
+    wall = time.perf_counter() - T0
+    final_norm = model.get_vec_normalize_env()
+    meta["versions.yml"]["train_wall_s"] = round(wall, 1)
+    _write_model_dir(out / "final", model, final_norm, meta)
+    if not (out / "best" / MODEL_FILE).is_file():  # no validation ran (tiny run)
+        shutil.copytree(out / "final", out / "best", dirs_exist_ok=True)
+    venv.close()
+    return out / "best"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line options of ``python -m agents.train``."""
+    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", required=True, help=f"one of {list(ALGOS)}")
+    p.add_argument("--env", default="Libration-v0", help=f"one of {list(ENV_IDS)}")
+    p.add_argument("--timesteps", type=int, default=None,
+                   help="total env steps (default: n_timesteps of the hyperparameters)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--resume", type=Path, default=None, help="checkpoint .zip to continue from")
+    p.add_argument("--hyperparams", type=Path, default=None,
+                   help="YAML file instead of agents/hyperparams/<algo>.yml")
+    p.add_argument("--eval-freq", type=int, default=None, help="env steps between validations")
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``python -m agents.train``."""
+    args = build_parser().parse_args(argv)
+    try:
+        algo = check_algo(args.algo)
+        timesteps = args.timesteps
+        if timesteps is None:
+            timesteps = int(float(load_hyperparams(algo, args.env, args.hyperparams)
+                                  ["n_timesteps"]))
+        best = train(algo, args.env, timesteps, args.seed, args.out, resume=args.resume,
+                     hyperparams=args.hyperparams, threads=args.threads,
+                     progress_bar=not args.no_progress, eval_freq=args.eval_freq,
+                     argv={k: (str(v) if isinstance(v, Path) else v)
+                           for k, v in vars(args).items()} | {"timesteps": timesteps})
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"agents.train: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"best model: {best}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

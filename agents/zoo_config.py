@@ -1,0 +1,77 @@
+"""Hyperparameters in rl-baselines3-zoo format (``agents/hyperparams/<algo>.yml``, keyed by env id).
+
+The zoo stores ``policy_kwargs``, ``normalize`` and ``env_kwargs`` as Python-expression strings
+(``"dict(net_arch=[64, 64])"``); :func:`parse_expression` evaluates them with only ``dict``,
+``nn`` (``torch.nn``) and literals in scope. Keys outside the zoo's vocabulary, read only by
+:mod:`agents.train`: ``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``,
+``eval_freq``.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from gym_libration.residual import BASES
+
+#: Algorithms with a hyperparameter file.
+ALGOS = ("ppo", "sac")
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+#: Keys handled by the training script itself (everything else goes to the SB3 constructor).
+SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "residual",
+               "residual_scale", "residual_gate", "eval_freq")
+
+
+def check_algo(algo: str) -> str:
+    """``algo`` lower-cased, or ValueError naming the allowed algorithms."""
+    a = str(algo).lower()
+    if a not in ALGOS:
+        raise ValueError(f"algo={algo!r} is not supported; allowed: {list(ALGOS)}")
+    return a
+
+
+def parse_expression(text: Any) -> Any:
+    """Evaluate a zoo expression string (``dict(...)``, ``nn.Tanh``, literals); other values
+    pass through unchanged."""
+    if not isinstance(text, str):
+        return text
+    import torch.nn as nn
+
+    try:
+        return eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn, "True": True,
+                                                 "False": False, "None": None})
+    except Exception as exc:  # noqa: BLE001 (report any malformed expression the same way)
+        raise ValueError(f"cannot evaluate hyperparameter expression {text!r}: {exc}") from None
+
+
+def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
+    """The raw (unevaluated) hyperparameters of ``env_id`` in ``<algo>.yml``.
+
+    :param path: an explicit YAML file instead of ``agents/hyperparams/<algo>.yml``.
+    """
+    algo = check_algo(algo)
+    path = Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
+    if not path.is_file():
+        raise FileNotFoundError(f"hyperparameter file {str(path)!r} not found")
+    data = yaml.safe_load(path.read_text()) or {}
+    if env_id not in data:
+        raise ValueError(f"{path.name} has no entry for env {env_id!r}; entries: {sorted(data)}")
+    hp = copy.deepcopy(data[env_id])
+    residual = hp.get("residual")
+    if residual is not None and residual not in BASES:
+        raise ValueError(f"residual={residual!r} must be null or one of {list(BASES)}")
+    return hp
+
+
+def split_hyperparams(hp: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(script, algo_kwargs)``: the script's keys (evaluated) and the SB3 constructor kwargs."""
+    script = {k: hp.get(k) for k in SCRIPT_KEYS}
+    script["normalize"] = parse_expression(script["normalize"]) or False
+    script["env_kwargs"] = parse_expression(script["env_kwargs"]) or {}
+    kwargs = {k: v for k, v in hp.items() if k not in SCRIPT_KEYS}
+    if "policy_kwargs" in kwargs:
+        kwargs["policy_kwargs"] = parse_expression(kwargs["policy_kwargs"])
+    return script, kwargs
