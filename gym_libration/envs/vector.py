@@ -201,7 +201,8 @@ class LibrationVectorEnv(VectorEnv):
         step_batch(self._theta0 + self._steps * self._h, self._X, self._P, A, self._h, self._rw,
                    skip, self._obs, self._out)
         self._steps += 1
-        self._last_action[:] = np.clip(A, -1.0, 1.0)
+        if self.render_mode is not None:
+            self._last_action[:] = np.clip(A, -1.0, 1.0)
         out = self._out
         terminated = out[:, O_AXIS] != 0.0
         truncated = self._steps >= self.max_episode_steps
