@@ -11,7 +11,7 @@ import importlib
 import sys
 
 #: Subcommand modules, in the order ``--help`` shows them.
-COMMANDS = ["simulate", "stability_map", "periodic", "evaluate"]
+COMMANDS = ["simulate", "stability_map", "periodic", "evaluate", "demo"]
 
 
 class CliError(Exception):

@@ -1,0 +1,208 @@
+"""Side-by-side comparison of several policies on one suite (``libration demo``).
+
+Every policy goes through :func:`gym_libration.evaluation.rollout` (the same vector env,
+dynamics, control interval and horizon) and :func:`~gym_libration.evaluation.summarize` (the
+damping metrics of :mod:`gym_libration.metrics`). :func:`compare` adds per-policy aggregates
+and the check of the learned agents against the targets of the agents issue; :func:`plot`
+draws damping time per scenario per policy and the responses of one hard scenario overlaid.
+
+Aggregates of one policy over the suite:
+
+* ``median_damping_time_orbits``: median over all scenarios, an unsettled one counting as
+  ``inf`` (JSON null when the median itself is infinite);
+* ``settled_fraction``, ``tumbles``;
+* ``median_residual_psi`` / ``median_residual_phi`` [rad]: medians of the residual amplitudes
+  over the scenarios the policy did not tumble in;
+* ``median_control_effort`` [-]: median of ``∫(|u1| + |u2|) dθ`` over all scenarios.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from .evaluation import Rollout, make_policy, rollout, summarize
+from .scenarios import Scenario
+
+#: Targets of the learned agents (agents issue), checked by :func:`target_check`.
+TARGET_VS_PROPORTIONAL = 0.6
+TARGET_VS_PD = 0.9
+TARGET_RESIDUAL_MARGIN = 0.005
+
+
+def _median(values: Sequence[float | None]) -> float | None:
+    """Median with ``None`` read as ``inf``; ``None`` when the median is infinite or empty."""
+    a = np.array([math.inf if v is None else float(v) for v in values])
+    if a.size == 0:
+        return None
+    m = float(np.median(a))
+    return m if math.isfinite(m) else None
+
+
+def aggregate(result: dict[str, Any]) -> dict[str, Any]:
+    """The module's aggregates of one :func:`~gym_libration.evaluation.summarize` result."""
+    rows = result["scenarios"]
+    alive = [r for r in rows if not r["tumbled"]]
+    s = result["summary"]
+    return {
+        "median_damping_time_orbits": s["median_damping_time_orbits"],
+        "settled_fraction": s["settled_fraction"],
+        "tumbles": s["tumbles"],
+        "median_residual_psi": _median([r["residual_psi"] for r in alive]),
+        "median_residual_phi": _median([r["residual_phi"] for r in alive]),
+        "median_control_effort": _median([r["control_effort"] for r in rows]),
+        "n_scenarios": s["n_scenarios"],
+    }
+
+
+def _inf(v: float | None) -> float:
+    return math.inf if v is None else float(v)
+
+
+def target_check(agg: dict[str, dict[str, Any]], learned: Sequence[str],
+                 proportional: str, pd: str, baselines: Sequence[str]) -> dict[str, Any]:
+    """Each learned policy against the targets (standard suite, 10-orbit horizon):
+
+    median damping time ``≤ 0.6 ×`` tuned proportional and ``≤ 0.9 ×`` tuned PD; no more tumbles
+    than the best baseline (the baseline with the lowest median damping time); residual
+    amplitude (the larger of the two medians) no worse than the best baseline's ``+ 0.005`` rad.
+    """
+    best = min(baselines, key=lambda b: _inf(agg[b]["median_damping_time_orbits"]))
+    res_best = max(_inf(agg[best]["median_residual_psi"]), _inf(agg[best]["median_residual_phi"]))
+    out: dict[str, Any] = {"best_baseline": best}
+    for name in learned:
+        a = agg[name]
+        med = _inf(a["median_damping_time_orbits"])
+        res = max(_inf(a["median_residual_psi"]), _inf(a["median_residual_phi"]))
+        p = _inf(agg[proportional]["median_damping_time_orbits"])
+        d = _inf(agg[pd]["median_damping_time_orbits"])
+        checks = {
+            "ratio_vs_tuned_proportional": med / p if math.isfinite(p) else None,
+            "ratio_vs_tuned_pd": med / d if math.isfinite(d) else None,
+        }
+        checks["meets_proportional_target"] = bool(med <= TARGET_VS_PROPORTIONAL * p)
+        checks["meets_pd_target"] = bool(med <= TARGET_VS_PD * d)
+        checks["meets_tumble_target"] = bool(a["tumbles"] <= agg[best]["tumbles"])
+        checks["meets_residual_target"] = bool(res <= res_best + TARGET_RESIDUAL_MARGIN)
+        checks["meets_all"] = all(v for k, v in checks.items() if k.startswith("meets_"))
+        for k in ("ratio_vs_tuned_proportional", "ratio_vs_tuned_pd"):
+            v = checks[k]
+            checks[k] = v if v is not None and math.isfinite(v) else None
+        out[name] = checks
+    return out
+
+
+def compare(policies: dict[str, Any], scenarios: Sequence[Scenario],
+            horizon_orbits: float | None = None) -> tuple[dict[str, Any], dict[str, Rollout]]:
+    """Evaluate every policy (name → SPEC string or policy object) on ``scenarios``.
+
+    :returns: ``(result, rollouts)``: ``result = {"policies": {name: {"spec", "aggregate",
+        "evaluation"}}}`` (``evaluation`` is the JSON of :func:`summarize`) and the rollouts by
+        name (for :func:`plot`).
+    """
+    if not policies:
+        raise ValueError("compare needs at least one policy")
+    result: dict[str, Any] = {"policies": {}}
+    rollouts: dict[str, Rollout] = {}
+    for name, spec in policies.items():
+        pol = make_policy(spec) if isinstance(spec, str) else spec
+        ro = rollout(pol, scenarios, horizon_orbits)
+        ev = summarize(ro, spec if isinstance(spec, str) else repr(pol), horizon_orbits)
+        rollouts[name] = ro
+        result["policies"][name] = {"spec": spec if isinstance(spec, str) else repr(pol),
+                                    "aggregate": aggregate(ev), "evaluation": ev}
+    return result, rollouts
+
+
+def hard_scenario(result: dict[str, Any], scenarios: Sequence[Scenario]) -> int:
+    """Index of the scenario whose responses :func:`plot` overlays: among the ``hard`` ones
+    (all when none is named so), the one most policies settle, ties to the largest median
+    damping time over the policies that settle it."""
+    evs = [p["evaluation"]["scenarios"] for p in result["policies"].values()]
+    idx = [i for i, s in enumerate(scenarios) if "hard" in s.name] or list(range(len(scenarios)))
+
+    def key(i: int) -> tuple[int, float]:
+        times = [ev[i]["damping_time_orbits"] for ev in evs]
+        done = [t for t in times if t is not None]
+        return len(done), float(np.median(done)) if done else 0.0
+
+    return max(idx, key=key)
+
+
+def table(result: dict[str, Any]) -> str:
+    """The one table: a row per policy with the aggregates."""
+    head = (f"{'policy':20s} {'median damp [orb]':>17s} {'settled':>8s} {'tumbles':>8s} "
+            f"{'res psi [rad]':>13s} {'res phi [rad]':>13s} {'effort':>8s}")
+    lines = [head, "-" * len(head)]
+
+    def f(v: float | None, spec: str) -> str:
+        return "inf" if v is None else format(v, spec)
+
+    for name, p in result["policies"].items():
+        a = p["aggregate"]
+        lines.append(f"{name:20s} {f(a['median_damping_time_orbits'], '.3f'):>17s} "
+                     f"{100 * a['settled_fraction']:7.0f}% {a['tumbles']:>4d}/{a['n_scenarios']:<3d} "
+                     f"{f(a['median_residual_psi'], '.4f'):>13s} "
+                     f"{f(a['median_residual_phi'], '.4f'):>13s} "
+                     f"{f(a['median_control_effort'], '.2f'):>8s}")
+    return "\n".join(lines)
+
+
+def plot(result: dict[str, Any], rollouts: dict[str, Rollout], path: str,
+         hard: int | None = None) -> int:
+    """Draw (top) the damping time of every scenario for every policy, unsettled ones on the
+    'not settled' line, and (bottom) ``ψ − ψ_e`` and ``φ`` of one hard scenario for every policy
+    overlaid. Returns the index of the overlaid scenario."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .dynamics import equilibrium_pitch_array
+
+    names = list(result["policies"])
+    scs = rollouts[names[0]].scenarios
+    hard = hard_scenario(result, scs) if hard is None else hard
+    horizon = max(s.orbits for s in scs)
+    top = horizon + 0.6
+    fig = plt.figure(figsize=(12, 9))
+    gs = fig.add_gridspec(3, 1, height_ratios=[1.3, 1, 1])
+    ax0 = fig.add_subplot(gs[0])
+    x = np.arange(len(scs))
+    width = 0.8 / len(names)
+    for k, name in enumerate(names):
+        rows = result["policies"][name]["evaluation"]["scenarios"]
+        y = np.array([top if r["damping_time_orbits"] is None else r["damping_time_orbits"]
+                      for r in rows])
+        med = result["policies"][name]["aggregate"]["median_damping_time_orbits"]
+        label = f"{name} (median {'inf' if med is None else f'{med:.2f}'})"
+        ax0.bar(x + (k - (len(names) - 1) / 2) * width, y, width, label=label)
+    ax0.axhline(top, color="k", lw=0.5, ls=":")
+    ax0.text(len(scs) - 0.5, top, "not settled / tumbled", ha="right", va="bottom", fontsize=8)
+    ax0.set_xticks(x, [s.name for s in scs], rotation=90, fontsize=6)
+    ax0.set_ylabel("damping time [orbits]")
+    ax0.set_ylim(0, top + 0.6)
+    ax0.legend(fontsize=8, ncol=min(len(names), 3), loc="upper left")
+    ax0.set_title("Damping time per scenario (standard metric: tol 0.02 rad, rate tol 0.02)")
+    ax1 = fig.add_subplot(gs[1])
+    ax2 = fig.add_subplot(gs[2], sharex=ax1)
+    sc = scs[hard]
+    for name in names:
+        th, xs, _ = rollouts[name].member(hard)
+        orb = (th - th[0]) / (2 * math.pi)
+        psi_e = equilibrium_pitch_array(th, sc.params().as_array())
+        ax1.plot(orb, xs[:, 0] - psi_e, lw=1, label=name)
+        ax2.plot(orb, xs[:, 2], lw=1, label=name)
+    for ax, lab in ((ax1, r"$\psi - \psi_e$ [rad]"), (ax2, r"$\phi$ [rad]")):
+        ax.axhspan(-0.02, 0.02, color="0.88", zorder=0)
+        ax.set_ylabel(lab)
+    ax1.set_title(f"Responses on {sc.name} (K={sc.K:g}, e={sc.e:g}, B_fp={sc.B_fp:g}, "
+                  f"psi0'={sc.dpsi0:g}, phi0'={sc.dphi0:g})")
+    ax1.legend(fontsize=8, ncol=3)
+    ax2.set_xlabel("orbits from the disturbance")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return hard
