@@ -119,6 +119,29 @@ def test_sb3_models_load_with_their_normalization(tmp_path):
     assert a.shape == (2, 2)
 
 
+def test_sb3_residual_config_wraps_the_base_law(tmp_path):
+    import yaml
+
+    from gym_libration.residual import ResidualPolicy
+
+    path = _save_model(tmp_path, "Libration-v0", normalize=False)
+    gains = tuned_gains()["pd"]
+    (tmp_path / "config.yml").write_text(yaml.safe_dump({
+        "observation": {"dim": 12, "names": list(__import__("gym_libration").observation.NAMES)},
+        "residual": "tuned-pd", "residual_gains": gains, "residual_scale": 0.25,
+        "residual_gate": 0.0}))
+    pol = make_policy(f"sb3:{path}")
+    assert isinstance(pol, ResidualPolicy)
+    obs = np.tile(np.array([0.3, 0.5, -0.2, 0.1, 1, 0, 1, 2, 2, 0.9, 0.05, 0.1], np.float32), (3, 1))
+    base, _ = PDController(**gains).predict(obs)
+    learned, _ = pol.learned.predict(obs)
+    a, _ = pol.predict(obs)
+    np.testing.assert_allclose(a, np.clip(base + 0.25 * np.clip(learned, -1, 1), -1, 1), atol=1e-6)
+    (tmp_path / "config.yml").write_text(yaml.safe_dump({"observation": {"names": ["a", "b"]}}))
+    with pytest.raises(ValueError, match="observation layout"):  # another layout: retrain
+        make_policy(f"sb3:{path}")
+
+
 def test_sb3_model_of_another_env_is_rejected(tmp_path):
     path = _save_model(tmp_path, "Pendulum-v1", normalize=False)
     with pytest.raises(ValueError, match=r"shape \(3,\).*\(12,\)"):
