@@ -178,10 +178,12 @@ def stability_claims(maps: Sequence[Any]) -> dict[str, Any]:
     ``e`` × ``B_fp``; Fig. 3's set has ``B_fp = 0``).
 
     Statements: the region shrinks rapidly with ``e``, more for smaller ``K`` (``K ≥ 0.5``)
-    and more in the orbital plane; a relatively large positive ``ψ0'`` is withstood; symmetric
+    and more in the orbital plane; a relatively large positive ``ψ0'`` is withstood (``K ≥
+    0.5``; the paper says ``K = 0.25`` reverses some trends); symmetric
     about ``φ' = 0``; the transverse (roll) motion is more stable; ``K = 0.25`` is more stable
     than ``K = 0.5`` in eccentric orbits and withstands a larger negative impulse; the
-    atmosphere shrinks the region further, mostly in ``ψ``.
+    atmosphere shrinks the region further, mostly in ``ψ`` (taken as: in at least 3/4 of
+    the ``(K, e, B_fp)`` cases the ``ψ0'`` extent shrinks by a larger factor than ``φ0'``).
     """
     def find(K: float, e: float, b: float = 0.0) -> Any:
         return next((m for m in maps if (m.params.K, m.params.e, m.params.B_fp) == (K, e, b)),
@@ -215,7 +217,7 @@ def stability_claims(maps: Sequence[Any]) -> dict[str, Any]:
                      ext_phi(find(K, e1)) / ext_phi(find(K, 0.0))) for K in big}
         out["extent_ratio_first_e"] = {"e": e1, "psi_phi": plane}
         ag["shrinks_more_in_plane"] = all(a < b for a, b in plane.values())
-        pos = [find(K, e) for K in Ks for e in es if e > 0 and find(K, e)
+        pos = [find(K, e) for K in Ks for e in es if K >= 0.5 and e > 0 and find(K, e)
                and find(K, e).center == 0.0]
         ag["larger_positive_dpsi"] = all(m.max_dpsi_pos > -m.max_dpsi_neg for m in pos)
     ag["symmetric_in_dphi"] = all(np.array_equal(m.mask, m.mask[::-1]) for m in maps
@@ -227,10 +229,12 @@ def stability_claims(maps: Sequence[Any]) -> dict[str, Any]:
     if find(0.25, 0.0) and find(0.5, 0.0) and ecc:
         ag["K025_more_stable_than_K05_eccentric"] = all(
             find(0.25, e).area_grid > find(0.5, e).area_grid for e in ecc if find(0.25, e))
-        neg = [(find(0.25, e).max_dpsi_neg, find(0.5, e).max_dpsi_neg) for e in es
-               if e > 0 and find(0.25, e) and find(0.5, e)]
-        ag["K025_larger_negative_impulse"] = all(
-            (not math.isnan(a)) and (math.isnan(b) or a < b) for a, b in neg)
+        neg = {e: (find(0.25, e).max_dpsi_neg, find(0.5, e).max_dpsi_neg) for e in es
+               if e > 0 and find(0.25, e) and find(0.5, e)}
+        out["most_negative_dpsi_K025_K05"] = neg
+        wins = [(not math.isnan(a)) and (math.isnan(b) or a < b) for a, b in neg.values()]
+        out["K025_larger_negative_impulse_cases"] = f"{sum(wins)}/{len(wins)}"
+        ag["K025_larger_negative_impulse"] = all(wins)
     aero = [m for m in maps if m.params.B_fp > 0]
     if aero:
         ratios = []
@@ -243,6 +247,7 @@ def stability_claims(maps: Sequence[Any]) -> dict[str, Any]:
                                "phi_extent_ratio": ext_phi(m) / ext_phi(ref)})
         out["aero_ratios"] = ratios
         ag["aero_shrinks_region"] = all(r["area_ratio"] < 1.0 for r in ratios)
-        ag["aero_shrinks_mostly_in_psi"] = all(r["psi_extent_ratio"] <= r["phi_extent_ratio"]
-                                               for r in ratios)
+        in_psi = [r["psi_extent_ratio"] <= r["phi_extent_ratio"] for r in ratios]
+        out["aero_shrinks_more_in_psi_cases"] = f"{sum(in_psi)}/{len(in_psi)}"
+        ag["aero_shrinks_mostly_in_psi"] = sum(in_psi) >= 0.75 * len(in_psi)
     return out

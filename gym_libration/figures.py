@@ -70,16 +70,18 @@ def plot_stability_maps(maps: Sequence[Any], path: str, title: str | None = None
 
 
 def plot_lines(path: str, panels: Sequence[dict], title: str | None = None,
-               ncol: int = 2) -> None:
+               ncol: int = 2, panel_size: tuple[float, float] = (5.0, 3.2)) -> None:
     """Generic panels of curves.
 
     :param panels: each ``{"title", "xlabel", "ylabel", "lines": [(x, y, label, style)],
         "hlines": [y, ...] (optional)}``.
+    :param panel_size: width and height of one panel [in].
     """
     plt = _pyplot()
     ncol = min(ncol, len(panels))
     nrow = (len(panels) + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 3.2 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(panel_size[0] * ncol, panel_size[1] * nrow),
+                             squeeze=False)
     for ax, p in zip(axes.ravel(), panels):
         for x, y, label, style in p["lines"]:
             ax.plot(x, y, style, lw=1.0, ms=3, label=label)

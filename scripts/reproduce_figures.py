@@ -75,7 +75,8 @@ def fig2(out: str, quick: bool) -> dict:
         for k in range(len(tr.states)):
             rows.append([K, e, th[k], *tr.states[k], *pr[k], *co[k]])
     figures.plot_lines(os.path.join(out, "fig2_butenin.png"), panels, ncol=2,
-                       title="Fig. 2: Butenin's solution vs numerical, ψ0' = φ0' = 0.5")
+                       title="Fig. 2: Butenin's solution vs numerical, ψ0' = φ0' = 0.5",
+                       panel_size=(4.0, 2.4))
     write_csv(os.path.join(out, "fig2_butenin.csv"),
               ["K", "e", "theta", "psi", "dpsi", "phi", "dphi", "psi_printed", "dpsi_printed",
                "phi_printed", "dphi_printed", "psi_corrected", "dpsi_corrected",
