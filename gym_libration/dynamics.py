@@ -15,10 +15,11 @@ import numpy as np
 from numba import njit
 
 from .orbit import b_fe
+from .trig import sincos
 from .params import P_BFP, P_C1, P_E, P_K
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(st: float, q: float, bfe: float, psi: float, dpsi: float, phi: float, dphi: float,
         K: float, e: float, C1: float, u1: float, u2: float) -> tuple[float, float, float, float]:
     """Right-hand side ``(ψ', ψ'', φ', φ'')`` of Eqs. 21 and 5b with flap torques (Eq. 24).
@@ -38,10 +39,8 @@ def rhs(st: float, q: float, bfe: float, psi: float, dpsi: float, phi: float, dp
     :param u1: normalised pitch control torque [-] (already saturated).
     :param u2: normalised roll control torque [-] (already saturated).
     """
-    spsi = math.sin(psi)
-    cpsi = math.cos(psi)
-    sphi = math.sin(phi)
-    cphi = math.cos(phi)
+    spsi, cpsi = sincos(psi)
+    sphi, cphi = sincos(phi)
     w = dpsi + 1.0
     aero = bfe * q * cpsi * (abs(cpsi) + C1 * spsi) / (cphi * cphi)
     ddpsi = (2.0 * e * st * w + 2.0 * dphi * w * q * sphi / cphi - 3.0 * K * spsi * cpsi
@@ -55,7 +54,8 @@ def derivatives(theta: float, psi: float, dpsi: float, phi: float, dphi: float,
                 p: np.ndarray, u1: float, u2: float) -> tuple[float, float, float, float]:
     """:func:`rhs` at true anomaly ``θ`` [rad] for the packed parameters ``p``."""
     e = p[P_E]
-    return rhs(math.sin(theta), 1.0 + e * math.cos(theta), b_fe(theta, p), psi, dpsi, phi, dphi,
+    st, ct = sincos(theta)
+    return rhs(st, 1.0 + e * ct, b_fe(theta, p), psi, dpsi, phi, dphi,
                p[P_K], e, p[P_C1], u1, u2)
 
 

@@ -11,23 +11,32 @@ import math
 import numpy as np
 from numba import njit
 
+from .trig import power
 from .params import P_BFP, P_E, P_N, P_RRP, P_TAU1, P_TAU2
 
 
 @njit(cache=True)
 def b_fe_ratio(theta: float, p: np.ndarray) -> float:
+    """``B_fE(θ)/B_fp`` (Eq. 22) [-]; see :func:`b_fe_ratio_cos`."""
+    return b_fe_ratio_cos(math.cos(theta), p)
+
+
+@njit(cache=True)
+def b_fe_ratio_cos(c: float, p: np.ndarray) -> float:
     """``B_fE(θ)/B_fp`` (Eq. 22) [-]: density, speed and angular-rate variation along the orbit.
 
     ``B_fE/B_fp = h(θ)^n (1 + 2e cθ + e²)(1+e)² / (1+e cθ)⁴`` with
     ``h(θ) = [(1+e)/(1+e cθ) − R/r_p] / (1 − R/r_p)`` the altitude ratio ``(r−R)/(r_p−R)``.
-    Equal to 1 at perigee and for every θ when ``e = 0``.
+    Equal to 1 at perigee and for every θ when ``e = 0``. ``c = cos θ``.
     """
     e = p[P_E]
-    c = math.cos(theta)
+    if e == 0.0:
+        return 1.0
     q = 1.0 + e * c
     rrp = p[P_RRP]
     h = ((1.0 + e) / q - rrp) / (1.0 - rrp)
-    return h ** p[P_N] * (1.0 + 2.0 * e * c + e * e) * (1.0 + e) ** 2 / q**4
+    q2 = q * q
+    return power(h, p[P_N]) * (1.0 + 2.0 * e * c + e * e) * (1.0 + e) ** 2 / (q2 * q2)
 
 
 @njit(cache=True)

@@ -18,11 +18,13 @@ import numpy as np
 from numba import njit, prange
 
 from .control import (
-    N_CTRL, PD, ControlLaw, FixedDeflection, NoControl, Proportional, law_deflection,
+    CTRL_PD, N_CTRL, PD, ControlLaw, FixedDeflection, NoControl, Proportional, law_deflection,
 )
 from .dynamics import derivatives, equilibrium_pitch, rhs
-from .orbit import b_fe_ratio, lift
-from .params import N_PARAMS, P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2, LibrationParams
+from .orbit import b_fe_ratio, b_fe_ratio_cos, lift
+from .params import (
+    N_PARAMS, P_BFP, P_C1, P_E, P_K, P_LIFT, P_N, P_RRP, P_TAU1, P_TAU2, LibrationParams,
+)
 
 METHODS = ("rk4", "abm4", "dop853")
 AXIS_NONE, AXIS_PITCH, AXIS_ROLL = 0, 1, 2
@@ -31,118 +33,189 @@ HALF_PI = 0.5 * math.pi
 
 
 @njit(cache=True)
-def _stage(theta: float, psi: float, dpsi: float, phi: float, dphi: float, p: np.ndarray,
-           a1: float, a2: float) -> tuple[float, float, float, float]:
-    """Derivatives with the held deflections turned into torques ``τ_i,max(θ) L(a_i)``."""
-    e = p[P_E]
-    r = b_fe_ratio(theta, p) if e != 0.0 else 1.0
-    lc = p[P_LIFT]
-    return rhs(math.sin(theta), 1.0 + e * math.cos(theta), p[P_BFP] * r, psi, dpsi, phi, dphi,
-               p[P_K], e, p[P_C1], p[P_TAU1] * r * lift(a1, lc), p[P_TAU2] * r * lift(a2, lc))
+def orbit_factors(theta: float, p: np.ndarray) -> tuple[float, float, float]:
+    """``(sin θ, 1 + e cos θ, B_fE(θ)/B_fp)`` [-]: the θ-dependent factors of Eqs. 21, 22, 27."""
+    st = math.sin(theta)
+    ct = math.cos(theta)
+    return st, 1.0 + p[P_E] * ct, b_fe_ratio_cos(ct, p)
+
+
+@njit(cache=True, inline="always")
+def _stage(st: float, q: float, r: float, y0: float, y1: float, y2: float, y3: float, K: float,
+           e: float, C1: float, bfp: float, t1: float, t2: float) -> tuple[float, float, float, float]:
+    """:func:`~gym_libration.dynamics.rhs` with ``B_fE = B_fp r`` and the held flap torques
+    ``u_i = (τ_i,max)_p L(a_i) r`` (Eq. 27); ``t_i = (τ_i,max)_p L(a_i)``."""
+    return rhs(st, q, bfp * r, y0, y1, y2, y3, K, e, C1, t1 * r, t2 * r)
+
+
+@njit(cache=True, inline="always")
+def _rk4(sa: float, qa: float, ra: float, sb: float, qb: float, rb: float, sc: float, qc: float,
+         rc: float, y0: float, y1: float, y2: float, y3: float, h: float, K: float, e: float,
+         C1: float, bfp: float, t1: float, t2: float) -> tuple:
+    """One classical RK4 step; orbit factors at θ (a), θ+h/2 (b), θ+h (c). Returns the new
+    state and the first stage (the derivative at the step start, for the ABM history)."""
+    hh = 0.5 * h
+    k10, k11, k12, k13 = _stage(sa, qa, ra, y0, y1, y2, y3, K, e, C1, bfp, t1, t2)
+    k20, k21, k22, k23 = _stage(sb, qb, rb, y0 + hh * k10, y1 + hh * k11, y2 + hh * k12,
+                                y3 + hh * k13, K, e, C1, bfp, t1, t2)
+    k30, k31, k32, k33 = _stage(sb, qb, rb, y0 + hh * k20, y1 + hh * k21, y2 + hh * k22,
+                                y3 + hh * k23, K, e, C1, bfp, t1, t2)
+    k40, k41, k42, k43 = _stage(sc, qc, rc, y0 + h * k30, y1 + h * k31, y2 + h * k32,
+                                y3 + h * k33, K, e, C1, bfp, t1, t2)
+    s = h / 6.0
+    return (y0 + s * (k10 + 2.0 * (k20 + k30) + k40), y1 + s * (k11 + 2.0 * (k21 + k31) + k41),
+            y2 + s * (k12 + 2.0 * (k22 + k32) + k42), y3 + s * (k13 + 2.0 * (k23 + k33) + k43),
+            k10, k11, k12, k13)
 
 
 @njit(cache=True)
 def rk4_step(theta: float, x: np.ndarray, h: float, p: np.ndarray, a1: float, a2: float,
              out: np.ndarray) -> None:
-    """One classical RK4 step of size ``h`` [rad] from ``x`` into ``out`` (may alias ``x``)."""
-    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
-    hh = 0.5 * h
-    k10, k11, k12, k13 = _stage(theta, x0, x1, x2, x3, p, a1, a2)
-    k20, k21, k22, k23 = _stage(theta + hh, x0 + hh * k10, x1 + hh * k11, x2 + hh * k12,
-                                x3 + hh * k13, p, a1, a2)
-    k30, k31, k32, k33 = _stage(theta + hh, x0 + hh * k20, x1 + hh * k21, x2 + hh * k22,
-                                x3 + hh * k23, p, a1, a2)
-    k40, k41, k42, k43 = _stage(theta + h, x0 + h * k30, x1 + h * k31, x2 + h * k32,
-                                x3 + h * k33, p, a1, a2)
-    s = h / 6.0
-    out[0] = x0 + s * (k10 + 2.0 * (k20 + k30) + k40)
-    out[1] = x1 + s * (k11 + 2.0 * (k21 + k31) + k41)
-    out[2] = x2 + s * (k12 + 2.0 * (k22 + k32) + k42)
-    out[3] = x3 + s * (k13 + 2.0 * (k23 + k33) + k43)
+    """One RK4 step of size ``h`` [rad] from ``x`` with deflections ``(a1, a2)`` held,
+    into ``out`` (may alias ``x``)."""
+    sa, qa, ra = orbit_factors(theta, p)
+    sb, qb, rb = orbit_factors(theta + 0.5 * h, p)
+    sc, qc, rc = orbit_factors(theta + h, p)
+    lc = p[P_LIFT]
+    n0, n1, n2, n3, _, _, _, _ = _rk4(sa, qa, ra, sb, qb, rb, sc, qc, rc, x[0], x[1], x[2], x[3],
+                                      h, p[P_K], p[P_E], p[P_C1], p[P_BFP],
+                                      p[P_TAU1] * lift(a1, lc), p[P_TAU2] * lift(a2, lc))
+    out[0], out[1], out[2], out[3] = n0, n1, n2, n3
 
 
 @njit(cache=True)
-def _law(theta: float, x: np.ndarray, p: np.ndarray, c: np.ndarray) -> tuple[float, float]:
-    code = c[0]
-    if code == 0.0 or code == 3.0:  # none / fixed: no state needed
-        return law_deflection(c, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, p[P_LIFT])
-    r = b_fe_ratio(theta, p)
-    dev = x[0] - equilibrium_pitch(theta, p) if code == 2.0 else 0.0
-    return law_deflection(c, dev, x[1], x[2], x[3], p[P_TAU1] * r, p[P_TAU2] * r, p[P_LIFT])
+def _law(theta: float, x0: float, x1: float, x2: float, x3: float, p: np.ndarray, c: np.ndarray,
+         r: float) -> tuple[float, float]:
+    """Deflections of law ``c`` at ``θ`` for state ``x``; ``r = B_fE(θ)/B_fp``."""
+    dev = x0 - equilibrium_pitch(theta, p) if c[0] == CTRL_PD else 0.0
+    return law_deflection(c, dev, x1, x2, x3, p[P_TAU1] * r, p[P_TAU2] * r, p[P_LIFT])
 
 
 @njit(cache=True)
-def _tumble_check(x: np.ndarray) -> tuple[int, int]:
+def _tumble_check(x0: float, x2: float) -> tuple[int, int]:
     """(axis, sign) of a tumble, axis 0 when none. A non-finite state counts as a tumble."""
-    if not (abs(x[0]) <= HALF_PI):
-        return AXIS_PITCH, 1 if x[0] > 0 else -1
-    if not (abs(x[2]) <= HALF_PI):
-        return AXIS_ROLL, 1 if x[2] > 0 else -1
+    if not (abs(x0) <= HALF_PI):
+        return AXIS_PITCH, 1 if x0 > 0 else -1
+    if not (abs(x2) <= HALF_PI):
+        return AXIS_ROLL, 1 if x2 > 0 else -1
     return AXIS_NONE, 0
 
 
-@njit(cache=True)
-def propagate_member(theta0: float, x0: np.ndarray, p: np.ndarray, c: np.ndarray, h: float,
-                     nsteps: int, abm: bool, hist: np.ndarray, uhist: np.ndarray,
-                     store: bool, xf: np.ndarray) -> tuple[int, int, int, float, float]:
-    """Integrate one satellite for ``nsteps`` steps of ``h`` [rad] from ``θ0``.
+@njit(cache=True, inline="always")
+def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.ndarray, h: float,
+                    nsteps: int, abm: bool, store: bool, hist: np.ndarray, uhist: np.ndarray,
+                    XF: np.ndarray, steps: np.ndarray, axis: np.ndarray, sign: np.ndarray,
+                    maxabs: np.ndarray) -> None:
+    """Integrate m satellites for ``nsteps`` steps of ``h`` [rad] (the one compiled propagator).
 
-    Writes the states into ``hist`` (nsteps+1, 4) and the torques ``(u1, u2)`` applied over
-    each step into ``uhist`` (nsteps, 2) when ``store``; the last state into ``xf``.
-    Returns ``(steps_done, tumble_axis, tumble_sign, max|ψ|, max|φ|)``; after a tumble the
-    stored history is NaN.
+    Inputs: ``theta0`` (m,) [rad], ``X0`` (m, 4), ``P`` (m, N_PARAMS) packed parameters,
+    ``C`` (m, N_CTRL) control laws. Outputs: ``XF`` (m, 4) last state (the state where a
+    member tumbled), ``steps`` steps done, ``axis``/``sign`` tumble record, ``maxabs``
+    (m, 2) max ``|ψ|``, ``|φ|``; with ``store``, ``hist`` (m, nsteps+1, 4) states and
+    ``uhist`` (m, nsteps, 2) torques ``(u1, u2)`` over each step, NaN after a tumble.
 
-    ``abm`` selects the 4th-order Adams–Bashforth–Moulton predictor–corrector (PECE) with an
-    RK4 starter (the paper's method) instead of RK4.
+    Each step: a scalar pass evaluates the orbit factors (shared between consecutive members
+    with the same ``θ0, e, n, R/r_p``) and the control law (zero-order hold); then a
+    branch-free loop over members advances RK4 or the 4th-order Adams–Bashforth–Moulton
+    predictor–corrector (PECE, RK4 starter: the paper's method) and vectorises. A member
+    stops when ``|ψ|`` or ``|φ|`` passes π/2.
     """
-    x = x0.copy()
-    xp = np.empty(4)
-    f = np.zeros((4, 4))  # f[j] = derivative j steps back (ABM history)
-    maxpsi = abs(x[0])
-    maxphi = abs(x[2])
-    if store:
-        hist[0, :] = x
-    axis, sign = _tumble_check(x)
-    done = 0
-    if axis == AXIS_NONE:
-        for k in range(nsteps):
-            theta = theta0 + k * h
-            a1, a2 = _law(theta, x, p, c)
-            if store:
-                lc = p[P_LIFT]
-                r = b_fe_ratio(theta, p)
-                uhist[k, 0] = p[P_TAU1] * r * lift(a1, lc)
-                uhist[k, 1] = p[P_TAU2] * r * lift(a2, lc)
-            if abm:
-                for j in range(3, 0, -1):
-                    f[j, :] = f[j - 1, :]
-                d0, d1, d2, d3 = _stage(theta, x[0], x[1], x[2], x[3], p, a1, a2)
-                f[0, 0], f[0, 1], f[0, 2], f[0, 3] = d0, d1, d2, d3
-            if not abm or k < 3:
-                rk4_step(theta, x, h, p, a1, a2, x)
+    m = X0.shape[0]
+    x0 = X0[:, 0].copy()
+    x1 = X0[:, 1].copy()
+    x2 = X0[:, 2].copy()
+    x3 = X0[:, 3].copy()
+    K = P[:, P_K].copy()
+    e = P[:, P_E].copy()
+    C1 = P[:, P_C1].copy()
+    bfp = P[:, P_BFP].copy()
+    alive = np.empty(m)
+    done = np.zeros(m, np.int64)
+    fac = np.empty((9, m))  # sin θ, q, r at θ_k (0-2), θ_k + h/2 (3-5), θ_k + h (6-8)
+    t1 = np.empty(m)
+    t2 = np.empty(m)
+    fh = np.zeros((4, 4, m))  # ABM derivative ring buffer [step % 4, component, member]
+    for i in range(m):
+        alive[i] = 1.0 if (abs(x0[i]) <= HALF_PI and abs(x2[i]) <= HALF_PI) else 0.0
+        maxabs[i, 0] = abs(x0[i])
+        maxabs[i, 1] = abs(x2[i])
+        if store:
+            hist[i, 0, :] = X0[i]
+        fac[6, i], fac[7, i], fac[8, i] = orbit_factors(theta0[i], P[i])
+    for k in range(nsteps):
+        for i in range(m):  # scalar pass: orbit factors and control law
+            fac[0, i], fac[1, i], fac[2, i] = fac[6, i], fac[7, i], fac[8, i]
+            same = (i > 0 and theta0[i] == theta0[i - 1] and e[i] == e[i - 1]
+                    and P[i, P_N] == P[i - 1, P_N] and P[i, P_RRP] == P[i - 1, P_RRP])
+            if same:
+                for j in range(3, 9):
+                    fac[j, i] = fac[j, i - 1]
             else:
-                s = h / 24.0
-                for i in range(4):
-                    xp[i] = x[i] + s * (55.0 * f[0, i] - 59.0 * f[1, i] + 37.0 * f[2, i]
-                                        - 9.0 * f[3, i])
-                g0, g1, g2, g3 = _stage(theta + h, xp[0], xp[1], xp[2], xp[3], p, a1, a2)
-                x[0] += s * (9.0 * g0 + 19.0 * f[0, 0] - 5.0 * f[1, 0] + f[2, 0])
-                x[1] += s * (9.0 * g1 + 19.0 * f[0, 1] - 5.0 * f[1, 1] + f[2, 1])
-                x[2] += s * (9.0 * g2 + 19.0 * f[0, 2] - 5.0 * f[1, 2] + f[2, 2])
-                x[3] += s * (9.0 * g3 + 19.0 * f[0, 3] - 5.0 * f[1, 3] + f[2, 3])
-            done = k + 1
-            maxpsi = max(maxpsi, abs(x[0]))
-            maxphi = max(maxphi, abs(x[2]))
+                th = theta0[i] + k * h
+                fac[3, i], fac[4, i], fac[5, i] = orbit_factors(th + 0.5 * h, P[i])
+                fac[6, i], fac[7, i], fac[8, i] = orbit_factors(th + h, P[i])
+            a1, a2 = _law(theta0[i] + k * h, x0[i], x1[i], x2[i], x3[i], P[i], C[i], fac[2, i])
+            lc = P[i, P_LIFT]
+            t1[i] = P[i, P_TAU1] * lift(a1, lc)
+            t2[i] = P[i, P_TAU2] * lift(a2, lc)
             if store:
-                hist[k + 1, :] = x
-            axis, sign = _tumble_check(x)
-            if axis != AXIS_NONE:
-                break
-    if store and done < nsteps:
-        hist[done + 1:, :] = np.nan
-        uhist[done:, :] = np.nan
-    xf[:] = x
-    return done, axis, sign, maxpsi, maxphi
+                ok = alive[i] > 0.0
+                uhist[i, k, 0] = t1[i] * fac[2, i] if ok else np.nan
+                uhist[i, k, 1] = t2[i] * fac[2, i] if ok else np.nan
+        now, b1, b2, b3 = k % 4, (k + 3) % 4, (k + 2) % 4, (k + 1) % 4  # ring slots k, k-1..k-3
+        if abm and k >= 3:
+            s24 = h / 24.0
+            for i in range(m):  # vectorised ABM4 (PECE)
+                f0, f1, f2, f3 = _stage(fac[0, i], fac[1, i], fac[2, i], x0[i], x1[i], x2[i],
+                                        x3[i], K[i], e[i], C1[i], bfp[i], t1[i], t2[i])
+                p0 = x0[i] + s24 * (55.0 * f0 - 59.0 * fh[b1, 0, i] + 37.0 * fh[b2, 0, i]
+                                    - 9.0 * fh[b3, 0, i])
+                p1 = x1[i] + s24 * (55.0 * f1 - 59.0 * fh[b1, 1, i] + 37.0 * fh[b2, 1, i]
+                                    - 9.0 * fh[b3, 1, i])
+                p2 = x2[i] + s24 * (55.0 * f2 - 59.0 * fh[b1, 2, i] + 37.0 * fh[b2, 2, i]
+                                    - 9.0 * fh[b3, 2, i])
+                p3 = x3[i] + s24 * (55.0 * f3 - 59.0 * fh[b1, 3, i] + 37.0 * fh[b2, 3, i]
+                                    - 9.0 * fh[b3, 3, i])
+                g0, g1, g2, g3 = _stage(fac[6, i], fac[7, i], fac[8, i], p0, p1, p2, p3, K[i],
+                                        e[i], C1[i], bfp[i], t1[i], t2[i])
+                a = alive[i] * s24
+                x0[i] += a * (9.0 * g0 + 19.0 * f0 - 5.0 * fh[b1, 0, i] + fh[b2, 0, i])
+                x1[i] += a * (9.0 * g1 + 19.0 * f1 - 5.0 * fh[b1, 1, i] + fh[b2, 1, i])
+                x2[i] += a * (9.0 * g2 + 19.0 * f2 - 5.0 * fh[b1, 2, i] + fh[b2, 2, i])
+                x3[i] += a * (9.0 * g3 + 19.0 * f3 - 5.0 * fh[b1, 3, i] + fh[b2, 3, i])
+                fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = f0, f1, f2, f3
+        else:
+            for i in range(m):  # vectorised RK4 (also the ABM starter)
+                n0, n1, n2, n3, f0, f1, f2, f3 = _rk4(
+                    fac[0, i], fac[1, i], fac[2, i], fac[3, i], fac[4, i], fac[5, i], fac[6, i],
+                    fac[7, i], fac[8, i], x0[i], x1[i], x2[i], x3[i], h, K[i], e[i], C1[i], bfp[i],
+                    t1[i], t2[i])
+                a = alive[i]
+                x0[i] = n0 if a > 0.0 else x0[i]
+                x1[i] = n1 if a > 0.0 else x1[i]
+                x2[i] = n2 if a > 0.0 else x2[i]
+                x3[i] = n3 if a > 0.0 else x3[i]
+                fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = f0, f1, f2, f3
+        for i in range(m):  # bookkeeping: steps, maxima, tumbles, history
+            a = alive[i]
+            done[i] += np.int64(a)
+            maxabs[i, 0] = max(maxabs[i, 0], abs(x0[i])) if a > 0.0 else maxabs[i, 0]
+            maxabs[i, 1] = max(maxabs[i, 1], abs(x2[i])) if a > 0.0 else maxabs[i, 1]
+            ok = abs(x0[i]) <= HALF_PI and abs(x2[i]) <= HALF_PI
+            if store:
+                hist[i, k + 1, 0] = x0[i] if a > 0.0 else np.nan
+                hist[i, k + 1, 1] = x1[i] if a > 0.0 else np.nan
+                hist[i, k + 1, 2] = x2[i] if a > 0.0 else np.nan
+                hist[i, k + 1, 3] = x3[i] if a > 0.0 else np.nan
+            alive[i] = a if ok else 0.0
+    for i in range(m):
+        XF[i, 0], XF[i, 1], XF[i, 2], XF[i, 3] = x0[i], x1[i], x2[i], x3[i]
+        steps[i] = done[i]
+        axis[i], sign[i] = _tumble_check(x0[i], x2[i])
+
+
+#: Members per task of the parallel batch (fits the SoA work arrays in L1/L2).
+CHUNK = 256
 
 
 @njit(cache=True, parallel=True)
@@ -150,27 +223,17 @@ def propagate_batch(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
                     nsteps: int, abm: bool, store: bool, hist: np.ndarray, uhist: np.ndarray,
                     XF: np.ndarray, steps: np.ndarray, axis: np.ndarray, sign: np.ndarray,
                     maxabs: np.ndarray) -> None:
-    """:func:`propagate_member` for N members in parallel (one compiled call).
-
-    ``theta0`` (N,), ``X0`` (N, 4), ``P`` (N, N_PARAMS), ``C`` (N, N_CTRL); outputs
-    ``XF`` (N, 4), ``steps``/``axis``/``sign`` (N,), ``maxabs`` (N, 2); with ``store``,
-    ``hist`` (N, nsteps+1, 4) and ``uhist`` (N, nsteps, 2).
-    """
+    """:func:`propagate_chunk` over N members split in chunks run on all cores (same arguments
+    with N rows; ``hist``/``uhist`` may be dummies when ``store`` is false)."""
     n = X0.shape[0]
-    dummy_h = np.empty((1, 4))
-    dummy_u = np.empty((1, 2))
-    for i in prange(n):
-        hi = hist[i] if store else dummy_h
-        ui = uhist[i] if store else dummy_u
-        xf = np.empty(4)
-        d, a, s, mp, mf = propagate_member(theta0[i], X0[i], P[i], C[i], h, nsteps, abm, hi, ui,
-                                           store, xf)
-        XF[i, :] = xf
-        steps[i] = d
-        axis[i] = a
-        sign[i] = s
-        maxabs[i, 0] = mp
-        maxabs[i, 1] = mf
+    nch = (n + CHUNK - 1) // CHUNK
+    for j in prange(nch):
+        a = j * CHUNK
+        b = min(n, a + CHUNK)
+        hs = hist[a:b] if store else hist
+        us = uhist[a:b] if store else uhist
+        propagate_chunk(theta0[a:b], X0[a:b], P[a:b], C[a:b], h, nsteps, abm, store, hs, us,
+                        XF[a:b], steps[a:b], axis[a:b], sign[a:b], maxabs[a:b])
 
 
 @dataclass
@@ -273,126 +336,104 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
         raise ValueError("theta0 must be finite")
     h = math.radians(step_deg)
     nsteps = max(1, int(round(orbits * 360.0 / step_deg)))
-
-    if callable(controller) and not isinstance(controller, (NoControl, Proportional, PD,
-                                                            FixedDeflection)):
-        res = _simulate_callable(P, plist, X0, th0, h, nsteps, controller, method, rtol, atol)
-    elif method == "dop853":
-        C = np.tile(_law_array(controller), (n, 1))
-        res = [_dop853_member(th0[i], X0[i], P[i], C[i], h, nsteps, None, rtol, atol)
-               for i in range(n)]
+    store = store_history or single
+    out = _Outputs(n, nsteps, store)
+    laws = (NoControl, Proportional, PD, FixedDeflection)
+    if callable(controller) and not isinstance(controller, laws):
+        _run_callable(th0, X0, P, plist, h, nsteps, controller, method, rtol, atol, out)
     else:
         C = np.ascontiguousarray(np.tile(_law_array(controller), (n, 1)))
-        res = None
-    if res is None:
-        store = store_history or single
-        hist = np.empty((n, nsteps + 1, 4) if store else (1, 1, 4))
-        uhist = np.empty((n, nsteps, 2) if store else (1, 1, 2))
-        XF = np.empty((n, 4))
-        steps = np.empty(n, np.int64)
-        axis = np.empty(n, np.int64)
-        sign = np.empty(n, np.int64)
-        maxabs = np.empty((n, 2))
-        propagate_batch(th0, X0, P, C, h, nsteps, method == "abm4", store, hist, uhist, XF,
-                        steps, axis, sign, maxabs)
-        if not store:
-            hist = uhist = None
-    else:
-        hist = np.array([r[0] for r in res]) if (store_history or single) else None
-        uhist = np.array([r[1] for r in res]) if (store_history or single) else None
-        XF = np.array([r[2] for r in res])
-        steps = np.array([r[3] for r in res])
-        axis = np.array([r[4] for r in res])
-        sign = np.array([r[5] for r in res])
-        maxabs = np.array([[r[6], r[7]] for r in res])
+        if method == "dop853":
+            for i in range(n):
+                _dop853_member(th0[i], X0[i], P[i], lambda t, x, c=C[i], p=P[i]: _law(
+                    t, x[0], x[1], x[2], x[3], p, c, b_fe_ratio(t, p)), h, nsteps, rtol, atol,
+                    out, i)
+        else:
+            kernel = propagate_chunk if n == 1 else propagate_batch
+            kernel(th0, X0, P, C, h, nsteps, method == "abm4", store, out.hist, out.uhist,
+                   out.XF, out.steps, out.axis, out.sign, out.maxabs)
+    return out.trajectory(plist, th0, h, nsteps, step_deg, method, single, store)
 
-    tumbled = axis != AXIS_NONE
-    t_orbit = np.where(tumbled, steps * step_deg / 360.0, np.nan)
-    theta = th0[0] + h * np.arange(nsteps + 1)
-    if single:
-        d = int(steps[0])
-        keep = d + 1 if tumbled[0] else nsteps + 1
+
+class _Outputs:
+    """Output arrays of the compiled propagator (shared by every method)."""
+
+    def __init__(self, n: int, nsteps: int, store: bool) -> None:
+        self.hist = np.empty((n, nsteps + 1, 4) if store else (1, 1, 4))
+        self.uhist = np.empty((n, nsteps, 2) if store else (1, 1, 2))
+        self.XF = np.empty((n, 4))
+        self.steps = np.empty(n, np.int64)
+        self.axis = np.empty(n, np.int64)
+        self.sign = np.empty(n, np.int64)
+        self.maxabs = np.empty((n, 2))
+
+    def trajectory(self, plist: list, th0: np.ndarray, h: float, nsteps: int, step_deg: float,
+                   method: str, single: bool, store: bool) -> "Trajectory":
+        tumbled = self.axis != AXIS_NONE
+        t_orbit = np.where(tumbled, self.steps * step_deg / 360.0, np.nan)
+        theta = th0[0] + h * np.arange(nsteps + 1)
+        if single:
+            keep = int(self.steps[0]) + 1 if tumbled[0] else nsteps + 1
+            return Trajectory(
+                params=plist[0], theta=theta[:keep], states=self.hist[0, :keep],
+                torques=self.uhist[0, :keep - 1], final_state=self.XF[0],
+                tumbled=bool(tumbled[0]), tumble_orbit=float(t_orbit[0]) if tumbled[0] else None,
+                tumble_axis=AXIS_NAMES[int(self.axis[0])], tumble_sign=int(self.sign[0]),
+                max_abs_psi=float(self.maxabs[0, 0]), max_abs_phi=float(self.maxabs[0, 1]),
+                method=method, step_deg=step_deg)
         return Trajectory(
-            params=plist[0], theta=theta[:keep], states=hist[0, :keep], torques=uhist[0, :keep - 1],
-            final_state=XF[0], tumbled=bool(tumbled[0]),
-            tumble_orbit=float(t_orbit[0]) if tumbled[0] else None,
-            tumble_axis=AXIS_NAMES[int(axis[0])], tumble_sign=int(sign[0]),
-            max_abs_psi=float(maxabs[0, 0]), max_abs_phi=float(maxabs[0, 1]),
-            method=method, step_deg=step_deg)
-    return Trajectory(
-        params=list(plist), theta=theta, states=hist, torques=uhist, final_state=XF,
-        tumbled=tumbled, tumble_orbit=t_orbit,
-        tumble_axis=np.array([AXIS_NAMES[int(a)] for a in axis], dtype=object),
-        tumble_sign=sign.astype(int), max_abs_psi=maxabs[:, 0], max_abs_phi=maxabs[:, 1],
-        method=method, step_deg=step_deg)
+            params=list(plist), theta=theta, states=self.hist if store else None,
+            torques=self.uhist if store else None, final_state=self.XF, tumbled=tumbled,
+            tumble_orbit=t_orbit,
+            tumble_axis=np.array([AXIS_NAMES[int(a)] for a in self.axis], dtype=object),
+            tumble_sign=self.sign.astype(int), max_abs_psi=self.maxabs[:, 0],
+            max_abs_phi=self.maxabs[:, 1], method=method, step_deg=step_deg)
 
 
-def _dop853_member(theta0: float, x0: np.ndarray, p: np.ndarray, c: np.ndarray | None, h: float,
-                   nsteps: int, policy: Callable | None, rtol: float, atol: float) -> tuple:
-    """Independent reference: scipy DOP853 over each control interval, same control hold."""
+def _dop853_member(theta0: float, x0: np.ndarray, p: np.ndarray, policy: Callable, h: float,
+                   nsteps: int, rtol: float, atol: float, out: _Outputs, i: int) -> None:
+    """Independent reference: scipy's adaptive DOP853 over each control interval with the same
+    deflection hold, on :func:`~gym_libration.dynamics.derivatives` (slow; tests only)."""
     from scipy.integrate import solve_ivp
 
-    hist = np.full((nsteps + 1, 4), np.nan)
-    uhist = np.full((nsteps, 2), np.nan)
-    x = np.array(x0, dtype=float)
-    hist[0] = x
     lc = p[P_LIFT]
-    maxpsi, maxphi = abs(x[0]), abs(x[2])
-    axis, sign = _tumble_check(x)
+    x = np.array(x0, dtype=float)
+    hist = out.hist[i] if out.hist.shape[0] > i else None
+    if hist is not None:
+        hist[:] = np.nan
+        out.uhist[i] = np.nan
+        hist[0] = x
+    out.maxabs[i] = abs(x[0]), abs(x[2])
+    axis, sign = _tumble_check(x[0], x[2])
     done = 0
-    uncontrolled = policy is None and c[0] == 0.0
-    if axis == AXIS_NONE and uncontrolled:
-        # One adaptive solve over the whole span with a terminal tumble event.
-        def f(t: float, y: np.ndarray) -> tuple:
-            return derivatives(t, y[0], y[1], y[2], y[3], p, 0.0, 0.0)
-
-        def ev_psi(t: float, y: np.ndarray) -> float:
-            return HALF_PI - max(abs(y[0]), abs(y[2]))
-
-        ev_psi.terminal = True
-        t_eval = theta0 + h * np.arange(nsteps + 1)
-        sol = solve_ivp(f, (theta0, t_eval[-1]), x, method="DOP853", t_eval=t_eval,
-                        rtol=rtol, atol=atol, events=ev_psi)
-        m = sol.y.shape[1]
-        hist[:m] = sol.y.T
-        uhist[: max(m - 1, 0)] = 0.0
-        x = sol.y[:, -1]
-        done = m - 1
-        if sol.status == 1:  # tumbled inside the step after the last sample
-            x = sol.y_events[0][0]
-            done = m
-            if done <= nsteps:
-                hist[done] = x
-        maxpsi = max(maxpsi, float(np.nanmax(np.abs(hist[:, 0]))))
-        maxphi = max(maxphi, float(np.nanmax(np.abs(hist[:, 2]))))
-        if sol.status == 1:
-            j = 0 if abs(x[0]) >= abs(x[2]) else 2
-            axis, sign = (AXIS_PITCH if j == 0 else AXIS_ROLL), (1 if x[j] > 0 else -1)
-        return hist, uhist, x, done, axis, sign, maxpsi, maxphi
     for k in range(nsteps if axis == AXIS_NONE else 0):
         theta = theta0 + k * h
-        a1, a2 = policy(theta, x.copy()) if policy is not None else _law(theta, x, p, c)
+        a1, a2 = policy(theta, x.copy())
+        l1, l2 = p[P_TAU1] * lift(a1, lc), p[P_TAU2] * lift(a2, lc)
 
-        def f(t: float, y: np.ndarray, a1: float = a1, a2: float = a2) -> tuple:
-            return _stage(t, y[0], y[1], y[2], y[3], p, a1, a2)
+        def f(t: float, y: np.ndarray) -> tuple:
+            r = b_fe_ratio(t, p)
+            return derivatives(t, y[0], y[1], y[2], y[3], p, l1 * r, l2 * r)
 
-        r = b_fe_ratio(theta, p)
-        uhist[k] = p[P_TAU1] * r * lift(a1, lc), p[P_TAU2] * r * lift(a2, lc)
         sol = solve_ivp(f, (theta, theta + h), x, method="DOP853", rtol=rtol, atol=atol)
         x = sol.y[:, -1].copy()
-        hist[k + 1] = x
         done = k + 1
-        maxpsi, maxphi = max(maxpsi, abs(x[0])), max(maxphi, abs(x[2]))
-        axis, sign = _tumble_check(x)
+        if hist is not None:
+            r0 = b_fe_ratio(theta, p)
+            out.uhist[i, k] = l1 * r0, l2 * r0
+            hist[k + 1] = x
+        out.maxabs[i] = max(out.maxabs[i, 0], abs(x[0])), max(out.maxabs[i, 1], abs(x[2]))
+        axis, sign = _tumble_check(x[0], x[2])
         if axis != AXIS_NONE:
             break
-    return hist, uhist, x, done, axis, sign, maxpsi, maxphi
+    out.XF[i], out.steps[i], out.axis[i], out.sign[i] = x, done, axis, sign
 
 
-def _simulate_callable(P: np.ndarray, plist: list, X0: np.ndarray, th0: np.ndarray, h: float,
-                       nsteps: int, fn: Callable, method: str, rtol: float, atol: float) -> list:
-    """Slow path: a Python policy ``fn(theta, state, params) -> (a1, a2)`` each step."""
-    out = []
+def _run_callable(th0: np.ndarray, X0: np.ndarray, P: np.ndarray, plist: list, h: float,
+                  nsteps: int, fn: Callable, method: str, rtol: float, atol: float,
+                  out: _Outputs) -> None:
+    """Slow path: a Python policy ``fn(theta, state, params) -> (a1, a2)`` sampled each step.
+    RK4 steps through the compiled propagator (ABM keeps no history across calls)."""
     for i in range(X0.shape[0]):
         def policy(theta: float, x: np.ndarray, q: LibrationParams = plist[i]) -> tuple:
             a = np.asarray(fn(theta, x, q), dtype=float).reshape(2)
@@ -402,27 +443,31 @@ def _simulate_callable(P: np.ndarray, plist: list, X0: np.ndarray, th0: np.ndarr
             return float(np.clip(a[0], -1, 1)), float(np.clip(a[1], -1, 1))
 
         if method == "dop853":
-            out.append(_dop853_member(th0[i], X0[i], P[i], None, h, nsteps, policy, rtol, atol))
+            _dop853_member(th0[i], X0[i], P[i], policy, h, nsteps, rtol, atol, out, i)
             continue
-        hist = np.full((nsteps + 1, 4), np.nan)
-        uhist = np.full((nsteps, 2), np.nan)
+        one = _Outputs(1, 1, True)
         x = X0[i].copy()
-        hist[0] = x
-        done, axis, sign = 0, 0, 0
+        store = out.hist.shape[0] > i
+        if store:
+            out.hist[i] = np.nan
+            out.uhist[i] = np.nan
+            out.hist[i, 0] = x
+        c = FixedDeflection().as_array().reshape(1, N_CTRL)
+        done, axis, sign = 0, AXIS_NONE, 0
         mp, mf = abs(x[0]), abs(x[2])
-        xf = np.empty(4)
-        c = np.zeros(N_CTRL)
-        c[0] = 3.0
         for k in range(nsteps):
-            c[1], c[2] = policy(th0[i] + k * h, x.copy())
-            # One compiled step with the deflection held; ABM has no history across calls,
-            # so the callable path integrates with RK4 steps.
-            d, axis, sign, _, _ = propagate_member(th0[i] + k * h, x, P[i], c, h, 1, False,
-                                                   hist[k:k + 2], uhist[k:k + 1], True, xf)
-            x = xf.copy()
+            c[0, 1], c[0, 2] = policy(th0[i] + k * h, x.copy())
+            propagate_chunk(th0[i:i + 1] + k * h, x.reshape(1, 4), P[i:i + 1], c, h, 1, False,
+                            True, one.hist, one.uhist, one.XF, one.steps, one.axis, one.sign,
+                            one.maxabs)
+            x = one.XF[0].copy()
+            if store:
+                out.hist[i, k + 1] = x
+                out.uhist[i, k] = one.uhist[0, 0]
             done = k + 1
             mp, mf = max(mp, abs(x[0])), max(mf, abs(x[2]))
+            axis, sign = int(one.axis[0]), int(one.sign[0])
             if axis != AXIS_NONE:
                 break
-        out.append((hist, uhist, x, done, axis, sign, mp, mf))
-    return out
+        out.XF[i], out.steps[i], out.axis[i], out.sign[i] = x, done, axis, sign
+        out.maxabs[i] = mp, mf
