@@ -52,8 +52,7 @@ def _stage(st: float, q: float, r: float, y0: float, y1: float, y2: float, y3: f
 def _rk4(sa: float, qa: float, ra: float, sb: float, qb: float, rb: float, sc: float, qc: float,
          rc: float, y0: float, y1: float, y2: float, y3: float, h: float, K: float, e: float,
          C1: float, bfp: float, t1: float, t2: float) -> tuple:
-    """One classical RK4 step; orbit factors at θ (a), θ+h/2 (b), θ+h (c). Returns the new
-    state and the first stage (the derivative at the step start, for the ABM history)."""
+    """One classical RK4 step; orbit factors at θ (a), θ+h/2 (b), θ+h (c)."""
     hh = 0.5 * h
     k10, k11, k12, k13 = _stage(sa, qa, ra, y0, y1, y2, y3, K, e, C1, bfp, t1, t2)
     k20, k21, k22, k23 = _stage(sb, qb, rb, y0 + hh * k10, y1 + hh * k11, y2 + hh * k12,
@@ -64,8 +63,7 @@ def _rk4(sa: float, qa: float, ra: float, sb: float, qb: float, rb: float, sc: f
                                 y3 + h * k33, K, e, C1, bfp, t1, t2)
     s = h / 6.0
     return (y0 + s * (k10 + 2.0 * (k20 + k30) + k40), y1 + s * (k11 + 2.0 * (k21 + k31) + k41),
-            y2 + s * (k12 + 2.0 * (k22 + k32) + k42), y3 + s * (k13 + 2.0 * (k23 + k33) + k43),
-            k10, k11, k12, k13)
+            y2 + s * (k12 + 2.0 * (k22 + k32) + k42), y3 + s * (k13 + 2.0 * (k23 + k33) + k43))
 
 
 @njit(cache=True)
@@ -77,9 +75,9 @@ def rk4_step(theta: float, x: np.ndarray, h: float, p: np.ndarray, a1: float, a2
     sb, qb, rb = orbit_factors(theta + 0.5 * h, p)
     sc, qc, rc = orbit_factors(theta + h, p)
     lc = p[P_LIFT]
-    n0, n1, n2, n3, _, _, _, _ = _rk4(sa, qa, ra, sb, qb, rb, sc, qc, rc, x[0], x[1], x[2], x[3],
-                                      h, p[P_K], p[P_E], p[P_C1], p[P_BFP],
-                                      p[P_TAU1] * lift(a1, lc), p[P_TAU2] * lift(a2, lc))
+    n0, n1, n2, n3 = _rk4(sa, qa, ra, sb, qb, rb, sc, qc, rc, x[0], x[1], x[2], x[3],
+                          h, p[P_K], p[P_E], p[P_C1], p[P_BFP],
+                          p[P_TAU1] * lift(a1, lc), p[P_TAU2] * lift(a2, lc))
     out[0], out[1], out[2], out[3] = n0, n1, n2, n3
 
 
@@ -185,8 +183,13 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
                 x3[i] += a * (9.0 * g3 + 19.0 * f3 - 5.0 * fh[b1, 3, i] + fh[b2, 3, i])
                 fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = f0, f1, f2, f3
         else:
-            for i in range(m):  # vectorised RK4 (also the ABM starter)
-                n0, n1, n2, n3, f0, f1, f2, f3 = _rk4(
+            if abm:  # RK4 starter: record the derivative at the step start (separate loop so
+                for i in range(m):  # that the RK4 loop below stays vectorisable)
+                    fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = _stage(
+                        fac[0, i], fac[1, i], fac[2, i], x0[i], x1[i], x2[i], x3[i], K[i], e[i],
+                        C1[i], bfp[i], t1[i], t2[i])
+            for i in range(m):  # vectorised RK4
+                n0, n1, n2, n3 = _rk4(
                     fac[0, i], fac[1, i], fac[2, i], fac[3, i], fac[4, i], fac[5, i], fac[6, i],
                     fac[7, i], fac[8, i], x0[i], x1[i], x2[i], x3[i], h, K[i], e[i], C1[i], bfp[i],
                     t1[i], t2[i])
@@ -195,7 +198,6 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
                 x1[i] = n1 if a > 0.0 else x1[i]
                 x2[i] = n2 if a > 0.0 else x2[i]
                 x3[i] = n3 if a > 0.0 else x3[i]
-                fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = f0, f1, f2, f3
         for i in range(m):  # bookkeeping: steps, maxima, tumbles, history
             a = alive[i]
             done[i] += np.int64(a)
