@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .orbit import b_fe
+from .orbit import b_fe, b_fe_ratio_cos
 from .trig import sincos
 from .params import P_BFP, P_C1, P_E, P_K
 
@@ -82,19 +82,23 @@ def equilibrium_pitch(theta: float, p: np.ndarray) -> float:
     K = p[P_K]
     e = p[P_E]
     C1 = p[P_C1]
-    bq = b_fe(theta, p) * (1.0 + e * math.cos(theta))
-    f0 = 2.0 * e * math.sin(theta)
-    psi = equilibrium_pitch_printed(theta, p)
-    for _ in range(50):
-        s2 = math.sin(2.0 * psi)
-        c2 = math.cos(2.0 * psi)
-        c = math.cos(psi)
-        s = math.sin(psi)
+    st, ct = sincos(theta)
+    q = 1.0 + e * ct
+    bf = p[P_BFP] * b_fe_ratio_cos(ct, p)
+    bq = bf * q
+    f0 = 2.0 * e * st
+    psi = math.atan((f0 - bq) / (3.0 * K + bf * C1))  # Eq. 23, the exact root when e = 0
+    if e == 0.0:
+        return psi
+    for _ in range(20):
+        s, c = sincos(psi)
+        s2 = 2.0 * s * c
+        c2 = c * c - s * s
         f = 1.5 * K * s2 + bq * c * (c + C1 * s) - f0
-        df = 3.0 * K * c2 + bq * (-s2 + C1 * c2)
+        df = 3.0 * K * c2 + bq * (C1 * c2 - s2)
         step = f / df
         psi -= step
-        if abs(step) < 1e-15:
+        if abs(step) < 1e-14:
             break
     return psi
 
