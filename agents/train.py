@@ -68,13 +68,19 @@ def package_versions() -> dict[str, str]:
     return {k: str(v) for k, v in versions.items()}
 
 
+def check_env_id(env_id: str) -> str:
+    """``env_id`` or ValueError naming the supported ids."""
+    if env_id not in ENV_IDS:
+        raise ValueError(f"env={env_id!r} is not supported; allowed: {list(ENV_IDS)}")
+    return env_id
+
+
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]) -> Any:
     """The native vector env of ``env_id`` with ``n_envs`` members as an SB3 ``VecEnv``
     (member ``i`` seeded with ``seed + i``); ``LibrationCircular-v0`` fixes ``e = 0``."""
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
-    if env_id not in ENV_IDS:
-        raise ValueError(f"env={env_id!r} is not supported; allowed: {list(ENV_IDS)}")
+    check_env_id(env_id)
     kw = dict(env_kwargs)
     if env_id == "LibrationCircular-v0":
         kw["e"] = 0.0
@@ -211,8 +217,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     global T0
     T0 = time.perf_counter()
     algo = check_algo(algo)
-    if env_id not in ENV_IDS:
-        raise ValueError(f"env={env_id!r} is not supported; allowed: {list(ENV_IDS)}")
+    check_env_id(env_id)
     if timesteps < 1:
         raise ValueError(f"timesteps={timesteps!r} must be a whole number in [1, inf)")
     if threads < 1:
@@ -311,6 +316,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         algo = check_algo(args.algo)
+        check_env_id(args.env)
         timesteps = args.timesteps
         if timesteps is None:
             timesteps = int(float(load_hyperparams(algo, args.env, args.hyperparams)

@@ -167,7 +167,7 @@ def plot(result: dict[str, Any], rollouts: dict[str, Rollout], path: str,
     hard = hard_scenario(result, scs) if hard is None else hard
     horizon = max(s.orbits for s in scs)
     top = horizon + 0.6
-    fig = plt.figure(figsize=(12, 9))
+    fig = plt.figure(figsize=(12, 9), layout="constrained")
     gs = fig.add_gridspec(3, 1, height_ratios=[1.3, 1, 1])
     ax0 = fig.add_subplot(gs[0])
     x = np.arange(len(scs))
@@ -202,7 +202,6 @@ def plot(result: dict[str, Any], rollouts: dict[str, Rollout], path: str,
                   f"psi0'={sc.dpsi0:g}, phi0'={sc.dphi0:g})")
     ax1.legend(fontsize=8, ncol=3)
     ax2.set_xlabel("orbits from the disturbance")
-    fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return hard

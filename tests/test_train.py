@@ -1,0 +1,139 @@
+"""agents/train.py: short PPO and SAC runs train, save, reload and evaluate; resume continues a
+checkpoint; bad inputs are clear errors."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from agents import train as tr
+from agents.residual import ResidualActionVecEnv, tuned_gains
+from agents.trained_agent import load_agent
+from agents.zoo_config import load_hyperparams, parse_expression, split_hyperparams
+from gym_libration.evaluation import evaluate
+from gym_libration.residual import ResidualPolicy, base_controller
+from gym_libration.scenarios import load_scenarios
+
+SMALL = {
+    "ppo": {"n_envs": 4, "n_timesteps": 1024, "policy": "MlpPolicy",
+            "normalize": "{'norm_obs': True, 'norm_reward': True}", "n_steps": 128,
+            "batch_size": 128, "n_epochs": 1,
+            "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]))",
+            "env_kwargs": "dict(randomize=True)", "residual": "tuned-pd",
+            "residual_scale": 0.5, "residual_gate": 0.1, "eval_freq": 512},
+    "sac": {"n_envs": 4, "n_timesteps": 600, "policy": "MlpPolicy",
+            "normalize": "{'norm_obs': True, 'norm_reward': False}", "buffer_size": 2000,
+            "batch_size": 64, "learning_starts": 200, "gradient_steps": 1,
+            "policy_kwargs": "dict(net_arch=[16])", "env_kwargs": "dict(randomize=True)",
+            "residual": None, "eval_freq": 300},
+}
+FEW = load_scenarios("standard")[:3]
+
+
+def _hp_file(tmp_path: Path, algo: str) -> Path:
+    f = tmp_path / f"{algo}.yml"
+    f.write_text(yaml.safe_dump({"Libration-v0": SMALL[algo]}))
+    return f
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, algo: str) -> None:
+    out = tmp_path / "run"
+    steps = SMALL[algo]["n_timesteps"]
+    rc = tr.main(["--algo", algo, "--timesteps", str(steps), "--seed", "3", "--out", str(out),
+                  "--hyperparams", str(_hp_file(tmp_path, algo)), "--no-progress"])
+    assert rc == 0
+    for folder in (out / "best", out / "final"):
+        for name in ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl"):
+            assert (folder / name).is_file(), folder / name
+    cfg = yaml.safe_load((out / "best" / "config.yml").read_text())
+    assert cfg["algo"] == algo and cfg["seed"] == 3 and cfg["observation"]["dim"] == 12
+    assert yaml.safe_load((out / "best" / "args.yml").read_text())["seed"] == 3
+    assert "stable_baselines3" in yaml.safe_load((out / "final" / "versions.yml").read_text())
+    history = (out / "evaluations.csv").read_text().splitlines()
+    assert len(history) >= 3  # header, the untrained model, at least one trained evaluation
+    assert list((out / "checkpoints").glob("rl_model_*_steps.zip"))
+    assert list((out / "tb").rglob("events.out.tfevents.*"))
+    pol = load_agent(out / "best")
+    assert isinstance(pol, ResidualPolicy) == (SMALL[algo]["residual"] is not None)
+    res = evaluate(pol, FEW)
+    assert len(res["scenarios"]) == 3
+    assert all(math.isfinite(r["control_effort"]) for r in res["scenarios"])
+
+
+def test_resume_continues_from_a_checkpoint(tmp_path: Path) -> None:
+    hp = _hp_file(tmp_path, "ppo")
+    out = tmp_path / "run"
+    tr.train("ppo", "Libration-v0", 512, 0, out, hyperparams=hp, progress_bar=False,
+             checkpoint_freq=512)
+    ckpt = out / "checkpoints" / "rl_model_512_steps.zip"
+    assert ckpt.is_file() and tr.checkpoint_sibling(ckpt, "vecnormalize").is_file()
+    tr.train("ppo", "Libration-v0", 1024, 0, out, resume=ckpt, hyperparams=hp,
+             progress_bar=False, checkpoint_freq=512)
+    from stable_baselines3 import PPO
+
+    assert PPO.load(out / "final" / "model.zip", device="cpu").num_timesteps >= 1024
+
+
+def test_residual_wrapper_applies_base_plus_gated_correction() -> None:
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+
+    gains = tuned_gains("tuned-pd")
+    base = base_controller("tuned-pd", gains)
+    venv = ResidualActionVecEnv(LibrationSB3VecEnv(2, randomize=True), base, 0.5, 0.1)
+    venv.seed(1)
+    obs = venv.reset()
+    zero = np.zeros((2, 2), np.float32)
+    venv.step_async(zero)  # a zero correction is exactly the base law
+    ref = LibrationSB3VecEnv(2, randomize=True)
+    ref.seed(1)
+    ref_obs = ref.reset()
+    np.testing.assert_array_equal(obs, ref_obs)
+    ref.step_async(base.predict(ref_obs)[0])
+    np.testing.assert_allclose(venv.step_wait()[0], ref.step_wait()[0])
+
+
+def test_hyperparameter_files_are_zoo_format() -> None:
+    for algo in ("ppo", "sac"):
+        hp = load_hyperparams(algo, "Libration-v0")
+        assert {"n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize"} <= set(hp)
+        assert isinstance(hp["policy_kwargs"], str)  # an expression string, as the zoo keeps it
+        script, kwargs = split_hyperparams(hp)
+        assert isinstance(kwargs["policy_kwargs"], dict) and "n_envs" not in kwargs
+        assert script["env_kwargs"]["randomize"] is True
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--algo", "dqn"], "algo='dqn' is not supported"),
+    (["--algo", "ppo", "--env", "CartPole-v1"], "env='CartPole-v1' is not supported"),
+    (["--algo", "ppo", "--timesteps", "0"], "timesteps=0"),
+    (["--algo", "ppo", "--resume", "/no/such/rl_model_1_steps.zip"], "not found"),
+])
+def test_bad_training_inputs_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                    argv: list[str], match: str) -> None:
+    assert tr.main(argv + ["--out", str(tmp_path / "x"), "--no-progress"]) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_bad_hyperparameter_inputs(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="no entry for env"):
+        load_hyperparams("ppo", "Pendulum-v1")
+    with pytest.raises(ValueError, match="cannot evaluate"):
+        parse_expression("dict(net_arch=[64,")
+    with pytest.raises(ValueError, match="cannot evaluate"):
+        parse_expression("__import__('os')")
+    bad = tmp_path / "ppo.yml"
+    bad.write_text(yaml.safe_dump({"Libration-v0": {**SMALL["ppo"], "residual": "lqr"}}))
+    with pytest.raises(ValueError, match="residual='lqr'"):
+        load_hyperparams("ppo", "Libration-v0", bad)
+
+
+def test_missing_model_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="has no model.zip"):
+        load_agent(tmp_path)
+    with pytest.raises(FileNotFoundError, match="not found"):
+        load_agent(tmp_path / "nothing.zip")
