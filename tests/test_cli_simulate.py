@@ -1,0 +1,81 @@
+"""``libration simulate``: the JSON contract, the CSV, and one-line errors on bad arguments."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gym_libration.cli import main
+
+KEYS = {"tumbled", "tumble_orbit", "tumble_axis", "tumble_sign", "max_abs_psi", "max_abs_phi",
+        "final_state", "jacobi_drift"}
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_contract_uncontrolled_circular(capsys):
+    out = _json(capsys, ["simulate", "--K", "1", "--dpsi0", "0.3", "--dphi0", "0.2",
+                         "--orbits", "5", "--step-deg", "1", "--json"])
+    assert KEYS <= set(out)
+    assert out["tumbled"] is False and out["tumble_orbit"] is None
+    assert out["tumble_axis"] is None and out["tumble_sign"] is None
+    assert len(out["final_state"]) == 4
+    assert 0 <= out["jacobi_drift"] < 1e-8
+
+
+def test_json_tumble_record(capsys):
+    out = _json(capsys, ["simulate", "--K", "1", "--dpsi0", "-1.8", "--orbits", "3", "--json"])
+    assert out["tumbled"] is True and out["tumble_axis"] == "pitch" and out["tumble_sign"] == -1
+    assert 0 < out["tumble_orbit"] < 1 and out["max_abs_psi"] > math.pi / 2
+
+
+def test_json_controlled_has_no_jacobi(capsys):
+    out = _json(capsys, ["simulate", "--K", "0.9", "--e", "0.05", "--Bfp", "0.1",
+                         "--controller", "pd", "--kp1", "1", "--kd1", "2", "--psi0", "equilibrium",
+                         "--dpsi0", "1", "--dphi0", "1", "--orbits", "4", "--method", "abm4",
+                         "--json"])
+    assert out["jacobi_drift"] is None and out["tumbled"] is False
+    assert max(abs(v) for v in out["final_state"]) < 0.2
+
+
+def test_csv_columns(tmp_path, capsys):
+    f = tmp_path / "t.csv"
+    assert main(["simulate", "--controller", "proportional", "--mu1", "1", "--mu2", "1",
+                 "--dpsi0", "0.5", "--orbits", "1", "--csv", str(f)]) == 0
+    data = np.genfromtxt(f, delimiter=",", names=True)
+    assert data.dtype.names == ("theta", "psi", "dpsi", "phi", "dphi", "u1", "u2")
+    assert len(data) == 121
+    assert data["u1"][0] == pytest.approx(-0.5)
+    assert "no tumble" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["--K", "2"], "K=2.0 is outside the allowed range (0, 1]"),
+    (["--e", "1.2"], "e=1.2 is outside the allowed range [0, 1)"),
+    (["--Bfp", "-1"], "B_fp=-1.0"),
+    (["--orbits", "-1"], "orbits=-1.0"),
+    (["--step-deg", "0"], "step_deg=0.0"),
+    (["--mu1", "nan", "--controller", "proportional"], "mu1=nan"),
+])
+def test_bad_arguments_exit_nonzero_with_one_line(argv, fragment, capsys):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and "\n" not in err
+
+
+def test_argparse_errors_and_help_via_console_script():
+    bad = subprocess.run([sys.executable, "-m", "gym_libration.cli", "simulate", "--psi0", "x"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "must be a number or 'equilibrium'" in bad.stderr
+    bad = subprocess.run([sys.executable, "-m", "gym_libration.cli", "simulate", "--method",
+                          "euler"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr
+    ok = subprocess.run([sys.executable, "-m", "gym_libration.cli", "--help"],
+                        capture_output=True, text=True)
+    assert ok.returncode == 0 and "simulate" in ok.stdout

@@ -1,0 +1,133 @@
+"""The atmosphere model (Eqs. 16-22, 27), the equilibrium (Eq. 23), parameters (Eqs. 19, 20, 26)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gym_libration import LibrationParams
+from gym_libration.dynamics import equilibrium_pitch, equilibrium_pitch_printed
+from gym_libration.orbit import b_fe, tau_max
+from gym_libration.params import (
+    EARTH_RADIUS_KM, b_fp_from_physical, c1_from_K, perigee_alt_from_miles, tau_max_from_physical,
+)
+
+
+def test_b_fe_is_b_fp_at_perigee_and_in_circular_orbit():
+    p = LibrationParams(K=0.5, e=0.1, B_fp=0.3).as_array()
+    assert b_fe(0.0, p) == pytest.approx(0.3, rel=1e-14)
+    pc = LibrationParams(K=0.5, e=0.0, B_fp=0.3).as_array()
+    for th in np.linspace(-3, 3, 13):
+        assert b_fe(th, pc) == 0.3
+
+
+def test_b_fe_matches_density_speed_rate_ratio():
+    """B_fE/B_fp = ρ/ρ_p · v²/v_p² · θ̇_p²/θ̇² from Kepler's laws (independent derivation)."""
+    params = LibrationParams(K=0.5, e=0.08, B_fp=1.0, n=-5.5, perigee_alt_km=250.0)
+    p = params.as_array()
+    R = EARTH_RADIUS_KM
+    rp = R + 250.0
+    a = rp / (1 - 0.08)
+    mu = 398600.4418
+    for th in np.linspace(-math.pi, math.pi, 9):
+        r = a * (1 - 0.08**2) / (1 + 0.08 * math.cos(th))
+        rho = ((r - R) / (rp - R)) ** -5.5
+        v2 = mu * (2 / r - 1 / a)
+        h_ang = math.sqrt(mu * a * (1 - 0.08**2))
+        thdot2 = (h_ang / r**2) ** 2
+        vp2, thdotp2 = mu * (2 / rp - 1 / a), (h_ang / rp**2) ** 2
+        expected = rho * v2 / vp2 * thdotp2 / thdot2
+        assert b_fe(th, p) == pytest.approx(expected, rel=1e-10)
+
+
+def test_tau_max_follows_b_fe():
+    p = LibrationParams(K=0.5, e=0.1, B_fp=0.2, tau1_max=2.0, tau2_max=1.5).as_array()
+    t1, t2 = tau_max(1.0, p)
+    ratio = b_fe(1.0, p) / 0.2
+    assert t1 == pytest.approx(2.0 * ratio) and t2 == pytest.approx(1.5 * ratio)
+
+
+def test_aerodynamic_torque_small_away_from_perigee():
+    p = LibrationParams(K=1.0, e=0.1, B_fp=1.0).as_array()
+    assert b_fe(math.radians(60), p) < 0.05 * b_fe(0.0, p)
+
+
+def test_printed_equilibrium_equals_exact_root_in_circular_orbit():
+    for K, B in [(1.0, 0.1), (0.5, 0.5), (0.25, 1.0)]:
+        p = LibrationParams(K=K, e=0.0, B_fp=B).as_array()
+        for th in (0.0, 1.0, -2.0):
+            assert equilibrium_pitch(th, p) == pytest.approx(equilibrium_pitch_printed(th, p),
+                                                             abs=1e-15)
+
+
+def test_exact_equilibrium_is_the_quasi_static_root():
+    params = LibrationParams(K=0.5, e=0.15, B_fp=0.4)
+    p = params.as_array()
+    for th in np.linspace(-3, 3, 25):
+        psi = equilibrium_pitch(th, p)
+        res = (3 * 0.5 * math.sin(psi) * math.cos(psi)
+               + b_fe(th, p) * (1 + 0.15 * math.cos(th)) * math.cos(psi)
+               * (math.cos(psi) + params.C1 * math.sin(psi)) - 2 * 0.15 * math.sin(th))
+        assert abs(res) < 1e-13
+    assert abs(equilibrium_pitch(1.0, p) - equilibrium_pitch_printed(1.0, p)) > 1e-4
+
+
+def test_worked_example_tau_max():
+    tau = tau_max_from_physical(rho_p=3.0e-13, perigee_alt_km=perigee_alt_from_miles(200),
+                                flap_area=9.0, n_flaps=2, C_L_max=0.2, arm=5.0, I=600.0,
+                                units="imperial")
+    assert tau == pytest.approx(2.17, abs=0.01)
+    si = tau_max_from_physical(rho_p=3.0e-13 * 14.59390294 / 0.3048**3,
+                               perigee_alt_km=perigee_alt_from_miles(200), flap_area=9 * 0.3048**2,
+                               n_flaps=2, C_L_max=0.2, arm=5 * 0.3048,
+                               I=600 * 14.59390294 * 0.3048**2)
+    assert si == pytest.approx(tau, rel=1e-12)
+
+
+def test_b_fp_from_eq19_and_from_physical():
+    b = b_fp_from_physical(rho_p=3.0e-13, C_D=2.0, eps=0.5, D0=3.0, L0=10.0, I=600.0,
+                           units="imperial")
+    r_ft = (EARTH_RADIUS_KM + 321.87) * 1e3 / 0.3048
+    assert b == pytest.approx(3.0e-13 * 2.0 * 0.5 * 3.0 * 10.0 * r_ft**2 / 1200.0, rel=1e-9)
+    params = LibrationParams.from_physical(K=0.8, e=0.05, rho_p=3.0e-13, C_D=2.0, eps=0.5,
+                                           D0=3.0, L0=10.0, I=600.0, flap_area=9.0,
+                                           C_L_max=0.2, arm=5.0, units="imperial")
+    assert params.B_fp == pytest.approx(b) and params.C1 == pytest.approx(math.pi * 3 / 40)
+    assert params.tau1_max == pytest.approx(2.17, abs=0.01)
+
+
+def test_c1_from_K():
+    assert c1_from_K(1.0) == 0.0
+    assert c1_from_K(0.5) == pytest.approx(math.pi * math.sqrt(0.5 / 18))
+    assert LibrationParams(K=0.5).C1 == pytest.approx(c1_from_K(0.5))
+    assert LibrationParams(K=0.5).replace(K=1.0).C1 == 0.0
+
+
+@pytest.mark.parametrize("field,value,fragment", [
+    ("K", 0.0, "K=0.0 is outside the allowed range (0, 1]"),
+    ("K", 1.5, "K=1.5 is outside the allowed range (0, 1]"),
+    ("e", 1.0, "e=1.0 is outside the allowed range [0, 1)"),
+    ("e", -0.1, "e=-0.1"),
+    ("B_fp", -1.0, "B_fp=-1.0"),
+    ("n", 1.0, "n=1.0"),
+    ("perigee_alt_km", 0.0, "perigee_alt_km=0.0"),
+    ("tau1_max", -2.0, "tau1_max=-2.0"),
+    ("K", float("nan"), "K must be a finite number"),
+    ("e", float("inf"), "e must be a finite number"),
+    ("K", "abc", "K must be a real number"),
+    ("lift_curve", "cubic", "lift_curve must be one of"),
+])
+def test_parameter_validation_names_field_and_range(field, value, fragment):
+    with pytest.raises(ValueError) as err:
+        LibrationParams(**{field: value})
+    assert fragment in str(err.value)
+
+
+def test_parameters_are_frozen_and_replace_validates():
+    p = LibrationParams(K=0.9)
+    with pytest.raises(AttributeError):
+        p.K = 0.5
+    with pytest.raises(ValueError, match="unknown parameter"):
+        p.replace(Q=1)
+    with pytest.raises(ValueError, match="e=2.0"):
+        p.replace(e=2.0)
