@@ -4,10 +4,10 @@
 # Keys outside the zoo's vocabulary are read only by agents.train (see ppo.yml).
 Libration-v0:
   n_envs: 16
-  n_timesteps: !!float 1e5
+  n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  learning_rate: !!float 1e-3
+  learning_rate: !!float 3e-4
   buffer_size: 300000
   batch_size: 512
   learning_starts: 5000
@@ -15,7 +15,7 @@ Libration-v0:
   gradient_steps: 2
   gamma: 0.98
   tau: 0.01
-  ent_coef: 'auto'
+  ent_coef: "auto_0.05"
   use_sde: False
   policy_kwargs: "dict(net_arch=[64, 64])"
   env_kwargs: "dict(randomize=True)"
