@@ -11,7 +11,7 @@ stops and its step, axis and sign are recorded.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -252,6 +252,7 @@ class Trajectory:
     :ivar tumble_orbit: orbits from ``θ0`` to the end of the step where it tumbled (NaN if not).
     :ivar tumble_axis: ``"pitch"``, ``"roll"`` or ``None``.
     :ivar tumble_sign: +1 or −1 (the paper's "clockwise tumbling" is pitch, −1), 0 if none.
+    :ivar steps: integration steps done (up to and including the tumbling step).
     """
 
     params: LibrationParams | list[LibrationParams]
@@ -267,7 +268,7 @@ class Trajectory:
     max_abs_phi: Any
     method: str
     step_deg: float
-    extra: dict = field(default_factory=dict)
+    steps: Any = None
 
     @property
     def orbits(self) -> np.ndarray:
@@ -382,14 +383,14 @@ class _Outputs:
                 tumbled=bool(tumbled[0]), tumble_orbit=float(t_orbit[0]) if tumbled[0] else None,
                 tumble_axis=AXIS_NAMES[int(self.axis[0])], tumble_sign=int(self.sign[0]),
                 max_abs_psi=float(self.maxabs[0, 0]), max_abs_phi=float(self.maxabs[0, 1]),
-                method=method, step_deg=step_deg)
+                method=method, step_deg=step_deg, steps=int(self.steps[0]))
         return Trajectory(
             params=list(plist), theta=theta, states=self.hist if store else None,
             torques=self.uhist if store else None, final_state=self.XF, tumbled=tumbled,
             tumble_orbit=t_orbit,
             tumble_axis=np.array([AXIS_NAMES[int(a)] for a in self.axis], dtype=object),
             tumble_sign=self.sign.astype(int), max_abs_psi=self.maxabs[:, 0],
-            max_abs_phi=self.maxabs[:, 1], method=method, step_deg=step_deg)
+            max_abs_phi=self.maxabs[:, 1], method=method, step_deg=step_deg, steps=self.steps)
 
 
 def _dop853_member(theta0: float, x0: np.ndarray, p: np.ndarray, policy: Callable, h: float,
