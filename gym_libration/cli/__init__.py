@@ -11,7 +11,7 @@ import importlib
 import sys
 
 #: Subcommand modules, in the order ``--help`` shows them.
-COMMANDS = ["simulate", "stability_map", "periodic", "evaluate", "demo"]
+COMMANDS = ["simulate", "stability_map", "periodic", "evaluate", "demo", "optimal"]
 
 
 class CliError(Exception):

@@ -1,0 +1,852 @@
+"""Minimum-time damping by trajectory optimization: the physical limit on every scenario.
+
+For one scenario this module finds the open-loop flap-deflection sequence ``a_k ∈ [−1, 1]²``,
+piecewise constant over the environment's control interval (3° of true anomaly, torque
+``u_i = τ_i,max(θ) L(a_i)``, Eqs. 25–27, exactly as the env applies it), that brings the
+satellite into the damping band of :func:`gym_libration.metrics.damping_time` in the fewest
+control intervals and keeps it there.
+
+Problem (discrete, direct single shooting over the control grid ``θ_k = θ0 + k h``)::
+
+    minimise s  over  a_0 … a_{N−1},   N = s + L   (L = one orbit, 120 intervals)
+    subject to  x_{k+1} = F(θ_k, x_k, a_k)              (one RK4 step of Eqs. 21, 5b)
+                |x_k − r_k| ≤ 0.9 · band   for s ≤ k < N  (band = tol, rate_tol of the metric)
+                |x_N − r_N| ≤ 1e-3 · band                  (on the reference at the end)
+                |ψ_k|, |φ_k| ≤ π/2 − 0.1                    (no tumbling on the way)
+
+where ``r_k`` is the reference motion the metric settles on: the equilibrium ``(ψ_e, 0, 0, 0)``
+for ``e = 0``; for ``e > 0`` the periodic motion of the *hold* law that runs after the sequence
+(``hold="none"``: the forced periodic solution of the uncontrolled satellite; ``hold="pd"``:
+the limit cycle of the tuned PD law). Ending on the reference and handing over to the hold law
+keeps the satellite there to the horizon, which the replay verifies. For a fixed ``s`` the
+constraints form a bounded nonlinear least-squares feasibility problem (hinge residuals);
+feasibility is monotone in ``s`` (a sequence feasible for ``s`` followed by one step of the hold
+law is feasible for ``s + 1``), so ``s`` is found by bisection between 0 and the tuned PD's
+damping time, warm-started from the PD's own deflections and from the last feasible sequence
+compressed in time. The local solver can miss a feasible ``s``: the result is an *achievable*
+time (an upper bound on the true minimum), never an optimistic one.
+
+Why scipy single shooting and not CasADi + IPOPT: the equations of motion exist once, in the
+compiled :func:`gym_libration.dynamics.rhs`. A CasADi model would be a second, symbolic copy,
+and a ``casadi.Callback`` around the propagator would still need the Jacobian from us. With four
+states and two controls the Jacobian is cheap to build exactly for the discrete map: the
+compiled :func:`_shoot` takes the project's :func:`gym_libration.propagate.rk4_step` for each
+interval and its 4×6 step Jacobian by central differences of that same step; the residual
+gradients are chained backwards (adjoint) in :func:`_residuals`. scipy's bounded
+``least_squares`` (trust-region reflective) handles ``|a| ≤ 1`` directly. No casadi needed.
+
+Verify, do not trust: :func:`replay` runs the sequence through :func:`gym_libration.simulate`
+(the project's propagator, same 3° zero-order hold), continues with the hold law to the
+scenario's horizon, and measures :func:`gym_libration.metrics.damping_metrics`. The reported
+bound is that replayed damping time.
+
+Solved scenarios are cached as JSON in :func:`cache_dir` (``$GYM_LIBRATION_CACHE/optimal`` or
+``~/.cache/gym_libration/optimal``), one file per scenario keyed by a SHA-256 of the scenario
+fields, the solver settings and :data:`SOLVER_VERSION`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+from scipy.optimize import least_squares
+from scipy.sparse import csr_matrix
+
+from .control import PD, NoControl
+from .dynamics import equilibrium_pitch
+from .envs import defaults as D
+from .metrics import RATE_TOL, TOL, damping_metrics
+from .params import LibrationParams
+from .propagate import rk4_step, simulate
+from .scenarios import Scenario
+
+#: Bumped whenever a change makes cached solutions stale.
+SOLVER_VERSION = 1
+#: Hold laws that may run after the optimal sequence (see the module docstring).
+HOLDS = ("none", "pd")
+#: Statuses of :class:`OptimalResult`.
+STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_solution")
+#: Fraction of the metric band the optimizer aims inside (slack for the replay).
+BAND_MARGIN = 0.9
+#: Terminal accuracy on the reference, as a fraction of the band.
+TERMINAL_TOL = 1e-3
+#: The path keeps ``|ψ|, |φ| ≤ π/2 − GUARD`` [rad] (tumbling is ``π/2``).
+GUARD = 0.1
+#: Default warm-start / hold PD gains until tuned gains are shipped.
+DEFAULT_PD = PD(kp1=1.0, kd1=1.5, kp2=1.0, kd2=1.5)
+
+
+# --------------------------------------------------------------------------------------------
+# Compiled shooting and residuals
+# --------------------------------------------------------------------------------------------
+
+@njit(cache=True)
+def _shoot(theta0: float, x0: np.ndarray, p: np.ndarray, a: np.ndarray, h: float,
+           X: np.ndarray, A: np.ndarray, B: np.ndarray, jac: bool, eps: float) -> None:
+    """Propagate the deflections ``a`` (N, 2) with one :func:`rk4_step` per interval.
+
+    Writes the states ``X`` (N+1, 4); with ``jac``, the step Jacobians of the discrete map
+    ``A[k] = ∂x_{k+1}/∂x_k`` (4, 4) and ``B[k] = ∂x_{k+1}/∂a_k`` (4, 2) by central
+    differences of the same step (step ``eps``).
+    """
+    n = a.shape[0]
+    X[0, :] = x0
+    xp = np.empty(4)
+    xm = np.empty(4)
+    op = np.empty(4)
+    om = np.empty(4)
+    for k in range(n):
+        th = theta0 + k * h
+        a1 = a[k, 0]
+        a2 = a[k, 1]
+        rk4_step(th, X[k], h, p, a1, a2, X[k + 1])
+        if not jac:
+            continue
+        for i in range(4):
+            xp[:] = X[k]
+            xm[:] = X[k]
+            xp[i] += eps
+            xm[i] -= eps
+            rk4_step(th, xp, h, p, a1, a2, op)
+            rk4_step(th, xm, h, p, a1, a2, om)
+            for r in range(4):
+                A[k, r, i] = (op[r] - om[r]) / (2.0 * eps)
+        rk4_step(th, X[k], h, p, a1 + eps, a2, op)
+        rk4_step(th, X[k], h, p, a1 - eps, a2, om)
+        for r in range(4):
+            B[k, r, 0] = (op[r] - om[r]) / (2.0 * eps)
+        rk4_step(th, X[k], h, p, a1, a2 + eps, op)
+        rk4_step(th, X[k], h, p, a1, a2 - eps, om)
+        for r in range(4):
+            B[k, r, 1] = (op[r] - om[r]) / (2.0 * eps)
+
+
+@njit(cache=True)
+def _backprop(g: np.ndarray, k: int, A: np.ndarray, B: np.ndarray, row: np.ndarray) -> None:
+    """``row[2j:2j+2] = gᵀ ∂x_k/∂a_j`` for ``j < k`` (adjoint of the discrete map)."""
+    lam = g.copy()
+    tmp = np.empty(4)
+    for j in range(k - 1, -1, -1):
+        row[2 * j] = lam[0] * B[j, 0, 0] + lam[1] * B[j, 1, 0] + lam[2] * B[j, 2, 0] \
+            + lam[3] * B[j, 3, 0]
+        row[2 * j + 1] = lam[0] * B[j, 0, 1] + lam[1] * B[j, 1, 1] + lam[2] * B[j, 2, 1] \
+            + lam[3] * B[j, 3, 1]
+        for c in range(4):
+            tmp[c] = lam[0] * A[j, 0, c] + lam[1] * A[j, 1, c] + lam[2] * A[j, 2, c] \
+                + lam[3] * A[j, 3, c]
+        lam[:] = tmp
+
+
+@njit(cache=True)
+def _residuals(X: np.ndarray, A: np.ndarray, B: np.ndarray, ref: np.ndarray, band: np.ndarray,
+               s: int, margin: float, term_scale: float, guard: float, jac: bool,
+               r: np.ndarray, J: np.ndarray) -> None:
+    """Feasibility residuals (all zero iff feasible) and, with ``jac``, their Jacobian.
+
+    ``r[0:4]``: terminal offset ``(x_N − r_N)/(band · term_scale)``; ``r[4 + k]`` for
+    ``k = 1 … N``: sum of squared hinges ``max(0, |x_k − r_k|/band − margin)²`` over the four
+    components when ``s ≤ k < N``, plus ``max(0, (|ψ_k| − guard)/band_ψ)²`` and the same
+    for ``φ`` (tumble guard). ``ref`` (N+1, 4) is the reference at the same samples.
+    """
+    n = X.shape[0] - 1
+    g = np.zeros(4)
+    if jac:
+        J[:, :] = 0.0
+    for i in range(4):
+        w = 1.0 / (band[i] * term_scale)
+        r[i] = (X[n, i] - ref[n, i]) * w
+        if jac:
+            g[:] = 0.0
+            g[i] = w
+            _backprop(g, n, A, B, J[i])
+    for k in range(1, n + 1):
+        val = 0.0
+        g[:] = 0.0
+        if s <= k < n:
+            for i in range(4):
+                d = (X[k, i] - ref[k, i]) / band[i]
+                hng = abs(d) - margin
+                if hng > 0.0:
+                    val += hng * hng
+                    g[i] += 2.0 * hng * (1.0 if d > 0 else -1.0) / band[i]
+        for i in (0, 2):
+            hng = (abs(X[k, i]) - guard) / band[i]
+            if hng > 0.0:
+                val += hng * hng
+                g[i] += 2.0 * hng * (1.0 if X[k, i] > 0 else -1.0) / band[i]
+        r[3 + k] = val
+        if jac and val > 0.0:
+            _backprop(g, k, A, B, J[3 + k])
+
+
+# --------------------------------------------------------------------------------------------
+# Reference motion
+# --------------------------------------------------------------------------------------------
+
+def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",
+                    hold_law: PD = DEFAULT_PD, step_deg: float = D.STEP_DEG) -> np.ndarray:
+    """The periodic motion the damping metric settles on, one orbit sampled at ``θ0 + k h``.
+
+    Returns (n, 4) ``[ψ, ψ', φ, φ']`` for ``k = 0 … n−1`` (n samples per orbit); sample ``k``
+    of any trajectory on the control grid has phase ``k mod n``.
+
+    * ``e = 0``: the equilibrium ``(ψ_e, 0, 0, 0)`` (Eq. 23, exact root) for either hold.
+    * ``e > 0``, ``hold="none"``: the forced 2π-periodic solution of the uncontrolled
+      satellite (:mod:`gym_libration.periodic`).
+    * ``e > 0``, ``hold="pd"``: the limit cycle of ``hold_law``, the steady state of a long
+      closed-loop run from the equilibrium (checked periodic to 1e-10).
+    """
+    if hold not in HOLDS:
+        raise ValueError(f"hold must be one of {HOLDS}, got {hold!r}")
+    n = _samples_per_orbit(step_deg)
+    pa = params.as_array()
+    if params.e == 0.0:
+        ref = np.zeros((n, 4))
+        ref[:, 0] = equilibrium_pitch(theta0, pa)
+        return ref
+    if hold == "none":
+        x0 = _forced_periodic_state(params, theta0, step_deg)
+        traj = simulate(params, x0, 1.0, controller=NoControl(), theta0=theta0, step_deg=step_deg)
+        return traj.states[:n].copy()
+    x = np.array([equilibrium_pitch(theta0, pa), 0.0, 0.0, 0.0])
+    for _ in range(20):  # 10 orbits per round until periodic
+        traj = simulate(params, x, 10.0, controller=hold_law, theta0=theta0, step_deg=step_deg)
+        if traj.tumbled:
+            raise ValueError(f"the hold law {hold_law} does not hold this satellite ({params})")
+        last = traj.states[-n - 1:]
+        x = traj.final_state.copy()
+        if np.max(np.abs(last[-1] - last[0])) < 1e-10:
+            return last[:n].copy()
+    raise ValueError(f"the hold law {hold_law} has no periodic steady state for {params}")
+
+
+def _forced_periodic_state(params: LibrationParams, theta0: float, step_deg: float) -> np.ndarray:
+    """State at ``θ0`` of the forced 2π-periodic solution of the uncontrolled satellite, exact
+    for the control-grid map (one :func:`rk4_step` of ``step_deg`` per sample).
+
+    :func:`gym_libration.periodic.continue_in_e` gives the solution at perigee (fine step); it
+    is carried to ``θ0`` and refined by Newton on the one-orbit map of the control grid (the
+    monodromy matrix is the product of the step Jacobians of :func:`_shoot`).
+    """
+    from .periodic import STEP_DEG as FINE_DEG
+    from .periodic import continue_in_e
+
+    sol = continue_in_e(params, [params.e])[0]
+    if sol is None:
+        raise ValueError(f"no forced periodic libration found for K={params.K}, e={params.e}, "
+                         f"B_fp={params.B_fp} (the branch from e = 0 ended)")
+    x = np.array([sol.psi0, sol.dpsi0, 0.0, 0.0])
+    deg = math.degrees(theta0 % (2.0 * math.pi))
+    if deg > 1e-9:
+        m = max(1, math.ceil(deg / FINE_DEG))
+        x = simulate(params, x, deg / 360.0, controller=NoControl(), step_deg=deg / m).final_state
+    n = _samples_per_orbit(step_deg)
+    h = math.radians(step_deg)
+    pa = params.as_array()
+    a = np.zeros((n, 2))
+    X = np.empty((n + 1, 4))
+    A = np.empty((n, 4, 4))
+    B = np.empty((n, 4, 2))
+    for _ in range(20):
+        _shoot(theta0, x, pa, a, h, X, A, B, True, 1e-7)
+        F = X[n] - x
+        if np.max(np.abs(F)) < 1e-12:
+            break
+        M = np.eye(4)
+        for k in range(n):
+            M = A[k] @ M
+        x = x - np.linalg.solve(M - np.eye(4), F)
+    else:
+        raise ValueError(f"the forced periodic libration did not converge on the "
+                         f"{step_deg:g} deg grid for {params}")
+    return x
+
+
+def _samples_per_orbit(step_deg: float) -> int:
+    n = 360.0 / step_deg
+    if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < 1e-9):
+        raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of steps")
+    return round(n)
+
+
+# --------------------------------------------------------------------------------------------
+# Solver
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class OptimalResult:
+    """Outcome of :func:`minimum_time` for one initial condition.
+
+    :ivar status: ``"solved"``; ``"tumbling_start"`` (already tumbled, or no sequence found
+        keeps ``|ψ|, |φ|`` below π/2); ``"horizon_too_short"`` (no sequence found settles and
+        stays settled for one orbit within the horizon); ``"no_solution"`` (the replay of the
+        optimizer's sequence did not settle: a solver failure, reported rather than hidden).
+    :ivar message: one line saying why.
+    :ivar damping_time_orbits: the optimizer's minimum time: first sample of the band
+        ``s h / 2π`` [orbits] (``None`` unless solved).
+    :ivar replayed_damping_time_orbits: damping time of the replayed sequence with the
+        project's metric [orbits]: the reported bound (``None`` when not settled).
+    :ivar entry_step: ``s``, first control interval inside the band.
+    :ivar deflections: the optimal sequence (N, 2) ``[a1, a2]`` [-] over the control grid.
+    :ivar hold: law after the sequence (``"none"`` or ``"pd"``).
+    :ivar warm_damping_time_orbits: damping time of the warm-start PD law [orbits].
+    :ivar replay: :class:`~gym_libration.metrics.DampingMetrics` of the replay, as a dict.
+    :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: least-squares solves run.
+    :ivar cached: read from the cache (``wall_s`` is then the original solve's).
+    """
+
+    status: str
+    message: str
+    damping_time_orbits: float | None = None
+    replayed_damping_time_orbits: float | None = None
+    entry_step: int | None = None
+    deflections: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    hold: str = "none"
+    warm_damping_time_orbits: float | None = None
+    replay: dict | None = None
+    wall_s: float = 0.0
+    solves: int = 0
+    cached: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (the deflections as a list of pairs)."""
+        d = asdict(self)
+        d["deflections"] = np.asarray(self.deflections).tolist()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> OptimalResult:
+        """Inverse of :meth:`to_dict`."""
+        d = dict(d)
+        d["deflections"] = np.asarray(d.get("deflections", []), dtype=float).reshape(-1, 2)
+        return cls(**d)
+
+
+def _finite_or_none(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
+
+
+class _Problem:
+    """The fixed-``s`` feasibility problem of the module docstring, for one initial state."""
+
+    def __init__(self, params: LibrationParams, x0: np.ndarray, theta0: float, ref: np.ndarray,
+                 band: np.ndarray, step_deg: float, tail: int, max_nfev: int) -> None:
+        self.pa = params.as_array()
+        self.x0 = np.asarray(x0, dtype=float)
+        self.theta0 = float(theta0)
+        self.ref = ref
+        self.band = band
+        self.h = math.radians(step_deg)
+        self.tail = tail
+        self.max_nfev = max_nfev
+        self.solves = 0
+
+    def states(self, a: np.ndarray) -> np.ndarray:
+        """States (N+1, 4) of the deflections ``a`` (N, 2) on the control grid."""
+        n = a.shape[0]
+        X = np.empty((n + 1, 4))
+        dummy = np.empty((1, 4, 4)), np.empty((1, 4, 2))
+        _shoot(self.theta0, self.x0, self.pa, np.ascontiguousarray(a), self.h, X, dummy[0],
+               dummy[1], False, 1e-6)
+        return X
+
+    def ref_at(self, n: int) -> np.ndarray:
+        """Reference at samples ``0 … n`` (n+1, 4)."""
+        return self.ref[np.arange(n + 1) % self.ref.shape[0]]
+
+    def feasible(self, a: np.ndarray, s: int) -> bool:
+        """Whether ``a`` meets every constraint for entry sample ``s`` (with replay slack)."""
+        X = self.states(a)
+        n = a.shape[0]
+        if not np.all(np.isfinite(X)):
+            return False
+        dev = np.abs(X - self.ref_at(n)) / self.band
+        if np.any(dev[n] > TERMINAL_TOL) or np.any(dev[s:n] > BAND_MARGIN + 0.05):
+            return False
+        return bool(np.all(np.abs(X[1:, [0, 2]]) <= 0.5 * math.pi - GUARD + 1e-3))
+
+    def solve(self, s: int, guess: np.ndarray) -> np.ndarray:
+        """Bounded least squares from ``guess`` for entry sample ``s``; the sequence found."""
+        n = s + self.tail
+        g = np.zeros((n, 2))
+        m = min(n, guess.shape[0])
+        g[:m] = guess[:m]
+        z0 = np.clip(g, -1.0, 1.0).ravel()
+        ref = self.ref_at(n)
+        X = np.empty((n + 1, 4))
+        A = np.empty((n, 4, 4))
+        B = np.empty((n, 4, 2))
+        r = np.empty(n + 4)
+        J = np.empty((n + 4, 2 * n))
+        cache: dict[str, Any] = {}
+
+        def evaluate(z: np.ndarray) -> None:
+            if cache.get("z") is not None and np.array_equal(cache["z"], z):
+                return
+            _shoot(self.theta0, self.x0, self.pa, z.reshape(n, 2), self.h, X, A, B, True, 1e-6)
+            if not np.all(np.isfinite(X)):
+                r[:] = np.inf
+                J[:, :] = 0.0
+            else:
+                _residuals(X, A, B, ref, self.band, s, BAND_MARGIN, TERMINAL_TOL,
+                           0.5 * math.pi - GUARD, True, r, J)
+            cache["z"] = z.copy()
+
+        def fun(z: np.ndarray) -> np.ndarray:
+            evaluate(z)
+            return r.copy()
+
+        def jac(z: np.ndarray) -> csr_matrix:
+            evaluate(z)
+            return csr_matrix(J)  # few rows are active: sparse products keep lsmr cheap
+
+        self.solves += 1
+        evaluate(z0)
+        if not np.all(np.isfinite(r)):
+            return g
+        sol = least_squares(fun, z0, jac=jac, bounds=(-1.0, 1.0), method="trf",
+                            tr_solver="lsmr", x_scale=1.0,
+                            ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=self.max_nfev)
+        return sol.x.reshape(n, 2)
+
+
+def _law_deflections(params: LibrationParams, theta: np.ndarray, states: np.ndarray,
+                     law: PD) -> np.ndarray:
+    """Deflections the compiled law gives at each sample (the warm start) (M, 2)."""
+    from .control import law_deflection
+    from .orbit import b_fe_ratio
+
+    pa = params.as_array()
+    c = law.as_array()
+    lc = float(("linear", "sine").index(params.lift_curve))
+    out = np.zeros((len(theta) - 1, 2))
+    for k in range(len(theta) - 1):
+        x = states[k]
+        if not np.all(np.isfinite(x)):
+            break
+        r = b_fe_ratio(theta[k], pa)
+        out[k] = law_deflection(c, x[0] - equilibrium_pitch(theta[k], pa), x[1], x[2], x[3],
+                                params.tau1_max * r, params.tau2_max * r, lc)
+    return out
+
+
+def _compress(a: np.ndarray, s_from: int, s_to: int, tail: int) -> np.ndarray:
+    """Warm start for entry ``s_to`` from a sequence for ``s_from``: the approach part resampled
+    onto ``s_to`` intervals, then the holding tail."""
+    if s_to <= 0:
+        return a[s_from:s_from + tail].copy()
+    idx = np.minimum((np.arange(s_to) * s_from) // max(s_to, 1), max(s_from - 1, 0))
+    return np.vstack([a[idx], a[s_from:s_from + tail]])
+
+
+def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: np.ndarray,
+           orbits: int, hold: str = "none", hold_law: PD = DEFAULT_PD,
+           step_deg: float = D.STEP_DEG) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """Replay a deflection sequence through :func:`gym_libration.simulate`, then the hold law.
+
+    :returns: ``(theta, states, torques, tumbled)`` over ``orbits`` orbits on the control grid
+        (the inputs of :func:`gym_libration.metrics.damping_metrics`).
+    """
+    n_orb = _samples_per_orbit(step_deg)
+    h = math.radians(step_deg)
+    total = int(orbits) * n_orb
+    a = np.clip(np.asarray(deflections, dtype=float).reshape(-1, 2), -1.0, 1.0)[:total]
+    n = a.shape[0]
+    theta = theta0 + h * np.arange(total + 1)
+    states = np.full((total + 1, 4), np.nan)
+    torques = np.full((total, 2), np.nan)
+    states[0] = x0
+    x = np.asarray(x0, dtype=float)
+    done = 0
+    if n > 0:
+        def sequence(th: float, state: np.ndarray, q: LibrationParams) -> tuple[float, float]:
+            k = min(round((th - theta0) / h), n - 1)
+            return float(a[k, 0]), float(a[k, 1])
+
+        seg = simulate(params, x, n / n_orb, controller=sequence, theta0=theta0,
+                       step_deg=step_deg)
+        m = len(seg.theta)
+        states[:m] = seg.states
+        torques[:m - 1] = seg.torques
+        if seg.tumbled:
+            return theta, states, torques, True
+        x, done = seg.final_state, n
+    if done < total:
+        law = NoControl() if hold == "none" else hold_law
+        seg = simulate(params, x, (total - done) / n_orb, controller=law,
+                       theta0=theta0 + done * h, step_deg=step_deg)
+        m = len(seg.theta)
+        states[done:done + m] = seg.states
+        torques[done:done + m - 1] = seg.torques
+        if seg.tumbled:
+            return theta, states, torques, True
+    return theta, states, torques, False
+
+
+def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
+                 orbits: int = D.EVAL_ORBITS, hold: str = "none", hold_law: PD | None = None,
+                 warm_law: PD | None = None, tol: float = TOL, rate_tol: float = RATE_TOL,
+                 step_deg: float = D.STEP_DEG, max_nfev: int = 60) -> OptimalResult:
+    """Minimum-time damping sequence for one initial condition (see the module docstring).
+
+    :param params: satellite and orbit. :param x0: ``[ψ0, ψ0', φ0, φ0']`` [rad, rad/rad].
+    :param theta0: initial true anomaly [rad]. :param orbits: evaluation horizon [orbits].
+    :param hold: law after the sequence, ``"none"`` (zero deflection) or ``"pd"``
+        (``hold_law``); it defines the reference motion for ``e > 0``.
+    :param hold_law: the ``hold="pd"`` law; default :func:`default_law` (tuned PD).
+    :param warm_law: PD law whose trajectory warm-starts the search and bounds it above;
+        default :func:`default_law`.
+    :param tol: angle band [rad]. :param rate_tol: rate band [rad/rad] (the metric's).
+    :param step_deg: control interval [deg of true anomaly]. :param max_nfev: iterations per
+        least-squares solve.
+    """
+    t_start = time.perf_counter()
+    hold_law = default_law() if hold_law is None else hold_law
+    warm_law = default_law() if warm_law is None else warm_law
+    if hold not in HOLDS:
+        raise ValueError(f"hold must be one of {HOLDS}, got {hold!r}")
+    x0 = np.asarray(x0, dtype=float).reshape(4)
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0 must be finite, got {x0}")
+    n_orb = _samples_per_orbit(step_deg)
+    total = int(orbits) * n_orb
+    tail = n_orb  # held in the band for one orbit, then on the reference
+
+    def done(status: str, message: str, **kw: Any) -> OptimalResult:
+        return OptimalResult(status=status, message=message, hold=hold,
+                             wall_s=time.perf_counter() - t_start, **kw)
+
+    if abs(x0[0]) >= 0.5 * math.pi or abs(x0[2]) >= 0.5 * math.pi:
+        return done("tumbling_start", f"the initial state {x0.tolist()} has |psi| or |phi| >= "
+                                      f"pi/2: the satellite has already tumbled")
+    if orbits < 2:
+        return done("horizon_too_short", f"orbits={orbits}: the metric needs at least 2 orbits "
+                                         f"(one to settle in, the last one as reference)")
+    band = np.array([tol, rate_tol, tol, rate_tol])
+    ref = reference_orbit(params, theta0, hold, hold_law, step_deg)
+    warm = simulate(params, x0, float(orbits), controller=warm_law, theta0=theta0,
+                    step_deg=step_deg)
+    wth = theta0 + math.radians(step_deg) * np.arange(total + 1)
+    wstates = np.full((total + 1, 4), np.nan)
+    wstates[:len(warm.theta)] = warm.states
+    wtorq = np.full((total, 2), np.nan)
+    wtorq[:len(warm.theta) - 1] = warm.torques
+    wm = damping_metrics(wth, wstates, wtorq, params, warm.tumbled, tol, rate_tol)
+    warm_a = _law_deflections(params, wth, wstates, warm_law)
+    warm_t = _finite_or_none(wm.damping_time_orbits)
+
+    prob = _Problem(params, x0, theta0, ref, band, step_deg, tail, max_nfev)
+    s_max = total - tail
+    s_hi = s_max if warm_t is None else min(round(warm_t * n_orb), s_max)
+    best = None
+    for s_try, guess in ((s_hi, warm_a), (s_max, warm_a), (s_max, np.zeros((1, 2)))):
+        a = prob.solve(s_try, guess)
+        if prob.feasible(a, s_try):
+            best, s_hi = a, s_try
+            break
+    if best is None:
+        X = prob.states(a)
+        kw = {"warm_damping_time_orbits": warm_t, "solves": prob.solves, "deflections": a}
+        if warm.tumbled and not np.all(np.abs(X[:, [0, 2]]) < 0.5 * math.pi - GUARD + 1e-3):
+            return done("tumbling_start", "no deflection sequence found keeps |psi|, |phi| "
+                                          "below pi/2 from this start", **kw)
+        return done("horizon_too_short", f"no deflection sequence found settles within the "
+                                         f"{orbits}-orbit horizon and stays settled for one "
+                                         f"orbit", **kw)
+    lo = -1
+    while s_hi - lo > 1:
+        mid = (lo + s_hi) // 2
+        found = None
+        for guess in (best, _compress(best, s_hi, mid, tail), warm_a):
+            a = prob.solve(mid, guess)
+            if prob.feasible(a, mid):
+                found = a
+                break
+        if found is None:
+            lo = mid
+        else:
+            best, s_hi = found, mid
+    th, st, tq, tumbled = replay(params, x0, theta0, best, orbits, hold, hold_law, step_deg)
+    rm = damping_metrics(th, st, tq, params, tumbled, tol, rate_tol)
+    t_opt = s_hi / n_orb
+    t_rep = _finite_or_none(rm.damping_time_orbits)
+    kw = {"damping_time_orbits": t_opt, "replayed_damping_time_orbits": t_rep, "entry_step": s_hi,
+              "deflections": best, "warm_damping_time_orbits": warm_t, "replay": rm.to_dict(),
+              "solves": prob.solves}
+    if t_rep is None:
+        return done("no_solution", "the replayed optimal sequence did not settle", **kw)
+    return done("solved", f"settled at sample {s_hi} ({t_opt:.4f} orbits), replayed "
+                          f"{t_rep:.4f} orbits", **kw)
+
+
+# --------------------------------------------------------------------------------------------
+# Scenarios, cache and bounds
+# --------------------------------------------------------------------------------------------
+
+def default_law() -> PD:
+    """The tuned PD law (``gym_libration/data/tuned_gains.json``, key ``pd``): the warm start
+    and the ``hold="pd"`` law; :data:`DEFAULT_PD` when no tuned gains are shipped."""
+    from .evaluation import tuned_gains
+
+    try:
+        g = tuned_gains()["pd"]
+        return PD(kp1=g["kp1"], kd1=g["kd1"], kp2=g["kp2"], kd2=g["kd2"])
+    except (FileNotFoundError, KeyError, TypeError, ValueError):
+        return DEFAULT_PD
+
+
+def cache_dir() -> Path:
+    """Directory of the cached solutions: ``$GYM_LIBRATION_CACHE/optimal`` when that variable is
+    set, else ``$XDG_CACHE_HOME/gym_libration/optimal`` (``~/.cache/gym_libration/optimal``)."""
+    root = os.environ.get("GYM_LIBRATION_CACHE")
+    if root:
+        return Path(root) / "optimal"
+    xdg = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(xdg) / "gym_libration" / "optimal"
+
+
+def scenario_key(scenario: Scenario, hold: str = "none", law: PD | None = None,
+                 tol: float = TOL, rate_tol: float = RATE_TOL,
+                 step_deg: float = D.STEP_DEG) -> str:
+    """Cache key: SHA-256 (first 20 hex digits) of the scenario fields, the hold, the warm /
+    hold law, the metric tolerances, the control interval and :data:`SOLVER_VERSION`."""
+    law = default_law() if law is None else law
+    doc = {"scenario": scenario.to_dict(), "hold": hold, "law": law.as_array().tolist(),
+           "tol": tol, "rate_tol": rate_tol, "step_deg": step_deg, "version": SOLVER_VERSION}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def solve_scenario(scenario: Scenario, hold: str = "none", law: PD | None = None,
+                   cache: bool = True, directory: str | Path | None = None,
+                   **kwargs: Any) -> OptimalResult:
+    """:func:`minimum_time` for a scenario (its parameters, initial state, θ0 and horizon),
+    read from / written to the cache (``directory``, default :func:`cache_dir`).
+
+    :param hold: ``"none"`` or ``"pd"`` (see the module docstring).
+    :param law: warm-start and hold PD law; default :func:`default_law`.
+    :param cache: read and write the cache. :param kwargs: passed to :func:`minimum_time`.
+    """
+    law = default_law() if law is None else law
+    key = scenario_key(scenario, hold, law, kwargs.get("tol", TOL),
+                       kwargs.get("rate_tol", RATE_TOL), kwargs.get("step_deg", D.STEP_DEG))
+    path = Path(directory if directory is not None else cache_dir()) / f"{key}.json"
+    if cache and path.is_file():
+        try:
+            d = json.loads(path.read_text())["result"]
+            d["cached"] = True
+            return OptimalResult.from_dict(d)
+        except (ValueError, KeyError, TypeError):
+            pass  # unreadable entry: solve again and overwrite it
+    res = minimum_time(scenario.params(), scenario.initial_state(), scenario.theta0,
+                       scenario.orbits, hold=hold, hold_law=law, warm_law=law, **kwargs)
+    if cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        tmp.write_text(json.dumps({"key": key, "scenario": scenario.to_dict(), "hold": hold,
+                                   "law": asdict(law), "result": res.to_dict()}))
+        tmp.replace(path)
+    return res
+
+
+def optimal_bounds(scenarios: Iterable[Scenario], hold: str = "none",
+                   directory: str | Path | None = None, solve: bool = False
+                   ) -> list[float | None]:
+    """The bound (replayed minimum damping time [orbits]) of each scenario from the cache.
+
+    ``None`` where the scenario is not cached (``solve=False``) or has no settled optimum
+    (tumbling start, horizon too short). With ``solve=True`` missing entries are solved
+    (and cached) first.
+    """
+    out: list[float | None] = []
+    law = default_law()
+    for sc in scenarios:
+        if solve:
+            out.append(solve_scenario(sc, hold, law, directory=directory)
+                       .replayed_damping_time_orbits)
+            continue
+        key = scenario_key(sc, hold, law)
+        path = Path(directory if directory is not None else cache_dir()) / f"{key}.json"
+        try:
+            res = json.loads(path.read_text())["result"]
+        except (OSError, ValueError, KeyError):
+            out.append(None)
+            continue
+        out.append(res.get("replayed_damping_time_orbits") if res.get("status") == "solved"
+                   else None)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# The optimal sequences as a policy (``libration evaluate --policy optimal``)
+# --------------------------------------------------------------------------------------------
+
+class OptimalPolicy:
+    """Open-loop minimum-time sequences replayed through the environment, as a policy for
+    :func:`gym_libration.evaluation.rollout` (SPEC ``optimal``).
+
+    At an episode start each member is identified from its first observation: it is matched
+    (to float32 precision) against the initial observations of the candidate scenarios
+    (``scenarios``, the shipped suites and every scenario in the cache); a member matching none
+    is rebuilt from its observation with the env defaults for the fields the observation does
+    not carry (``n``, perigee altitude, horizon), after checking ``τ_max(θ0)/τ_max,p``. Its
+    sequence comes from :func:`solve_scenario` (cached; a progress bar shows the solves). Each
+    step returns the next deflection pair; after the sequence (or when the scenario has no
+    solution) the hold law acts: zero deflection, or the tuned PD for ``hold="pd"``. The
+    returned ``state`` is the per-member step counter (pass it back, as ``rollout`` does).
+    Actions are float64 so that the env replays exactly the optimizer's sequence.
+    """
+
+    def __init__(self, scenarios: Iterable[Scenario] | None = None, hold: str = "none",
+                 directory: str | Path | None = None, progress: bool = True) -> None:
+        if hold not in HOLDS:
+            raise ValueError(f"hold must be one of {HOLDS}, got {hold!r}")
+        self.hold = hold
+        self.directory = directory
+        self.progress = progress
+        self.law = default_law()
+        self._explicit = list(scenarios or [])
+        self._candidates: list[tuple[Scenario, np.ndarray]] | None = None
+        self._seq: dict[int, np.ndarray] = {}
+        self.results: dict[int, OptimalResult] = {}
+
+    def _candidate_list(self) -> list[tuple[Scenario, np.ndarray]]:
+        if self._candidates is None:
+            from .scenarios import SUITES, load_scenarios, scenario_from_dict
+
+            scs = list(self._explicit)
+            for suite in SUITES:
+                scs += load_scenarios(suite)
+            d = Path(self.directory if self.directory is not None else cache_dir())
+            for f in sorted(d.glob("*.json")) if d.is_dir() else []:
+                try:
+                    scs.append(scenario_from_dict(json.loads(f.read_text())["scenario"]))
+                except (OSError, ValueError, KeyError, TypeError):
+                    continue
+            self._candidates = [(sc, _initial_observation(sc)) for sc in scs]
+        return self._candidates
+
+    def identify(self, obs_row: np.ndarray) -> Scenario:
+        """The scenario whose initial observation is ``obs_row`` (see the class docstring)."""
+        o = np.asarray(obs_row, dtype=np.float32)
+        for sc, o0 in self._candidate_list():
+            if np.allclose(o, o0, rtol=1e-6, atol=1e-7):
+                return sc
+        return _scenario_from_observation(o)
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """Deflections (N, 2) (or (2,) for one observation) and the step counters."""
+        from . import observation as ob
+        from .control import PDController
+
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        obs2 = np.atleast_2d(obs)
+        n = obs2.shape[0]
+        if obs2.shape[1] < ob.OBS_DIM:
+            raise ValueError(f"observation must have {ob.OBS_DIM} columns, got {obs.shape}")
+        counters = (np.zeros(n, dtype=np.int64) if state is None
+                    else np.asarray(state, dtype=np.int64).copy())
+        starts = (np.ones(n, dtype=bool) if episode_start is None and state is None
+                  else np.zeros(n, dtype=bool) if episode_start is None
+                  else np.broadcast_to(np.asarray(episode_start, dtype=bool), (n,)))
+        todo = np.flatnonzero(starts)
+        if todo.size:
+            bar = None
+            if self.progress and todo.size > 1:
+                from tqdm import tqdm
+
+                bar = tqdm(total=int(todo.size), desc="optimal", unit="scenario", leave=False)
+            for i in todo:
+                res = solve_scenario(self.identify(obs2[i]), self.hold, self.law,
+                                     directory=self.directory)
+                self.results[int(i)] = res
+                self._seq[int(i)] = (res.deflections if res.status == "solved"
+                                     else np.zeros((0, 2)))
+                counters[i] = 0
+                if bar is not None:
+                    bar.update(1)
+            if bar is not None:
+                bar.close()
+        act = np.zeros((n, 2))
+        hold_pd = PDController(self.law.kp1, self.law.kd1, self.law.kp2, self.law.kd2)
+        for i in range(n):
+            seq = self._seq.get(i, np.zeros((0, 2)))
+            k = int(counters[i])
+            if k < seq.shape[0]:
+                act[i] = seq[k]
+            elif self.hold == "pd":
+                act[i] = hold_pd.predict(obs2[i])[0]
+        counters += 1
+        return (act[0] if single else act), counters
+
+    def __repr__(self) -> str:
+        return f"OptimalPolicy(hold={self.hold!r})"
+
+
+def _initial_observation(sc: Scenario) -> np.ndarray:
+    from .observation import OBS_DIM, observe
+
+    out = np.empty(OBS_DIM)
+    observe(sc.theta0, sc.initial_state(), sc.params().as_array(), out)
+    return out.astype(np.float32)
+
+
+def _scenario_from_observation(o: np.ndarray) -> Scenario:
+    """A scenario rebuilt from an initial observation (env defaults for ``n``, perigee
+    altitude and horizon); ValueError when the observation contradicts those defaults."""
+    from . import observation as ob
+
+    o = np.asarray(o, dtype=np.float64)
+    if abs(o[ob.TAU1_P] - o[ob.TAU2_P]) > 1e-6 * max(1.0, abs(o[ob.TAU1_P])):
+        raise ValueError("optimal policy: unequal pitch and roll flap bounds cannot be rebuilt "
+                         "as a scenario; pass the scenarios (optimal:scenarios=FILE)")
+    theta0 = math.atan2(o[ob.SIN_TH], o[ob.COS_TH])
+    params = LibrationParams(K=o[ob.K], e=o[ob.E], B_fp=o[ob.BFP], tau1_max=o[ob.TAU1_P],
+                             tau2_max=o[ob.TAU2_P])
+    pa = params.as_array()
+    from .orbit import b_fe_ratio
+
+    if abs(b_fe_ratio(theta0, pa) - o[ob.TAU_RATIO]) > 1e-5 * max(1.0, o[ob.TAU_RATIO]):
+        raise ValueError("optimal policy: this observation comes from a scenario with a "
+                         "non-default density exponent or perigee altitude; pass the "
+                         "scenarios (optimal:scenarios=FILE)")
+    psi0 = o[ob.DEV_PSI] + equilibrium_pitch(theta0, pa)
+    return Scenario(name=f"observed-{hashlib.sha256(o.tobytes()).hexdigest()[:8]}",
+                    K=float(o[ob.K]), e=float(o[ob.E]), B_fp=float(o[ob.BFP]),
+                    tau_max=float(o[ob.TAU1_P]), theta0=theta0, psi0=float(psi0),
+                    dpsi0=float(o[ob.DPSI]), phi0=float(o[ob.PHI]), dphi0=float(o[ob.DPHI]))
+
+
+def _policy_factory(arg: str) -> OptimalPolicy:
+    """SPEC ``optimal[:hold=none|pd,scenarios=FILE|SUITE]``."""
+    from .scenarios import load_scenarios
+
+    kw: dict[str, str] = {}
+    for item in filter(None, (s.strip() for s in arg.split(","))):
+        key, eq, val = item.partition("=")
+        if not eq or key.strip() not in ("hold", "scenarios"):
+            raise ValueError(f"optimal: expected hold=none|pd and/or scenarios=FILE, got {item!r}")
+        kw[key.strip()] = val.strip()
+    scs = load_scenarios(kw["scenarios"]) if "scenarios" in kw else None
+    return OptimalPolicy(scenarios=scs, hold=kw.get("hold", "none"))
+
+
+def _register() -> None:
+    from .evaluation import policy_prefixes, register_policy
+
+    if "optimal" not in policy_prefixes():
+        register_policy("optimal", _policy_factory)
+
+
+_register()
