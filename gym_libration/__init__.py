@@ -1,7 +1,23 @@
 """gym-libration: librations of gravity-oriented satellites in elliptic orbits through
 atmosphere (Modi & Shrivastava) as a physics library and a Gymnasium environment."""
 
-from .control import PD, FixedDeflection, NoControl, PDController, Proportional, ProportionalController, ZeroController
+import os
+
+# numba's OpenMP workers spin-wait between parallel regions by default; the vector env enters
+# one region per step, and on a loaded or shared machine (2 cores here) the spinning threads
+# starve the working ones (measured 1.2 ms instead of 19.6 ms per N = 1024 step under load).
+# libgomp reads this when the first parallel region starts; a user's own setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+from .control import (
+    PD,
+    FixedDeflection,
+    NoControl,
+    PDController,
+    Proportional,
+    ProportionalController,
+    ZeroController,
+)
 from .params import LibrationParams
 from .propagate import Trajectory, simulate
 
@@ -14,7 +30,7 @@ def _register_envs() -> None:
 
     from .envs import defaults
 
-    steps = defaults.EPISODE_ORBITS * int(round(360.0 / defaults.STEP_DEG))
+    steps = defaults.EPISODE_ORBITS * round(360.0 / defaults.STEP_DEG)
     for env_id, kwargs in (("Libration-v0", {}), ("LibrationCircular-v0", {"e": 0.0})):
         if env_id not in registry:
             register(id=env_id, entry_point="gym_libration.envs.libration:LibrationEnv",
@@ -25,6 +41,15 @@ def _register_envs() -> None:
 _register_envs()
 
 __all__ = [
-    "LibrationParams", "simulate", "Trajectory", "Proportional", "PD", "NoControl",
-    "FixedDeflection", "ProportionalController", "PDController", "ZeroController", "__version__",
+    "PD",
+    "FixedDeflection",
+    "LibrationParams",
+    "NoControl",
+    "PDController",
+    "Proportional",
+    "ProportionalController",
+    "Trajectory",
+    "ZeroController",
+    "__version__",
+    "simulate",
 ]

@@ -15,8 +15,8 @@ import numpy as np
 from numba import njit
 
 from .orbit import b_fe, b_fe_ratio_cos
-from .trig import sincos
 from .params import P_BFP, P_C1, P_E, P_K
+from .trig import sincos
 
 
 @njit(cache=True, inline="always")

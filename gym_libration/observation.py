@@ -38,12 +38,6 @@ OBS_DIM = 12
 NAMES = ("psi_minus_psi_e", "dpsi", "phi", "dphi", "cos_theta", "sin_theta", "tau_ratio",
          "tau1_max_p", "tau2_max_p", "K", "e", "B_fp")
 
-#: Bounds of the observation space (rates beyond ±10 are clipped by the space only in name).
-LOW = np.array([-np.pi, -np.inf, -np.pi / 2, -np.inf, -1, -1, 0, 0, 0, 0, 0, 0], dtype=np.float32)
-HIGH = np.array([np.pi, np.inf, np.pi / 2, np.inf, 1, 1, np.inf, np.inf, np.inf, 1, 1, np.inf],
-                dtype=np.float32)
-
-
 @njit(cache=True)
 def observe(theta: float, x: np.ndarray, p: np.ndarray, out: np.ndarray) -> float:
     """Fill ``out`` (length ``OBS_DIM``) with the observation; return ``ψ_e(θ)`` [rad]."""

@@ -11,8 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .trig import power
 from .params import P_BFP, P_E, P_N, P_RRP, P_TAU1, P_TAU2
+from .trig import power
 
 
 @njit(cache=True)

@@ -86,7 +86,7 @@ class LibrationParams:
     C1: float | None = None
 
     def __post_init__(self) -> None:
-        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 (frozen dataclass)
+        set_ = lambda k, v: object.__setattr__(self, k, v)
         set_("K", _check("K", self.K, 0.0, 1.0, True, False))
         set_("e", _check("e", self.e, 0.0, 1.0, False, True))
         set_("B_fp", _check("B_fp", self.B_fp, 0.0, 1e3, False, False))
@@ -115,7 +115,7 @@ class LibrationParams:
         p[P_C1], p[P_LIFT] = self.C1, float(LIFT_CURVES.index(self.lift_curve))
         return p
 
-    def replace(self, **changes: Any) -> "LibrationParams":
+    def replace(self, **changes: Any) -> LibrationParams:
         """A copy with some fields changed (re-validated). ``C1`` is re-derived when ``K`` changes."""
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
@@ -148,7 +148,7 @@ class LibrationParams:
         arm: float | None = None,
         units: str = "si",
         **kwargs: Any,
-    ) -> "LibrationParams":
+    ) -> LibrationParams:
         """Build from the satellite's physical data (Eqs. 19, 20, 26).
 
         Lengths in m, density in kg/m³, inertia in kg·m² for ``units="si"``; ft, slug/ft³

@@ -11,19 +11,37 @@ stops and its step, axis and sign are recorded.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
 from .control import (
-    CTRL_PD, N_CTRL, PD, ControlLaw, FixedDeflection, NoControl, Proportional, law_deflection,
+    CTRL_PD,
+    N_CTRL,
+    PD,
+    ControlLaw,
+    FixedDeflection,
+    NoControl,
+    Proportional,
+    law_deflection,
 )
 from .dynamics import derivatives, equilibrium_pitch, rhs
 from .orbit import b_fe_ratio, b_fe_ratio_cos, lift
 from .params import (
-    N_PARAMS, P_BFP, P_C1, P_E, P_K, P_LIFT, P_N, P_RRP, P_TAU1, P_TAU2, LibrationParams,
+    N_PARAMS,
+    P_BFP,
+    P_C1,
+    P_E,
+    P_K,
+    P_LIFT,
+    P_N,
+    P_RRP,
+    P_TAU1,
+    P_TAU2,
+    LibrationParams,
 )
 
 METHODS = ("rk4", "abm4", "dop853")
@@ -90,7 +108,7 @@ def _law(theta: float, x0: float, x1: float, x2: float, x3: float, p: np.ndarray
 
 
 @njit(cache=True)
-def _tumble_check(x0: float, x2: float) -> tuple[int, int]:
+def tumble_check(x0: float, x2: float) -> tuple[int, int]:
     """(axis, sign) of a tumble, axis 0 when none. A non-finite state counts as a tumble."""
     if not (abs(x0) <= HALF_PI):
         return AXIS_PITCH, 1 if x0 > 0 else -1
@@ -213,7 +231,7 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
     for i in range(m):
         XF[i, 0], XF[i, 1], XF[i, 2], XF[i, 3] = x0[i], x1[i], x2[i], x3[i]
         steps[i] = done[i]
-        axis[i], sign[i] = _tumble_check(x0[i], x2[i])
+        axis[i], sign[i] = tumble_check(x0[i], x2[i])
 
 
 #: Members per task of the parallel batch (fits the SoA work arrays in L1/L2).
@@ -282,7 +300,8 @@ def _law_array(controller: Any) -> np.ndarray:
     if isinstance(controller, (NoControl, Proportional, PD, FixedDeflection)):
         return controller.as_array()
     if isinstance(controller, str):
-        raise ValueError(f"controller must be 'none', a control law (Proportional, PD, "
+        raise ValueError(  # noqa: TRY004 (a bad value of the right type)
+            f"controller must be 'none', a control law (Proportional, PD, "
                          f"NoControl, FixedDeflection) or a callable, got {controller!r}")
     raise TypeError(f"unsupported controller type {type(controller).__name__}")
 
@@ -338,7 +357,7 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     if not np.all(np.isfinite(th0)):
         raise ValueError("theta0 must be finite")
     h = math.radians(step_deg)
-    nsteps = max(1, int(round(orbits * 360.0 / step_deg)))
+    nsteps = max(1, round(orbits * 360.0 / step_deg))
     store = store_history or single
     out = _Outputs(n, nsteps, store)
     laws = (NoControl, Proportional, PD, FixedDeflection)
@@ -371,7 +390,7 @@ class _Outputs:
         self.maxabs = np.empty((n, 2))
 
     def trajectory(self, plist: list, th0: np.ndarray, h: float, nsteps: int, step_deg: float,
-                   method: str, single: bool, store: bool) -> "Trajectory":
+                   method: str, single: bool, store: bool) -> Trajectory:
         tumbled = self.axis != AXIS_NONE
         t_orbit = np.where(tumbled, self.steps * step_deg / 360.0, np.nan)
         theta = th0[0] + h * np.arange(nsteps + 1)
@@ -407,14 +426,14 @@ def _dop853_member(theta0: float, x0: np.ndarray, p: np.ndarray, policy: Callabl
         out.uhist[i] = np.nan
         hist[0] = x
     out.maxabs[i] = abs(x[0]), abs(x[2])
-    axis, sign = _tumble_check(x[0], x[2])
+    axis, sign = tumble_check(x[0], x[2])
     done = 0
     for k in range(nsteps if axis == AXIS_NONE else 0):
         theta = theta0 + k * h
         a1, a2 = policy(theta, x.copy())
         l1, l2 = p[P_TAU1] * lift(a1, lc), p[P_TAU2] * lift(a2, lc)
 
-        def f(t: float, y: np.ndarray) -> tuple:
+        def f(t: float, y: np.ndarray, l1: float = l1, l2: float = l2) -> tuple:
             r = b_fe_ratio(t, p)
             return derivatives(t, y[0], y[1], y[2], y[3], p, l1 * r, l2 * r)
 
@@ -426,7 +445,7 @@ def _dop853_member(theta0: float, x0: np.ndarray, p: np.ndarray, policy: Callabl
             out.uhist[i, k] = l1 * r0, l2 * r0
             hist[k + 1] = x
         out.maxabs[i] = max(out.maxabs[i, 0], abs(x[0])), max(out.maxabs[i, 1], abs(x[2]))
-        axis, sign = _tumble_check(x[0], x[2])
+        axis, sign = tumble_check(x[0], x[2])
         if axis != AXIS_NONE:
             break
     out.XF[i], out.steps[i], out.axis[i], out.sign[i] = x, done, axis, sign

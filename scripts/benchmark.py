@@ -29,11 +29,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import bench_env  # noqa: E402
-import gymnasium as gym  # noqa: E402
+import bench_env
+import gymnasium as gym
 
-from gym_libration import LibrationParams, simulate  # noqa: E402
-from gym_libration.dynamics import derivatives  # noqa: E402
+from gym_libration import LibrationParams, simulate
+from gym_libration.dynamics import derivatives
 
 PARAMS = LibrationParams(K=0.9, e=0.05, B_fp=0.1)
 

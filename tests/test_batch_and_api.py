@@ -85,18 +85,18 @@ def test_dop853_controlled_agrees_with_rk4():
 
 
 @pytest.mark.parametrize("kwargs,fragment", [
-    (dict(initial_state=[0, 1, 0]), "initial_state must have shape"),
-    (dict(initial_state=[0, np.nan, 0, 0]), "initial_state must be finite"),
-    (dict(orbits=0), "orbits=0.0 is outside"),
-    (dict(orbits=np.inf), "orbits=inf is outside"),
-    (dict(step_deg=0), "step_deg=0.0 is outside"),
-    (dict(step_deg=120), "step_deg=120.0 is outside"),
-    (dict(method="euler"), "method must be one of"),
-    (dict(controller="pid"), "controller must be"),
-    (dict(theta0=np.nan), "theta0 must be finite"),
+    ({"initial_state": [0, 1, 0]}, "initial_state must have shape"),
+    ({"initial_state": [0, np.nan, 0, 0]}, "initial_state must be finite"),
+    ({"orbits": 0}, "orbits=0.0 is outside"),
+    ({"orbits": np.inf}, "orbits=inf is outside"),
+    ({"step_deg": 0}, "step_deg=0.0 is outside"),
+    ({"step_deg": 120}, "step_deg=120.0 is outside"),
+    ({"method": "euler"}, "method must be one of"),
+    ({"controller": "pid"}, "controller must be"),
+    ({"theta0": np.nan}, "theta0 must be finite"),
 ])
 def test_simulate_bad_input(kwargs, fragment):
-    args = dict(params=LibrationParams(), initial_state=[0, 1, 0, 0], orbits=1)
+    args = {"params": LibrationParams(), "initial_state": [0, 1, 0, 0], "orbits": 1}
     args.update(kwargs)
     with pytest.raises(ValueError) as err:
         simulate(**args)

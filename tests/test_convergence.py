@@ -15,7 +15,7 @@ def test_fourth_order_convergence(method, e, B):
     errors = []
     for step in (4.0, 2.0, 1.0):
         traj = simulate(params, x0, orbits=2, step_deg=step, method=method)
-        stride = int(round(4.0 / step))
+        stride = round(4.0 / step)
         errors.append(np.max(np.abs(traj.states[::stride] - ref.states)))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(orders > 3.6), (errors, orders)

@@ -9,7 +9,11 @@ from gym_libration import LibrationParams
 from gym_libration.dynamics import equilibrium_pitch, equilibrium_pitch_printed
 from gym_libration.orbit import b_fe, tau_max
 from gym_libration.params import (
-    EARTH_RADIUS_KM, b_fp_from_physical, c1_from_K, perigee_alt_from_miles, tau_max_from_physical,
+    EARTH_RADIUS_KM,
+    b_fp_from_physical,
+    c1_from_K,
+    perigee_alt_from_miles,
+    tau_max_from_physical,
 )
 
 

@@ -22,7 +22,6 @@ residual still pays, unlike a quadratic whose gradient vanishes in the damping b
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 from numba import njit, prange
@@ -30,13 +29,7 @@ from numba import njit, prange
 from ..observation import DEV_PSI, DPHI, DPSI, PHI, observe
 from ..orbit import b_fe_ratio, lift
 from ..params import P_LIFT, P_TAU1, P_TAU2
-from ..propagate import AXIS_NONE, AXIS_PITCH, AXIS_ROLL, HALF_PI, rk4_step
-
-# numba's OpenMP workers spin-wait between parallel regions by default; the vector env enters
-# one region per step, and on a loaded or shared machine (2 cores here) the spinning threads
-# starve the working ones (measured 1.2 ms instead of 19.6 ms per N = 1024 step under load).
-# libgomp reads this when the first parallel region starts; a user's own setting wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+from ..propagate import AXIS_NONE, rk4_step, tumble_check
 
 #: Reward-weight vector layout: angle weight, rate weight, pseudo-Huber knee, action cost,
 #: tumble penalty.
@@ -51,17 +44,6 @@ N_OUT = 10
 RATE_BOUND = 20.0
 
 _TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True)
-def _tumble(psi: float, phi: float) -> tuple[int, int]:
-    """(axis, sign) when ``|ψ|`` or ``|φ|`` passed π/2 (or is not finite), the propagator's
-    criterion of loss of gravity orientation; axis ``AXIS_NONE`` otherwise."""
-    if not abs(psi) <= HALF_PI:
-        return AXIS_PITCH, 1 if psi > 0 else -1
-    if not abs(phi) <= HALF_PI:
-        return AXIS_ROLL, 1 if phi > 0 else -1
-    return AXIS_NONE, 0
 
 
 @njit(cache=True)
@@ -86,7 +68,7 @@ def step_member(theta: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float
     out[O_U1] = tau1 * lift(a1, p[P_LIFT])
     out[O_U2] = tau2 * lift(a2, p[P_LIFT])
     rk4_step(theta, x, h, p, a1, a2, x)
-    axis, sign = _tumble(x[0], x[2])
+    axis, sign = tumble_check(x[0], x[2])
     psi_e = observe(theta + h, x, p, obs)
     # A tumbled end state may sit just past the bounds of the observation space.
     obs[DEV_PSI] = min(math.pi, max(-math.pi, obs[DEV_PSI]))
