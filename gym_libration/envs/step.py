@@ -28,8 +28,8 @@ from numba import njit, prange
 
 from ..observation import DEV_PSI, DPHI, DPSI, PHI, observe
 from ..orbit import b_fe_ratio, lift
-from ..params import P_LIFT, P_TAU1, P_TAU2
-from ..propagate import AXIS_NONE, rk4_step, tumble_check
+from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
+from ..propagate import AXIS_NONE, CHUNK, _rk4, orbit_factors, rk4_step, tumble_check
 
 #: Reward-weight vector layout: angle weight, rate weight, pseudo-Huber knee, action cost,
 #: tumble penalty.
@@ -46,30 +46,28 @@ RATE_BOUND = 20.0
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
-def step_member(theta: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
-                rw: np.ndarray, obs: np.ndarray, out: np.ndarray) -> None:
-    """Advance ``x`` (in place) over ``[θ, θ + h]`` with deflections ``a_i`` clipped to [−1, 1].
-
-    :param theta: true anomaly at the start of the interval [rad].
-    :param x: state ``[ψ, ψ', φ, φ']`` [rad, rad/rad], overwritten with the end state.
-    :param p: packed parameters (:meth:`LibrationParams.as_array`).
-    :param h: control interval [rad]. :param rw: reward weights (layout ``RW_*``).
-    :param obs: observation of the end state (layout of :mod:`gym_libration.observation`).
-    :param out: step outputs (layout ``O_*``).
-    """
+@njit(cache=True, inline="always")
+def _begin(theta: float, p: np.ndarray, a1: float, a2: float, out: np.ndarray) -> tuple:
+    """Torques held over the interval (Eq. 25–27) into ``out``; return the clipped deflections
+    and ``t_i = (τ_i,max)_p L(a_i)``."""
     a1 = min(1.0, max(-1.0, a1))
     a2 = min(1.0, max(-1.0, a2))
     r = b_fe_ratio(theta, p)
-    tau1 = p[P_TAU1] * r
-    tau2 = p[P_TAU2] * r
-    out[O_TAU1] = tau1
-    out[O_TAU2] = tau2
-    out[O_U1] = tau1 * lift(a1, p[P_LIFT])
-    out[O_U2] = tau2 * lift(a2, p[P_LIFT])
-    rk4_step(theta, x, h, p, a1, a2, x)
+    t1 = p[P_TAU1] * lift(a1, p[P_LIFT])
+    t2 = p[P_TAU2] * lift(a2, p[P_LIFT])
+    out[O_TAU1] = p[P_TAU1] * r
+    out[O_TAU2] = p[P_TAU2] * r
+    out[O_U1] = t1 * r
+    out[O_U2] = t2 * r
+    return a1, a2, t1, t2
+
+
+@njit(cache=True, inline="always")
+def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
+            rw: np.ndarray, obs: np.ndarray, out: np.ndarray) -> None:
+    """Tumble check, observation and reward of the end state ``x`` at ``θ + h``."""
     axis, sign = tumble_check(x[0], x[2])
-    psi_e = observe(theta + h, x, p, obs)
+    psi_e = observe(theta_end, x, p, obs)
     # A tumbled end state may sit just past the bounds of the observation space.
     obs[DEV_PSI] = min(math.pi, max(-math.pi, obs[DEV_PSI]))
     obs[PHI] = min(0.5 * math.pi, max(-0.5 * math.pi, obs[PHI]))
@@ -89,14 +87,59 @@ def step_member(theta: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float
     out[O_SIGN] = sign
 
 
+@njit(cache=True)
+def step_member(theta: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
+                rw: np.ndarray, obs: np.ndarray, out: np.ndarray) -> None:
+    """Advance ``x`` (in place) over ``[θ, θ + h]`` with deflections ``a_i`` clipped to [−1, 1].
+
+    :param theta: true anomaly at the start of the interval [rad].
+    :param x: state ``[ψ, ψ', φ, φ']`` [rad, rad/rad], overwritten with the end state.
+    :param p: packed parameters (:meth:`LibrationParams.as_array`).
+    :param h: control interval [rad]. :param rw: reward weights (layout ``RW_*``).
+    :param obs: observation of the end state (layout of :mod:`gym_libration.observation`).
+    :param out: step outputs (layout ``O_*``).
+    """
+    a1, a2, _, _ = _begin(theta, p, a1, a2, out)
+    rk4_step(theta, x, h, p, a1, a2, x)
+    _finish(theta + h, x, p, a1, a2, h, rw, obs, out)
+
+
 @njit(cache=True, parallel=True)
 def step_batch(theta: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray, h: float,
                rw: np.ndarray, skip: np.ndarray, OBS: np.ndarray, OUT: np.ndarray) -> None:
-    """:func:`step_member` for every row ``i`` with ``skip[i]`` false, in parallel.
+    """:func:`step_member` for every row ``i`` with ``skip[i]`` false, in parallel chunks.
 
     ``theta`` (N,), ``X`` (N, 4) updated in place, ``P`` (N, N_PARAMS), ``A`` (N, 2),
-    ``OBS`` (N, OBS_DIM) and ``OUT`` (N, N_OUT) written.
+    ``OBS`` (N, OBS_DIM) and ``OUT`` (N, N_OUT) written. Within a chunk the RK4 step runs as
+    one branch-free loop over members (:func:`gym_libration.propagate._rk4`, SIMD), between a
+    scalar pass for the torques and one for the observation and reward; the result equals
+    :func:`step_member` bit for bit.
     """
-    for i in prange(X.shape[0]):
-        if not skip[i]:
-            step_member(theta[i], X[i], P[i], A[i, 0], A[i, 1], h, rw, OBS[i], OUT[i])
+    n = X.shape[0]
+    for j in prange((n + CHUNK - 1) // CHUNK):
+        lo = j * CHUNK
+        m = min(n, lo + CHUNK) - lo
+        fac = np.empty((9, m))  # sin θ, q, r at θ, θ + h/2, θ + h
+        st = np.empty((4, m))
+        pk = np.empty((8, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2
+        scratch = np.empty(N_OUT)
+        for k in range(m):
+            i = lo + k
+            p = P[i]
+            out = scratch if skip[i] else OUT[i]
+            pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(theta[i], p, A[i, 0], A[i, 1], out)
+            fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta[i], p)
+            fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta[i] + 0.5 * h, p)
+            fac[6, k], fac[7, k], fac[8, k] = orbit_factors(theta[i] + h, p)
+            pk[0, k], pk[1, k], pk[2, k], pk[3, k] = p[P_K], p[P_E], p[P_C1], p[P_BFP]
+            st[0, k], st[1, k], st[2, k], st[3, k] = X[i, 0], X[i, 1], X[i, 2], X[i, 3]
+        for k in range(m):  # vectorised RK4
+            st[0, k], st[1, k], st[2, k], st[3, k] = _rk4(
+                fac[0, k], fac[1, k], fac[2, k], fac[3, k], fac[4, k], fac[5, k], fac[6, k],
+                fac[7, k], fac[8, k], st[0, k], st[1, k], st[2, k], st[3, k], h, pk[0, k],
+                pk[1, k], pk[2, k], pk[3, k], pk[4, k], pk[5, k])
+        for k in range(m):
+            i = lo + k
+            if not skip[i]:
+                X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
+                _finish(theta[i] + h, X[i], P[i], pk[6, k], pk[7, k], h, rw, OBS[i], OUT[i])
