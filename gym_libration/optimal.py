@@ -62,11 +62,12 @@ from numba import njit
 from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix
 
-from .control import PD, NoControl
+from .control import PD, NoControl, law_deflection
 from .dynamics import equilibrium_pitch
 from .envs import defaults as D
 from .metrics import RATE_TOL, TOL, damping_metrics
-from .params import LibrationParams
+from .orbit import b_fe_ratio
+from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
 from .propagate import rk4_step, simulate
 from .scenarios import Scenario
 
@@ -84,6 +85,8 @@ TERMINAL_TOL = 1e-3
 GUARD = 0.1
 #: Default warm-start / hold PD gains until tuned gains are shipped.
 DEFAULT_PD = PD(kp1=1.0, kd1=1.5, kp2=1.0, kd2=1.5)
+#: Further PD laws whose trajectories warm-start the local solver (several homotopy classes).
+EXTRA_WARM = (DEFAULT_PD, PD(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0))
 
 
 # --------------------------------------------------------------------------------------------
@@ -187,6 +190,27 @@ def _residuals(X: np.ndarray, A: np.ndarray, B: np.ndarray, ref: np.ndarray, ban
         r[3 + k] = val
         if jac and val > 0.0:
             _backprop(g, k, A, B, J[3 + k])
+
+
+@njit(cache=True)
+def _track(theta0: float, x0: np.ndarray, p: np.ndarray, c: np.ndarray, ref: np.ndarray,
+           h: float, a: np.ndarray, X: np.ndarray) -> None:
+    """Warm start: the saturated PD law ``c`` (:func:`law_deflection`) applied to the offset
+    from the reference ``ref`` (n, 4) (sample ``k`` has phase ``k mod n``), one
+    :func:`rk4_step` per interval; deflections into ``a`` (N, 2), states into ``X`` (N+1, 4).
+    For ``e = 0`` it is the PD law itself."""
+    n = ref.shape[0]
+    X[0, :] = x0
+    for k in range(a.shape[0]):
+        th = theta0 + k * h
+        r = ref[k % n]
+        x = X[k]
+        q = b_fe_ratio(th, p)
+        a1, a2 = law_deflection(c, x[0] - r[0], x[1] - r[1], x[2] - r[2], x[3] - r[3],
+                                p[P_TAU1] * q, p[P_TAU2] * q, p[P_LIFT])
+        a[k, 0] = a1
+        a[k, 1] = a2
+        rk4_step(th, x, h, p, a1, a2, X[k + 1])
 
 
 # --------------------------------------------------------------------------------------------
@@ -410,34 +434,26 @@ class _Problem:
             evaluate(z)
             return csr_matrix(J)  # few rows are active: sparse products keep lsmr cheap
 
+        def stop_when_feasible(intermediate_result: Any) -> None:
+            if self.feasible(intermediate_result.x.reshape(n, 2), s):
+                raise StopIteration
+
         self.solves += 1
         evaluate(z0)
         if not np.all(np.isfinite(r)):
             return g
         sol = least_squares(fun, z0, jac=jac, bounds=(-1.0, 1.0), method="trf",
-                            tr_solver="lsmr", x_scale=1.0,
-                            ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=self.max_nfev)
+                            tr_solver="lsmr", x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12,
+                            max_nfev=self.max_nfev, callback=stop_when_feasible)
         return sol.x.reshape(n, 2)
 
-
-def _law_deflections(params: LibrationParams, theta: np.ndarray, states: np.ndarray,
-                     law: PD) -> np.ndarray:
-    """Deflections the compiled law gives at each sample (the warm start) (M, 2)."""
-    from .control import law_deflection
-    from .orbit import b_fe_ratio
-
-    pa = params.as_array()
-    c = law.as_array()
-    lc = float(("linear", "sine").index(params.lift_curve))
-    out = np.zeros((len(theta) - 1, 2))
-    for k in range(len(theta) - 1):
-        x = states[k]
-        if not np.all(np.isfinite(x)):
-            break
-        r = b_fe_ratio(theta[k], pa)
-        out[k] = law_deflection(c, x[0] - equilibrium_pitch(theta[k], pa), x[1], x[2], x[3],
-                                params.tau1_max * r, params.tau2_max * r, lc)
-    return out
+    def search(self, s: int, guesses: Iterable[np.ndarray]) -> np.ndarray | None:
+        """The first feasible sequence for entry ``s`` from the guesses in turn, or None."""
+        for guess in guesses:
+            a = self.solve(s, guess)
+            if self.feasible(a, s):
+                return a
+        return None
 
 
 def _compress(a: np.ndarray, s_from: int, s_to: int, tail: int) -> np.ndarray:
@@ -496,7 +512,7 @@ def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: 
 def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
                  orbits: int = D.EVAL_ORBITS, hold: str = "none", hold_law: PD | None = None,
                  warm_law: PD | None = None, tol: float = TOL, rate_tol: float = RATE_TOL,
-                 step_deg: float = D.STEP_DEG, max_nfev: int = 60) -> OptimalResult:
+                 step_deg: float = D.STEP_DEG, max_nfev: int = 200) -> OptimalResult:
     """Minimum-time damping sequence for one initial condition (see the module docstring).
 
     :param params: satellite and orbit. :param x0: ``[ψ0, ψ0', φ0, φ0']`` [rad, rad/rad].
@@ -505,7 +521,7 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
         (``hold_law``); it defines the reference motion for ``e > 0``.
     :param hold_law: the ``hold="pd"`` law; default :func:`default_law` (tuned PD).
     :param warm_law: PD law whose trajectory warm-starts the search and bounds it above;
-        default :func:`default_law`.
+        default :func:`default_law`; the laws of :data:`EXTRA_WARM` warm-start it too.
     :param tol: angle band [rad]. :param rate_tol: rate band [rad/rad] (the metric's).
     :param step_deg: control interval [deg of true anomaly]. :param max_nfev: iterations per
         least-squares solve.
@@ -534,44 +550,53 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
                                          f"(one to settle in, the last one as reference)")
     band = np.array([tol, rate_tol, tol, rate_tol])
     ref = reference_orbit(params, theta0, hold, hold_law, step_deg)
-    warm = simulate(params, x0, float(orbits), controller=warm_law, theta0=theta0,
-                    step_deg=step_deg)
     wth = theta0 + math.radians(step_deg) * np.arange(total + 1)
-    wstates = np.full((total + 1, 4), np.nan)
-    wstates[:len(warm.theta)] = warm.states
-    wtorq = np.full((total, 2), np.nan)
-    wtorq[:len(warm.theta) - 1] = warm.torques
-    wm = damping_metrics(wth, wstates, wtorq, params, warm.tumbled, tol, rate_tol)
-    warm_a = _law_deflections(params, wth, wstates, warm_law)
-    warm_t = _finite_or_none(wm.damping_time_orbits)
+    tr = simulate(params, x0, float(orbits), controller=warm_law, theta0=theta0,
+                  step_deg=step_deg)
+    st = np.full((total + 1, 4), np.nan)
+    st[:len(tr.theta)] = tr.states
+    tq = np.full((total, 2), np.nan)
+    tq[:len(tr.theta) - 1] = tr.torques
+    warm_t = _finite_or_none(damping_metrics(wth, st, tq, params, tr.tumbled, tol,
+                                             rate_tol).damping_time_orbits)
+    starts = []  # (first sample of the band for good, deflections) per warm-start law
+    pa = params.as_array()
+    h = math.radians(step_deg)
+    for law in (warm_law, *EXTRA_WARM):
+        a_law = np.empty((total, 2))
+        X = np.empty((total + 1, 4))
+        _track(theta0, x0, pa, law.as_array(), ref, h, a_law, X)
+        out = np.any(np.abs(X - ref[np.arange(total + 1) % n_orb]) > BAND_MARGIN * band, axis=1)
+        bad = np.flatnonzero(out | ~np.all(np.isfinite(X), axis=1))
+        entry = 0 if bad.size == 0 else int(bad[-1]) + 1
+        starts.append((entry if entry <= total - tail else None, a_law))
+    guesses = [a for _, a in starts]
 
     prob = _Problem(params, x0, theta0, ref, band, step_deg, tail, max_nfev)
     s_max = total - tail
-    s_hi = s_max if warm_t is None else min(round(warm_t * n_orb), s_max)
-    best = None
-    for s_try, guess in ((s_hi, warm_a), (s_max, warm_a), (s_max, np.zeros((1, 2)))):
-        a = prob.solve(s_try, guess)
-        if prob.feasible(a, s_try):
-            best, s_hi = a, s_try
+    best, s_hi = None, s_max
+    for s_law, a_law in sorted(starts, key=lambda t: s_max if t[0] is None else t[0]):
+        s_try = s_max if s_law is None else min(s_law, s_max)
+        best = prob.search(s_try, [a_law])
+        if best is not None:
+            s_hi = s_try
             break
     if best is None:
+        best = prob.search(s_max, [*guesses, np.zeros((1, 2))])
+    if best is None:
+        a = prob.solve(s_max, guesses[0])
         X = prob.states(a)
         kw = {"warm_damping_time_orbits": warm_t, "solves": prob.solves, "deflections": a}
-        if warm.tumbled and not np.all(np.abs(X[:, [0, 2]]) < 0.5 * math.pi - GUARD + 1e-3):
+        if not np.all(np.abs(X[:, [0, 2]]) < 0.5 * math.pi - GUARD + 1e-3):
             return done("tumbling_start", "no deflection sequence found keeps |psi|, |phi| "
                                           "below pi/2 from this start", **kw)
         return done("horizon_too_short", f"no deflection sequence found settles within the "
                                          f"{orbits}-orbit horizon and stays settled for one "
                                          f"orbit", **kw)
     lo = -1
-    while s_hi - lo > 1:
+    while s_hi - lo > 1:  # bisection on the entry sample (feasibility is monotone in s)
         mid = (lo + s_hi) // 2
-        found = None
-        for guess in (best, _compress(best, s_hi, mid, tail), warm_a):
-            a = prob.solve(mid, guess)
-            if prob.feasible(a, mid):
-                found = a
-                break
+        found = prob.search(mid, [best, _compress(best, s_hi, mid, tail), *guesses])
         if found is None:
             lo = mid
         else:
