@@ -72,7 +72,7 @@ from .propagate import rk4_step, simulate
 from .scenarios import Scenario
 
 #: Bumped whenever a change makes cached solutions stale.
-SOLVER_VERSION = 1
+SOLVER_VERSION = 2
 #: Hold laws that may run after the optimal sequence (see the module docstring).
 HOLDS = ("none", "pd")
 #: Statuses of :class:`OptimalResult`.
