@@ -3,7 +3,7 @@ model to ship.
 
 Usage (from the repository root)::
 
-    python -m agents.seeds runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 --json runs/ppo-seeds.json \
+    python -m agents.seeds runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 --json docs/agents/ppo_seeds.json \
         [--ship agents/trained/ppo]
 
 Each run's ``best/`` model (selected during training on the validation suite) is evaluated on

@@ -1,0 +1,10 @@
+algo: ppo
+env: Libration-v0
+timesteps: 300000
+seed: 1
+out: runs/ppo-s1
+resume: null
+hyperparams: null
+eval_freq: null
+threads: 1
+no_progress: true

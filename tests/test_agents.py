@@ -1,0 +1,81 @@
+"""The shipped agents (agents/trained/{ppo,sac}): they load with their configs, are small, are
+what their config says (residual agents on the tuned PD law), and on a handful of suite
+scenarios settle faster than the tuned proportional controller. The demo runs end to end."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.trained_agent import load_agent
+from gym_libration.cli import main as cli_main
+from gym_libration.evaluation import evaluate
+from gym_libration.residual import ResidualPolicy
+from gym_libration.scenarios import load_scenarios
+
+TRAINED = Path(__file__).resolve().parents[1] / "agents" / "trained"
+ALGOS = ("ppo", "sac")
+#: A handful of standard-suite scenarios: the paper's three worst cases and four nominal ones.
+HANDFUL = ("paper-circular-K1-B0.05", "paper-circular-K0.9-B0.1", "paper-circular-K0.5-B0.3",
+           "std-02-nominal", "std-07-nominal", "std-10-nominal", "std-21-nominal")
+
+
+@pytest.fixture(scope="module")
+def handful() -> list:
+    by_name = {s.name: s for s in load_scenarios("standard")}
+    return [by_name[n] for n in HANDFUL]
+
+
+def _median(res: dict) -> float:
+    return float(np.median([np.inf if r["damping_time_orbits"] is None
+                            else r["damping_time_orbits"] for r in res["scenarios"]]))
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_shipped_agent_files_and_config(algo: str) -> None:
+    folder = TRAINED / algo
+    for name in ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl"):
+        assert (folder / name).is_file(), folder / name
+    assert (folder / "model.zip").stat().st_size < 5 * 2**20
+    cfg = yaml.safe_load((folder / "config.yml").read_text())
+    assert cfg["algo"] == algo and isinstance(cfg["seed"], int)
+    assert cfg["env_kwargs"]["randomize"] is True  # one agent for the whole suite
+    assert "validation" in cfg["selection"]
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_shipped_agent_loads_as_its_config_says(algo: str) -> None:
+    cfg = yaml.safe_load((TRAINED / algo / "config.yml").read_text())
+    pol = load_agent(TRAINED / algo)
+    assert isinstance(pol, ResidualPolicy) == bool(cfg.get("residual"))
+    a, _ = pol.predict(np.zeros((3, 12), np.float32))
+    assert a.shape == (3, 2) and np.all(np.abs(a) <= 1)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_shipped_agent_settles_faster_than_tuned_proportional(algo: str, handful) -> None:
+    agent = _median(evaluate(load_agent(TRAINED / algo), handful))
+    prop = _median(evaluate("tuned-proportional", handful))
+    assert agent < prop
+
+
+def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> None:
+    scen = tmp_path / "few.json"
+    scen.write_text(json.dumps([s.to_dict() for s in handful[:3]]))
+    assert cli_main(["demo", "--out", str(tmp_path / "out"), "--scenarios", str(scen)]) == 0
+    out = capsys.readouterr().out
+    for name in ("paper", "tuned-proportional", "tuned-pd", "ppo", "sac"):
+        assert name in out
+    doc = json.loads((tmp_path / "out" / "demo.json").read_text())
+    assert set(doc["policies"]) == {"paper", "tuned-proportional", "tuned-pd", "ppo", "sac"}
+    assert {"ppo", "sac", "best_baseline"} <= set(doc["targets"])
+    assert (tmp_path / "out" / "demo.png").stat().st_size > 10_000
+
+
+def test_demo_missing_agent_is_a_clear_error(tmp_path: Path, capsys) -> None:
+    assert cli_main(["demo", "--out", str(tmp_path), "--agents", str(tmp_path)]) == 2
+    assert "not found" in capsys.readouterr().err
