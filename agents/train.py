@@ -48,6 +48,9 @@ from .trained_agent import (
 from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
 
 ENV_IDS = ("Libration-v0", "LibrationCircular-v0")
+#: Env member ``i`` of a run with seed ``S`` is seeded ``ENV_SEED_STRIDE · S + i``, so runs of
+#: consecutive seeds draw disjoint episode streams (``S + i`` would share all but one member).
+ENV_SEED_STRIDE = 1000
 #: Scenario suite the evaluation callback selects the best model on (never the standard suite).
 SELECTION_SUITE = "validation"
 
@@ -75,9 +78,17 @@ def check_env_id(env_id: str) -> str:
     return env_id
 
 
+def env_seed(seed: int, n_envs: int) -> int:
+    """Base seed of the env members of a run with ``seed`` (see :data:`ENV_SEED_STRIDE`)."""
+    if n_envs > ENV_SEED_STRIDE:
+        raise ValueError(f"n_envs={n_envs} must be at most {ENV_SEED_STRIDE}")
+    return ENV_SEED_STRIDE * seed
+
+
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]) -> Any:
     """The native vector env of ``env_id`` with ``n_envs`` members as an SB3 ``VecEnv``
-    (member ``i`` seeded with ``seed + i``); ``LibrationCircular-v0`` fixes ``e = 0``."""
+    (member ``i`` seeded with :func:`env_seed` ``+ i``); ``LibrationCircular-v0`` fixes
+    ``e = 0``."""
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
     check_env_id(env_id)
@@ -87,7 +98,7 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
         if isinstance(kw.get("randomize"), bool) and kw["randomize"]:
             kw["randomize"] = {k: v for k, v in D.RANDOMIZE_RANGES.items() if k != "e"}
     venv = LibrationSB3VecEnv(n_envs, **kw)
-    venv.seed(seed)
+    venv.seed(env_seed(seed, n_envs))
     return venv
 
 
@@ -235,6 +246,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     residual = script["residual"]
     config = {
         "algo": algo, "env_id": env_id, "seed": seed, "timesteps": timesteps,
+        "env_seed": f"{ENV_SEED_STRIDE} * seed + member index",
         "hyperparams": hp_raw, "env_kwargs": script["env_kwargs"],
         "normalize": script["normalize"] or False, "observation": observation_layout(),
         "residual": residual,
@@ -273,6 +285,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     else:
         model = cls(script["policy"], venv, seed=seed, device="cpu", verbose=0,
                     tensorboard_log=str(out / "tb"), **kwargs)
+    venv.seed(env_seed(seed, n_envs))  # the model's constructor re-seeded the env with `seed`
     callbacks = CallbackList([
         CheckpointCallback(max(checkpoint_freq // n_envs, 1), str(out / "checkpoints"),
                            save_vecnormalize=bool(norm), save_replay_buffer=algo == "sac"),

@@ -4,7 +4,7 @@
 # Keys outside the zoo's vocabulary are read only by agents.train (see ppo.yml).
 Libration-v0:
   n_envs: 16
-  n_timesteps: !!float 2e5
+  n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 3e-4
