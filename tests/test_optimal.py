@@ -1,0 +1,149 @@
+"""Minimum-time damping (gym_libration.optimal): the bang-bang limit of the harmonic
+oscillator, no slower than tuned PD on suite scenarios, the env replays the optimum, clear
+statuses for infeasible requests, the CLI contract."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import least_squares
+
+from gym_libration.cli import main
+from gym_libration.evaluation import make_policy, rollout, summarize
+from gym_libration.optimal import OptimalPolicy, minimum_time, optimal_bounds, solve_scenario
+from gym_libration.params import LibrationParams
+from gym_libration.scenarios import Scenario, dump_scenarios, load_scenarios
+
+H = math.radians(3.0)  # the control interval [rad]
+
+
+def _flow(y: np.ndarray, v: float, t: float) -> np.ndarray:
+    """Exact flow of y'' + y = v over time t (rotation about (v, 0))."""
+    c, s = math.cos(t), math.sin(t)
+    d = y[0] - v
+    return np.array([v + c * d + s * y[1], -s * d + c * y[1]])
+
+
+def _backward(sigma: float, tau1: float, T: float) -> np.ndarray:
+    """State reached from the origin in backward time T under the time-optimal structure:
+    the last arc (duration tau1 ≤ π) with v = sigma, then arcs of π with alternating sign."""
+    y = np.zeros(2)
+    v, seg, left = sigma, tau1, T
+    while left > 1e-15:
+        d = min(seg, left)
+        y = _flow(y, v, -d)
+        left -= d
+        v, seg = -v, math.pi
+    return y
+
+
+def _bang_bang_min_time(omega: float, tau: float, x0: float, dx0: float) -> float:
+    """Minimum time [rad of θ] to bring x'' + ω² x = u, |u| ≤ τ from (x0, x0') to rest at 0.
+
+    Pontryagin: the optimal control is bang-bang with switches every π/ω, so the start lies on
+    a backward bang-bang arc from the origin; scaled y = x ω²/τ, s = ω t (y'' + y = v, |v| ≤ 1).
+    """
+    target = np.array([x0 * omega ** 2 / tau, dx0 * omega / tau])
+    best = math.inf
+    for sigma in (1.0, -1.0):
+        for tau1 in np.linspace(0.1, math.pi, 8):
+            for T in np.linspace(0.5, 30.0, 30):
+                sol = least_squares(lambda z: _backward(sigma, z[0], z[1]) - target,
+                                    [tau1, T], bounds=([0.0, 0.0], [math.pi, 60.0]))
+                if sol.cost < 1e-20:
+                    best = min(best, sol.x[1])
+    return best / omega
+
+
+def test_single_axis_linearised_matches_bang_bang_minimum_time():
+    # Circular orbit, no atmosphere, planar, small motion: psi'' + 3K psi = u, |u| <= tau.
+    K, tau, dpsi0 = 1.0, 0.02, 0.05
+    params = LibrationParams(K=K, e=0.0, B_fp=0.0, tau1_max=tau, tau2_max=tau)
+    t_star = _bang_bang_min_time(math.sqrt(3 * K), tau, 0.0, dpsi0)
+    assert 40 * H < t_star < 120 * H  # several switches, well resolved by the grid
+    # a band far below the motion (1e-4 of 0.03 rad) makes "settled" = "at rest at 0"
+    res = minimum_time(params, [0.0, dpsi0, 0.0, 0.0], orbits=3, tol=1e-4, rate_tol=1e-4)
+    assert res.status == "solved", res.message
+    t_opt = res.damping_time_orbits * 2 * math.pi
+    # piecewise-constant controls on a 3 deg grid cannot beat the continuous bang-bang time
+    # and need at most about two intervals more to emulate its off-grid switches
+    assert t_star - 0.5 * H <= t_opt <= t_star + 2.0 * H
+    assert abs(res.replayed_damping_time_orbits - res.damping_time_orbits) <= 1 / 120 + 1e-9
+    a = res.deflections[: res.entry_step]
+    assert np.mean(np.abs(a[:, 0]) > 0.99) > 0.8  # saturated: bang-bang
+    assert res.replay["residual_phi"] < 1e-4  # planar stays planar
+
+
+@pytest.fixture(scope="module")
+def suite_results(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("optimal-cache")
+    scs = {s.name: s for s in load_scenarios("standard")}
+    chosen = [scs["std-00-nominal"], scs["std-02-nominal"], scs["std-24-nominal"]]
+    return cache, chosen, [solve_scenario(s, directory=cache) for s in chosen]
+
+
+def test_replayed_optimum_no_slower_than_tuned_pd(suite_results):
+    _, scs, results = suite_results
+    tuned = summarize(rollout("tuned-pd", scs), "tuned-pd")
+    for sc, res, row in zip(scs, results, tuned["scenarios"]):
+        assert res.status == "solved", (sc.name, res.message)
+        assert row["damping_time_orbits"] is not None
+        assert res.replayed_damping_time_orbits <= row["damping_time_orbits"] + 1e-9, sc.name
+        # the optimizer's own time and the replay agree to one control interval
+        assert abs(res.replayed_damping_time_orbits - res.damping_time_orbits) <= 1 / 120 + 1e-9
+
+
+def test_env_rollout_of_the_optimal_policy_reproduces_the_bound(suite_results):
+    cache, scs, results = suite_results
+    pol = OptimalPolicy(scenarios=scs, directory=cache, progress=False)
+    out = summarize(rollout(pol, scs), "optimal")
+    for res, row in zip(results, out["scenarios"]):
+        assert row["damping_time_orbits"] == pytest.approx(res.replayed_damping_time_orbits)
+    assert optimal_bounds(scs, directory=cache) == [r.replayed_damping_time_orbits
+                                                    for r in results]
+    assert optimal_bounds([Scenario(name="unsolved", dpsi0=0.123)], directory=cache) == [None]
+    assert isinstance(make_policy("optimal:hold=none"), OptimalPolicy)
+    with pytest.raises(ValueError, match="optimal"):
+        make_policy("optimal:foo=1")
+
+
+def test_tumbling_start_is_a_status_not_an_exception():
+    params = LibrationParams(K=0.9, e=0.0, B_fp=0.1)
+    res = minimum_time(params, [1.6, 0.0, 0.0, 0.0], orbits=4)
+    assert res.status == "tumbling_start" and "tumbled" in res.message
+    assert res.replayed_damping_time_orbits is None
+    # a start no flap torque can save: pitch rate 6 against |u| <= 0.2
+    weak = params.replace(tau1_max=0.2, tau2_max=0.2)
+    res = minimum_time(weak, [0.0, 6.0, 0.0, 0.0], orbits=2)
+    assert res.status == "tumbling_start"
+    assert res.damping_time_orbits is None
+
+
+def test_horizon_too_short_is_a_status():
+    params = LibrationParams(K=0.9, e=0.0, B_fp=0.1)
+    res = minimum_time(params, [0.0, 1.0, 0.0, 0.0], orbits=1)
+    assert res.status == "horizon_too_short"
+    # weak flaps need several orbits to damp psi' = 0.5; the horizon allows one
+    weak = params.replace(tau1_max=0.01, tau2_max=0.01)
+    res = minimum_time(weak, [0.0, 0.5, 0.0, 0.0], orbits=2)
+    assert res.status == "horizon_too_short", res.message
+    assert res.replayed_damping_time_orbits is None
+
+
+def test_cli_optimal_json_contract(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
+    f = tmp_path / "one.json"
+    dump_scenarios([Scenario(name="small", e=0.0, dpsi0=0.3, dphi0=-0.2, orbits=3)], f)
+    assert main(["optimal", "--scenario", str(f), "--index", "0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("damping_time_orbits", "replayed_damping_time_orbits", "status", "wall_s"):
+        assert key in out
+    assert out["status"] == "solved" and out["replayed_damping_time_orbits"] > 0
+    assert list((tmp_path / "cache" / "optimal").glob("*.json"))
+    assert main(["optimal", "--scenario", str(f), "--index", "0", "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["cached"] and again["replayed_damping_time_orbits"] == \
+        out["replayed_damping_time_orbits"]
+    assert main(["optimal", "--scenario", str(f), "--index", "5", "--json"]) == 2
+    assert "--index" in capsys.readouterr().err
