@@ -137,3 +137,12 @@ def test_missing_model_is_a_clear_error(tmp_path: Path) -> None:
         load_agent(tmp_path)
     with pytest.raises(FileNotFoundError, match="not found"):
         load_agent(tmp_path / "nothing.zip")
+
+
+def test_run_seeds_draw_disjoint_episode_streams() -> None:
+    """Consecutive run seeds must not share env members (SB3's seed + i would)."""
+    first = {s: tr.make_vec_env("Libration-v0", 4, s, {"randomize": True}).reset()
+             for s in (1, 2)}
+    again = tr.make_vec_env("Libration-v0", 4, 1, {"randomize": True}).reset()
+    np.testing.assert_array_equal(first[1], again)  # reproducible
+    assert not np.isin(first[1][:, 9], first[2][:, 9]).any()  # K of every member differs

@@ -1,7 +1,8 @@
 algo: ppo
 env_id: Libration-v0
-seed: 1
+seed: 0
 timesteps: 300000
+env_seed: 1000 * seed + member index
 hyperparams:
   n_envs: 16
   n_timesteps: 300000.0

@@ -1,10 +1,10 @@
 algo: sac
 env: Libration-v0
-timesteps: 200000
-seed: 0
-out: runs/r2-sac-s0
+timesteps: 100000
+seed: 1
+out: runs/final-sac-s1
 resume: null
-hyperparams: /tmp/ag/hp/sac_r2.yml
+hyperparams: null
 eval_freq: null
 threads: 1
 no_progress: true

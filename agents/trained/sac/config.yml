@@ -1,10 +1,11 @@
 algo: sac
 env_id: Libration-v0
-seed: 0
-timesteps: 200000
+seed: 1
+timesteps: 100000
+env_seed: 1000 * seed + member index
 hyperparams:
   n_envs: 16
-  n_timesteps: 200000.0
+  n_timesteps: 100000.0
   policy: MlpPolicy
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   learning_rate: 0.0003
