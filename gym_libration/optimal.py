@@ -374,6 +374,7 @@ class _Problem:
         self.tail = tail
         self.max_nfev = max_nfev
         self.solves = 0
+        self.last = np.zeros((0, 2))  # the last sequence tried by :meth:`search`
 
     def states(self, a: np.ndarray) -> np.ndarray:
         """States (N+1, 4) of the deflections ``a`` (N, 2) on the control grid."""
@@ -451,6 +452,7 @@ class _Problem:
         """The first feasible sequence for entry ``s`` from the guesses in turn, or None."""
         for guess in guesses:
             a = self.solve(s, guess)
+            self.last = a
             if self.feasible(a, s):
                 return a
         return None
@@ -575,16 +577,15 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
     prob = _Problem(params, x0, theta0, ref, band, step_deg, tail, max_nfev)
     s_max = total - tail
     best, s_hi = None, s_max
-    for s_law, a_law in sorted(starts, key=lambda t: s_max if t[0] is None else t[0]):
-        s_try = s_max if s_law is None else min(s_law, s_max)
-        best = prob.search(s_try, [a_law])
+    for s_law, a_law in sorted((t for t in starts if t[0] is not None), key=lambda t: t[0]):
+        best = prob.search(s_law, [a_law])
         if best is not None:
-            s_hi = s_try
+            s_hi = s_law
             break
     if best is None:
         best = prob.search(s_max, [*guesses, np.zeros((1, 2))])
     if best is None:
-        a = prob.solve(s_max, guesses[0])
+        a = prob.last
         X = prob.states(a)
         kw = {"warm_damping_time_orbits": warm_t, "solves": prob.solves, "deflections": a}
         if not np.all(np.abs(X[:, [0, 2]]) < 0.5 * math.pi - GUARD + 1e-3):

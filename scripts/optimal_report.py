@@ -1,0 +1,99 @@
+"""Write the per-scenario table of docs/OPTIMAL.md: the minimum-time bound of every scenario of
+a suite next to the tuned baselines, and the ratio of their damping times to it.
+
+    python scripts/optimal_report.py [--scenarios standard] [--solve] [--out docs/OPTIMAL.md]
+
+The bounds are read from the cache of :mod:`gym_libration.optimal` (fill it with
+``libration evaluate --policy optimal --scenarios standard`` or ``--solve``); the baselines are
+evaluated here through :func:`gym_libration.evaluation.rollout`. Only the text between the
+``<!-- optimal-table -->`` markers of the output file is replaced.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+from pathlib import Path
+
+from gym_libration.evaluation import rollout, summarize
+from gym_libration.optimal import cache_dir, scenario_key, solve_scenario
+from gym_libration.scenarios import load_scenarios
+
+BEGIN, END = "<!-- optimal-table -->", "<!-- /optimal-table -->"
+BASELINES = ("tuned-pd", "tuned-proportional")
+
+
+def _fmt(v: float | None, spec: str = ".3f") -> str:
+    return "—" if v is None or not math.isfinite(v) else format(v, spec)
+
+
+def table(suite: str, solve: bool) -> str:
+    """The markdown table and its summary lines."""
+    scs = load_scenarios(suite)
+    base = {b: [r["damping_time_orbits"] for r in summarize(rollout(b, scs), b)["scenarios"]]
+            for b in BASELINES}
+    rows = [("| scenario | e | bound [orbits] | optimizer [orbits] | tuned PD | PD / bound | "
+             "tuned prop. | prop. / bound | status | solve [s] |"),
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    ratios: dict[str, list[float]] = {b: [] for b in BASELINES}
+    bounds, times_c, times_e = [], [], []
+    for i, sc in enumerate(scs):
+        if solve:
+            res = solve_scenario(sc).to_dict()
+        else:
+            f = cache_dir() / f"{scenario_key(sc)}.json"
+            res = json.loads(f.read_text())["result"] if f.is_file() else None
+        if res is None:
+            rows.append(f"| {sc.name} | {sc.e:g} | not solved | | | | | | | |")
+            continue
+        b = res["replayed_damping_time_orbits"] if res["status"] == "solved" else None
+        cells = []
+        for name in BASELINES:
+            t = base[name][i]
+            r = t / b if (b and t is not None) else None
+            if r is not None:
+                ratios[name].append(r)
+            cells += [_fmt(t), _fmt(r, ".2f")]
+        if b is not None:
+            bounds.append(b)
+        (times_c if sc.e == 0.0 else times_e).append(res["wall_s"])
+        rows.append(f"| {sc.name} | {sc.e:g} | {_fmt(b)} | {_fmt(res['damping_time_orbits'])} | "
+                    + " | ".join(cells) + f" | {res['status']} | {res['wall_s']:.1f} |")
+    def med(xs: list[float]) -> str:
+        return _fmt(statistics.median(xs), ".3f") if xs else "—"
+
+    def ext(f, xs: list[float], spec: str) -> str:
+        return _fmt(f(xs) if xs else None, spec)
+
+    lines = ["\n".join(rows), "",
+             (f"- scenarios: {len(scs)} ({suite}); solved: {len(bounds)}; median bound "
+              f"{med(bounds)} orbits."),
+             *[(f"- {name}: median ratio to the bound {med(ratios[name])} (min "
+                f"{ext(min, ratios[name], '.2f')}, max {ext(max, ratios[name], '.2f')}, "
+                f"{len(ratios[name])} scenarios where both settle).") for name in BASELINES],
+             (f"- solve wall time, circular orbits: median {med(times_c)} s, max "
+              f"{ext(max, times_c, '.1f')} s; eccentric orbits: median {med(times_e)} s, max "
+              f"{ext(max, times_e, '.1f')} s.")]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenarios", default="standard")
+    ap.add_argument("--solve", action="store_true", help="solve scenarios missing in the cache")
+    ap.add_argument("--out", default="docs/OPTIMAL.md")
+    args = ap.parse_args()
+    out = Path(args.out)
+    text = out.read_text() if out.is_file() else f"{BEGIN}\n{END}\n"
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{out} has no {BEGIN} ... {END} markers")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    out.write_text(f"{head}{BEGIN}\n{table(args.scenarios, args.solve)}\n{END}{tail}")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
