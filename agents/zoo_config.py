@@ -2,9 +2,11 @@
 
 The zoo stores ``policy_kwargs``, ``normalize`` and ``env_kwargs`` as Python-expression strings
 (``"dict(net_arch=[64, 64])"``); :func:`parse_expression` evaluates them with only ``dict``,
-``nn`` (``torch.nn``) and literals in scope. Keys outside the zoo's vocabulary, read only by
-:mod:`agents.train`: ``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``,
-``eval_freq``.
+``nn`` (``torch.nn``) and literals in scope. The env-id entry holds only keys rl_zoo3 handles
+itself or passes to the SB3 constructor; the keys only :mod:`agents.train` reads
+(``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``, ``eval_freq``) sit in the
+top-level section ``agents.train: {<env id>: {...}}``, which the zoo ignores, and are merged
+into the entry by :func:`load_hyperparams`.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from gym_libration.residual import BASES
 #: Algorithms with a hyperparameter file.
 ALGOS = ("ppo", "sac")
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+#: Section of a hyperparameter file with the keys only agents.train reads.
+SCRIPT_SECTION = "agents.train"
 #: Keys handled by the training script itself (everything else goes to the SB3 constructor).
 SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "residual",
                "residual_scale", "residual_gate", "eval_freq")
@@ -48,7 +52,8 @@ def parse_expression(text: Any) -> Any:
 
 
 def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
-    """The raw (unevaluated) hyperparameters of ``env_id`` in ``<algo>.yml``.
+    """The raw (unevaluated) hyperparameters of ``env_id`` in ``<algo>.yml``: its entry, then
+    the ``agents.train`` section's entry for ``env_id`` merged in.
 
     :param path: an explicit YAML file instead of ``agents/hyperparams/<algo>.yml``.
     """
@@ -58,8 +63,10 @@ def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[s
         raise FileNotFoundError(f"hyperparameter file {str(path)!r} not found")
     data = yaml.safe_load(path.read_text()) or {}
     if env_id not in data:
-        raise ValueError(f"{path.name} has no entry for env {env_id!r}; entries: {sorted(data)}")
+        entries = sorted(k for k in data if k != SCRIPT_SECTION)
+        raise ValueError(f"{path.name} has no entry for env {env_id!r}; entries: {entries}")
     hp = copy.deepcopy(data[env_id])
+    hp.update(copy.deepcopy((data.get(SCRIPT_SECTION) or {}).get(env_id) or {}))
     residual = hp.get("residual")
     if residual is not None and residual not in BASES:
         raise ValueError(f"residual={residual!r} must be null or one of {list(BASES)}")

@@ -98,7 +98,19 @@ def test_residual_wrapper_applies_base_plus_gated_correction() -> None:
 
 
 def test_hyperparameter_files_are_zoo_format() -> None:
-    for algo in ("ppo", "sac"):
+    """The env-id entry holds only what rl_zoo3 consumes itself or passes to the SB3
+    constructor (which rejects unknown keywords); the script's keys sit in their section."""
+    import inspect
+
+    from stable_baselines3 import PPO, SAC
+
+    zoo_own = {"n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_wrapper",
+               "callback", "vec_env_wrapper"}
+    for algo, cls in (("ppo", PPO), ("sac", SAC)):
+        raw = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / f"{algo}.yml").read_text())
+        ctor = set(inspect.signature(cls).parameters)
+        assert set(raw["Libration-v0"]) - zoo_own <= ctor
+        assert "residual" in raw["agents.train"]["Libration-v0"]
         hp = load_hyperparams(algo, "Libration-v0")
         assert {"n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize"} <= set(hp)
         assert isinstance(hp["policy_kwargs"], str)  # an expression string, as the zoo keeps it

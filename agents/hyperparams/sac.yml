@@ -1,7 +1,8 @@
 # SAC hyperparameters in rl-baselines3-zoo format, keyed by env id
-# (use with `python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration`,
-# or with `python -m agents.train --algo sac --env Libration-v0`).
-# Keys outside the zoo's vocabulary are read only by agents.train (see ppo.yml).
+# (use with `python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration
+# --env-kwargs randomize:True` (a pure, non-residual agent), or with
+# `python -m agents.train --algo sac --env Libration-v0`).
+# The section `agents.train` at the end holds the keys only agents.train reads (see ppo.yml).
 Libration-v0:
   n_envs: 16
   n_timesteps: !!float 1e5
@@ -18,8 +19,13 @@ Libration-v0:
   ent_coef: "auto_0.05"
   use_sde: False
   policy_kwargs: "dict(net_arch=[64, 64])"
-  env_kwargs: "dict(randomize=True)"
-  residual: tuned-pd
-  residual_scale: 0.5
-  residual_gate: 0.1
-  eval_freq: 10000
+
+# Read only by agents.train (rl_zoo3 reads only the env-id entry above, whose every key is a
+# zoo key or an SB3 constructor argument): merged into that entry.
+agents.train:
+  Libration-v0:
+    env_kwargs: "dict(randomize=True)"
+    residual: tuned-pd
+    residual_scale: 0.5
+    residual_gate: 0.1
+    eval_freq: 10000
