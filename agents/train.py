@@ -38,12 +38,15 @@ import numpy as np
 import yaml
 
 from gym_libration.envs import defaults as D
-
 from gym_libration.residual import base_controller
 
 from .residual import ResidualActionVecEnv, tuned_gains
 from .trained_agent import (
-    CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, live_policy, observation_layout,
+    CONFIG_FILE,
+    MODEL_FILE,
+    VECNORMALIZE_FILE,
+    live_policy,
+    observation_layout,
 )
 from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
 
@@ -129,7 +132,7 @@ class _ValidationCallback:
     """Factory of the SB3 callback (imported lazily so ``--help`` needs no torch)."""
 
     @staticmethod
-    def build(out: Path, config: dict, meta: dict, eval_freq: int, n_envs: int) -> Any:
+    def build(out: Path, config: dict, meta: dict, eval_freq: int, t0: float) -> Any:
         from stable_baselines3.common.callbacks import BaseCallback
 
         from gym_libration.scenarios import load_scenarios
@@ -177,7 +180,7 @@ class _ValidationCallback:
                 with self.history.open("a", newline="") as fh:
                     csv.writer(fh).writerow([self.num_timesteps, s["median_damping_time_orbits"],
                                              s["settled_fraction"], s["tumbles"],
-                                             round(time.perf_counter() - T0, 1)])
+                                             round(time.perf_counter() - t0, 1)])
                 # The untrained model (the base law itself for a residual agent) is logged
                 # as the reference but never selected.
                 if self.num_timesteps >= eval_freq and key < self.best:
@@ -188,9 +191,6 @@ class _ValidationCallback:
                          "summary": s}, indent=2) + "\n")
 
         return ValidationCallback()
-
-
-T0 = time.perf_counter()
 
 
 def checkpoint_sibling(checkpoint: Path, kind: str) -> Path:
@@ -225,8 +225,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    global T0
-    T0 = time.perf_counter()
+    t0 = time.perf_counter()
     algo = check_algo(algo)
     check_env_id(env_id)
     if timesteps < 1:
@@ -289,13 +288,13 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     callbacks = CallbackList([
         CheckpointCallback(max(checkpoint_freq // n_envs, 1), str(out / "checkpoints"),
                            save_vecnormalize=bool(norm), save_replay_buffer=algo == "sac"),
-        _ValidationCallback.build(out, config, meta, eval_freq, n_envs),
+        _ValidationCallback.build(out, config, meta, eval_freq, t0),
     ])
     remaining = timesteps - model.num_timesteps
     if remaining > 0:
         model.learn(remaining, callback=callbacks, progress_bar=progress_bar,
                     reset_num_timesteps=resume is None, tb_log_name=algo)
-    wall = time.perf_counter() - T0
+    wall = time.perf_counter() - t0
     final_norm = model.get_vec_normalize_env()
     meta["versions.yml"]["train_wall_s"] = round(wall, 1)
     _write_model_dir(out / "final", model, final_norm, meta)

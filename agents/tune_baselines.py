@@ -34,9 +34,9 @@ import json
 import math
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from scipy.optimize import minimize
@@ -150,7 +150,7 @@ def damping_times(laws: Sequence[np.ndarray], scenarios: Sequence[Scenario],
     tumbled = np.zeros((len(laws), len(scenarios)), dtype=bool)
     for orbits in sorted({s.orbits for s in scenarios}):
         cols = np.array([j for j, s in enumerate(scenarios) if s.orbits == orbits])
-        nsteps = int(round(orbits * 360.0 / step_deg))
+        nsteps = round(orbits * 360.0 / step_deg)
         pairs = list(itertools.product(range(len(laws)), cols))
         for start in range(0, len(pairs), CHUNK):
             chunk = pairs[start:start + CHUNK]

@@ -42,7 +42,7 @@ def parse_expression(text: Any) -> Any:
     pass through unchanged."""
     if not isinstance(text, str):
         return text
-    import torch.nn as nn
+    from torch import nn
 
     try:
         return eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn, "True": True,

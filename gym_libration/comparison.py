@@ -19,7 +19,8 @@ Aggregates of one policy over the suite:
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 

@@ -18,7 +18,8 @@ as it was trained.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -84,7 +85,7 @@ class ResidualPolicy:
         self.gate = check_scale(gate, "residual_gate", positive=False)
 
     @classmethod
-    def from_config(cls, learned: Any, config: Mapping[str, Any]) -> "ResidualPolicy":
+    def from_config(cls, learned: Any, config: Mapping[str, Any]) -> ResidualPolicy:
         """Build from a model's ``config.yml`` content (keys of the module docstring)."""
         gains = config.get("residual_gains")
         if not isinstance(gains, Mapping):

@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     print(table(result))
     for name in learned:
         t = result["targets"][name]
-        ratio = lambda v: "inf" if v is None else f"{v:.3f}"  # noqa: E731
+        ratio = lambda v: "inf" if v is None else f"{v:.3f}"
         print(f"{name}: {ratio(t['ratio_vs_tuned_proportional'])} x tuned-proportional "
               f"(target <= 0.6), {ratio(t['ratio_vs_tuned_pd'])} x tuned-pd (target <= 0.9), "
               f"tumble target {'met' if t['meets_tumble_target'] else 'missed'}, residual "
