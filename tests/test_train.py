@@ -158,3 +158,16 @@ def test_run_seeds_draw_disjoint_episode_streams() -> None:
     again = tr.make_vec_env("Libration-v0", 4, 1, {"randomize": True}).reset()
     np.testing.assert_array_equal(first[1], again)  # reproducible
     assert not np.isin(first[1][:, 9], first[2][:, 9]).any()  # K of every member differs
+
+
+def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -> None:
+    import shutil
+
+    shipped = Path(tr.__file__).parent / "trained" / "ppo"
+    shutil.copytree(shipped, tmp_path / "ppo")
+    cfg_file = tmp_path / "ppo" / "config.yml"
+    cfg = yaml.safe_load(cfg_file.read_text())
+    cfg["observation"] = {"dim": 11, "names": cfg["observation"]["names"][:-1]}
+    cfg_file.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="observation layout"):
+        load_agent(tmp_path / "ppo")
