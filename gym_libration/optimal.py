@@ -76,7 +76,7 @@ SOLVER_VERSION = 2
 #: Hold laws that may run after the optimal sequence (see the module docstring).
 HOLDS = ("none", "pd")
 #: Statuses of :class:`OptimalResult`.
-STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_solution")
+STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_reference", "no_solution")
 #: Fraction of the metric band the optimizer aims inside (slack for the replay).
 BAND_MARGIN = 0.9
 #: Terminal accuracy on the reference, as a fraction of the band.
@@ -313,7 +313,9 @@ class OptimalResult:
 
     :ivar status: ``"solved"``; ``"tumbling_start"`` (already tumbled, or no sequence found
         keeps ``|ψ|, |φ|`` below π/2); ``"horizon_too_short"`` (no sequence found settles and
-        stays settled for one orbit within the horizon); ``"no_solution"`` (the replay of the
+        stays settled for one orbit within the horizon); ``"no_reference"`` (``e > 0`` and
+        neither a forced periodic libration nor a limit cycle of the hold PD exists to settle
+        on); ``"no_solution"`` (the replay of the
         optimizer's sequence did not settle: a solver failure, reported rather than hidden).
     :ivar message: one line saying why.
     :ivar damping_time_orbits: the optimizer's minimum time: first sample of the band
@@ -322,7 +324,9 @@ class OptimalResult:
         project's metric [orbits]: the reported bound (``None`` when not settled).
     :ivar entry_step: ``s``, first control interval inside the band.
     :ivar deflections: the optimal sequence (N, 2) ``[a1, a2]`` [-] over the control grid.
-    :ivar hold: law after the sequence (``"none"`` or ``"pd"``).
+    :ivar hold: law after the sequence (``"none"`` or ``"pd"``); ``"pd"`` also when ``"none"``
+        was asked but the uncontrolled satellite has no forced periodic libration (for
+        ``e > 0``), so the PD limit cycle is the target.
     :ivar warm_damping_time_orbits: damping time of the warm-start PD law [orbits].
     :ivar replay: :class:`~gym_libration.metrics.DampingMetrics` of the replay, as a dict.
     :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: least-squares solves run.
@@ -551,7 +555,18 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
         return done("horizon_too_short", f"orbits={orbits}: the metric needs at least 2 orbits "
                                          f"(one to settle in, the last one as reference)")
     band = np.array([tol, rate_tol, tol, rate_tol])
-    ref = reference_orbit(params, theta0, hold, hold_law, step_deg)
+    note = ""
+    try:
+        ref = reference_orbit(params, theta0, hold, hold_law, step_deg)
+    except ValueError as exc:  # no forced periodic libration: hold the PD limit cycle instead
+        if hold != "none":
+            raise
+        hold = "pd"
+        note = f" (held by the PD law: {exc})"
+        try:
+            ref = reference_orbit(params, theta0, hold, hold_law, step_deg)
+        except ValueError as exc_pd:
+            return done("no_reference", f"nothing to settle on: {exc}; and {exc_pd}")
     wth = theta0 + math.radians(step_deg) * np.arange(total + 1)
     tr = simulate(params, x0, float(orbits), controller=warm_law, theta0=theta0,
                   step_deg=step_deg)
@@ -610,9 +625,9 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
               "deflections": best, "warm_damping_time_orbits": warm_t, "replay": rm.to_dict(),
               "solves": prob.solves}
     if t_rep is None:
-        return done("no_solution", "the replayed optimal sequence did not settle", **kw)
+        return done("no_solution", f"the replayed optimal sequence did not settle{note}", **kw)
     return done("solved", f"settled at sample {s_hi} ({t_opt:.4f} orbits), replayed "
-                          f"{t_rep:.4f} orbits", **kw)
+                          f"{t_rep:.4f} orbits{note}", **kw)
 
 
 # --------------------------------------------------------------------------------------------
@@ -743,6 +758,7 @@ class OptimalPolicy:
         self._explicit = list(scenarios or [])
         self._candidates: list[tuple[Scenario, np.ndarray]] | None = None
         self._seq: dict[int, np.ndarray] = {}
+        self._hold: dict[int, str] = {}
         self.results: dict[int, OptimalResult] = {}
 
     def _candidate_list(self) -> list[tuple[Scenario, np.ndarray]]:
@@ -799,6 +815,7 @@ class OptimalPolicy:
                 self.results[int(i)] = res
                 self._seq[int(i)] = (res.deflections if res.status == "solved"
                                      else np.zeros((0, 2)))
+                self._hold[int(i)] = res.hold
                 counters[i] = 0
                 if bar is not None:
                     bar.update(1)
@@ -811,7 +828,7 @@ class OptimalPolicy:
             k = int(counters[i])
             if k < seq.shape[0]:
                 act[i] = seq[k]
-            elif self.hold == "pd":
+            elif self._hold.get(i, self.hold) == "pd":
                 act[i] = hold_pd.predict(obs2[i])[0]
         counters += 1
         return (act[0] if single else act), counters
