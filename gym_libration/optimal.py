@@ -66,7 +66,7 @@ from .control import PD, NoControl, law_deflection
 from .dynamics import equilibrium_pitch
 from .envs import defaults as D
 from .metrics import RATE_TOL, TOL, damping_metrics
-from .orbit import b_fe_ratio
+from .orbit import b_fe_ratio, lift_inverse
 from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
 from .propagate import rk4_step, simulate
 from .scenarios import Scenario
@@ -75,6 +75,8 @@ from .scenarios import Scenario
 SOLVER_VERSION = 2
 #: Hold laws that may run after the optimal sequence (see the module docstring).
 HOLDS = ("none", "pd")
+#: Holds a scenario may ask for: ``"best"`` solves both (for ``e > 0``) and keeps the faster.
+SCENARIO_HOLDS = ("best", *HOLDS)
 #: Statuses of :class:`OptimalResult`.
 STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_reference", "no_solution")
 #: Fraction of the metric band the optimizer aims inside (slack for the replay).
@@ -587,6 +589,13 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
         bad = np.flatnonzero(out | ~np.all(np.isfinite(X), axis=1))
         entry = 0 if bad.size == 0 else int(bad[-1]) + 1
         starts.append((entry if entry <= total - tail else None, a_law))
+    if hold == "pd" and warm_t is not None and not tr.tumbled:
+        # the hold law's own trajectory settles on its limit cycle, the reference here
+        tau = np.array([params.tau1_max, params.tau2_max])
+        ratio = np.array([b_fe_ratio(t, pa) for t in wth[:-1]])[:, None]
+        frac = np.clip(tq / np.where(tau * ratio > 0, tau * ratio, 1.0), -1.0, 1.0)
+        a_hold = np.vectorize(lift_inverse)(frac, pa[P_LIFT])
+        starts.insert(0, (min(round(warm_t * n_orb), total - tail), a_hold))
     guesses = [a for _, a in starts]
 
     prob = _Problem(params, x0, theta0, ref, band, step_deg, tail, max_nfev)
@@ -667,17 +676,27 @@ def scenario_key(scenario: Scenario, hold: str = "none", law: PD | None = None,
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:20]
 
 
-def solve_scenario(scenario: Scenario, hold: str = "none", law: PD | None = None,
+def solve_scenario(scenario: Scenario, hold: str = "best", law: PD | None = None,
                    cache: bool = True, directory: str | Path | None = None,
                    **kwargs: Any) -> OptimalResult:
     """:func:`minimum_time` for a scenario (its parameters, initial state, θ0 and horizon),
     read from / written to the cache (``directory``, default :func:`cache_dir`).
 
-    :param hold: ``"none"`` or ``"pd"`` (see the module docstring).
+    :param hold: ``"none"`` or ``"pd"`` (see the module docstring), or ``"best"``: both
+        (for ``e > 0``; each cached) and the one with the shorter replayed damping time, since
+        the metric accepts any limit cycle.
     :param law: warm-start and hold PD law; default :func:`default_law`.
     :param cache: read and write the cache. :param kwargs: passed to :func:`minimum_time`.
     """
     law = default_law() if law is None else law
+    if hold == "best":
+        first = solve_scenario(scenario, "none", law, cache, directory, **kwargs)
+        if scenario.e == 0.0 or first.hold == "pd":
+            return first  # one reference only (the equilibrium, or the PD limit cycle)
+        other = solve_scenario(scenario, "pd", law, cache, directory, **kwargs)
+        t1, t2 = (math.inf if r.replayed_damping_time_orbits is None
+                  else r.replayed_damping_time_orbits for r in (first, other))
+        return other if t2 < t1 else first
     key = scenario_key(scenario, hold, law, kwargs.get("tol", TOL),
                        kwargs.get("rate_tol", RATE_TOL), kwargs.get("step_deg", D.STEP_DEG))
     path = Path(directory if directory is not None else cache_dir()) / f"{key}.json"
@@ -699,30 +718,46 @@ def solve_scenario(scenario: Scenario, hold: str = "none", law: PD | None = None
     return res
 
 
-def optimal_bounds(scenarios: Iterable[Scenario], hold: str = "none",
+def cached_result(scenario: Scenario, hold: str = "best", law: PD | None = None,
+                  directory: str | Path | None = None) -> OptimalResult | None:
+    """The cached :class:`OptimalResult` of a scenario, ``None`` when not cached; for
+    ``hold="best"`` the cached hold with the shorter replayed damping time."""
+    law = default_law() if law is None else law
+    if hold == "best":
+        found = [cached_result(scenario, h, law, directory)
+                 for h in (("none",) if scenario.e == 0.0 else HOLDS)]
+        found = [r for r in found if r is not None]
+        return min(found, key=_replayed_or_inf) if found else None
+    path = (Path(directory if directory is not None else cache_dir())
+            / f"{scenario_key(scenario, hold, law)}.json")
+    try:
+        d = json.loads(path.read_text())["result"]
+        d["cached"] = True
+        return OptimalResult.from_dict(d)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _replayed_or_inf(r: OptimalResult) -> float:
+    return math.inf if r.replayed_damping_time_orbits is None else r.replayed_damping_time_orbits
+
+
+def optimal_bounds(scenarios: Iterable[Scenario], hold: str = "best",
                    directory: str | Path | None = None, solve: bool = False
                    ) -> list[float | None]:
     """The bound (replayed minimum damping time [orbits]) of each scenario from the cache.
 
     ``None`` where the scenario is not cached (``solve=False``) or has no settled optimum
-    (tumbling start, horizon too short). With ``solve=True`` missing entries are solved
-    (and cached) first.
+    (tumbling start, horizon too short, no reference). With ``solve=True`` missing entries
+    are solved (and cached) first. ``hold="best"`` (default) takes the better of the two
+    targets for ``e > 0`` (see :func:`solve_scenario`).
     """
     out: list[float | None] = []
     law = default_law()
     for sc in scenarios:
-        if solve:
-            out.append(solve_scenario(sc, hold, law, directory=directory)
-                       .replayed_damping_time_orbits)
-            continue
-        key = scenario_key(sc, hold, law)
-        path = Path(directory if directory is not None else cache_dir()) / f"{key}.json"
-        try:
-            res = json.loads(path.read_text())["result"]
-        except (OSError, ValueError, KeyError):
-            out.append(None)
-            continue
-        out.append(res.get("replayed_damping_time_orbits") if res.get("status") == "solved"
+        r = (solve_scenario(sc, hold, law, directory=directory) if solve
+             else cached_result(sc, hold, law, directory))
+        out.append(r.replayed_damping_time_orbits if r is not None and r.status == "solved"
                    else None)
     return out
 
@@ -747,10 +782,10 @@ class OptimalPolicy:
     Actions are float64 so that the env replays exactly the optimizer's sequence.
     """
 
-    def __init__(self, scenarios: Iterable[Scenario] | None = None, hold: str = "none",
+    def __init__(self, scenarios: Iterable[Scenario] | None = None, hold: str = "best",
                  directory: str | Path | None = None, progress: bool = True) -> None:
-        if hold not in HOLDS:
-            raise ValueError(f"hold must be one of {HOLDS}, got {hold!r}")
+        if hold not in SCENARIO_HOLDS:
+            raise ValueError(f"hold must be one of {SCENARIO_HOLDS}, got {hold!r}")
         self.hold = hold
         self.directory = directory
         self.progress = progress
@@ -828,7 +863,7 @@ class OptimalPolicy:
             k = int(counters[i])
             if k < seq.shape[0]:
                 act[i] = seq[k]
-            elif self._hold.get(i, self.hold) == "pd":
+            elif self._hold.get(i) == "pd":
                 act[i] = hold_pd.predict(obs2[i])[0]
         counters += 1
         return (act[0] if single else act), counters
@@ -872,17 +907,18 @@ def _scenario_from_observation(o: np.ndarray) -> Scenario:
 
 
 def _policy_factory(arg: str) -> OptimalPolicy:
-    """SPEC ``optimal[:hold=none|pd,scenarios=FILE|SUITE]``."""
+    """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]``."""
     from .scenarios import load_scenarios
 
     kw: dict[str, str] = {}
     for item in filter(None, (s.strip() for s in arg.split(","))):
         key, eq, val = item.partition("=")
         if not eq or key.strip() not in ("hold", "scenarios"):
-            raise ValueError(f"optimal: expected hold=none|pd and/or scenarios=FILE, got {item!r}")
+            raise ValueError(f"optimal: expected hold=best|none|pd and/or scenarios=FILE, "
+                             f"got {item!r}")
         kw[key.strip()] = val.strip()
     scs = load_scenarios(kw["scenarios"]) if "scenarios" in kw else None
-    return OptimalPolicy(scenarios=scs, hold=kw.get("hold", "none"))
+    return OptimalPolicy(scenarios=scs, hold=kw.get("hold", "best"))
 
 
 def _register() -> None:

@@ -79,7 +79,7 @@ def test_single_axis_linearised_matches_bang_bang_minimum_time():
 def suite_results(tmp_path_factory):
     cache = tmp_path_factory.mktemp("optimal-cache")
     scs = {s.name: s for s in load_scenarios("standard")}
-    chosen = [scs["std-00-nominal"], scs["std-02-nominal"], scs["std-24-nominal"]]
+    chosen = [scs["paper-circular-K0.5-B0.3"], scs["std-00-nominal"], scs["std-02-nominal"]]
     return cache, chosen, [solve_scenario(s, directory=cache) for s in chosen]
 
 

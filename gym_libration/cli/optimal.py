@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from gym_libration.optimal import HOLDS, cache_dir, scenario_key, solve_scenario
+from gym_libration.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
 from gym_libration.scenarios import SUITES, load_scenarios
 
 
@@ -21,9 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)}")
     p.add_argument("--index", type=int, default=0, metavar="I",
                    help="entry of the scenario list (0-based)")
-    p.add_argument("--hold", choices=HOLDS, default="none",
-                   help="law after the sequence: none (target: the forced periodic motion) or "
-                        "pd (target: the tuned PD limit cycle)")
+    p.add_argument("--hold", choices=SCENARIO_HOLDS, default="best",
+                   help="law after the sequence: none (target: the forced periodic motion), "
+                        "pd (target: the tuned PD limit cycle) or best (both for e > 0, the "
+                        "faster kept; the default)")
     p.add_argument("--no-cache", action="store_true", help="solve again, do not write")
     p.add_argument("--deflections", action="store_true",
                    help="include the optimal sequence [[a1, a2], ...] in the JSON")
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
            "replayed_damping_time_orbits": res.replayed_damping_time_orbits,
            "warm_damping_time_orbits": res.warm_damping_time_orbits,
            "entry_step": res.entry_step, "hold": res.hold, "wall_s": res.wall_s,
-           "solves": res.solves, "cached": res.cached, "cache_key": scenario_key(sc, args.hold)}
+           "solves": res.solves, "cached": res.cached}
     if args.deflections:
         out["deflections"] = res.deflections.tolist()
     if args.json:
