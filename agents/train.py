@@ -214,9 +214,9 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     :param seed: seed of the networks, the env draws and the replay sampling.
     :param out: output directory. :param resume: a checkpoint ``.zip`` to continue from.
     :param hyperparams: a YAML file instead of ``agents/hyperparams/<algo>.yml``.
-    :param threads: torch and numba CPU threads (1 is fastest for these small batches). :param eval_freq: env steps between validations
-        (default from the hyperparameters). :param checkpoint_freq: env steps between checkpoints
-        (default: 4 per run).
+    :param threads: torch and numba CPU threads (1 is fastest for these small batches).
+    :param eval_freq: env steps between validations (default from the hyperparameters).
+    :param checkpoint_freq: env steps between checkpoints (default: 4 per run).
     """
     import numba
     import torch

@@ -178,7 +178,8 @@ def _perigee_radius_m(perigee_alt_km: float) -> float:
     return (EARTH_RADIUS_KM + alt) * 1e3
 
 
-def _to_si(units: str, rho: float, lengths: tuple[float, ...], I: float) -> tuple[float, tuple[float, ...], float]:
+def _to_si(units: str, rho: float, lengths: tuple[float, ...],
+           I: float) -> tuple[float, tuple[float, ...], float]:
     if units == "si":
         return rho, lengths, I
     if units == "imperial":

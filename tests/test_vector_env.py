@@ -106,7 +106,7 @@ def test_sb3_adapter_hands_over_terminal_observations_and_trains():
     obs = venv.reset()
     np.testing.assert_array_equal(obs, ref.reset(seed=5)[0])
     a = np.zeros((3, 2), np.float32)
-    for k in range(4):
+    for _ in range(4):
         obs, rew, done, infos = venv.step(a)
         last = ref.step(a)[0]
     assert done.all() and rew.dtype == np.float32

@@ -20,7 +20,7 @@ def _psi0(text: str) -> float | str:
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number or 'equilibrium', got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a number or 'equilibrium', got {text!r}") from None
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
     return v
