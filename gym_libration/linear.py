@@ -200,7 +200,7 @@ def modified_eigen(M: np.ndarray, C: np.ndarray, K: np.ndarray, dC: np.ndarray,
     scale = 1.0 + float(np.max(np.abs(lam)))
     for lj in lam_s:
         mu = lj + 1e-3 * scale * (1 + 1j)
-        for _ in range(max_iter):
+        for k in range(max_iter):  # noqa: B007 (k counts the iterations, read below)
             L, _ = log_derivative(mu)
             L -= sum(1.0 / (mu - rk) for rk in roots)
             step = 1.0 / L
