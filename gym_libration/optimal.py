@@ -313,8 +313,8 @@ def _samples_per_orbit(step_deg: float) -> int:
 class OptimalResult:
     """Outcome of :func:`minimum_time` for one initial condition.
 
-    :ivar status: ``"solved"``; ``"tumbling_start"`` (already tumbled, or no sequence found
-        keeps ``|ψ|, |φ|`` below π/2); ``"horizon_too_short"`` (no sequence found settles and
+    :ivar status: ``"solved"``; ``"tumbling_start"`` (already tumbled, or the tuned PD
+        tumbles and no sequence found keeps ``|ψ|, |φ|`` below π/2); ``"horizon_too_short"`` (no sequence found settles and
         stays settled for one orbit within the horizon); ``"no_reference"`` (``e > 0`` and
         neither a forced periodic libration nor a limit cycle of the hold PD exists to settle
         on); ``"no_solution"`` (the replay of the
@@ -612,7 +612,7 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
         a = prob.last
         X = prob.states(a)
         kw = {"warm_damping_time_orbits": warm_t, "solves": prob.solves, "deflections": a}
-        if not np.all(np.abs(X[:, [0, 2]]) < 0.5 * math.pi - GUARD + 1e-3):
+        if tr.tumbled and not np.all(np.abs(X[:, [0, 2]]) < 0.5 * math.pi - GUARD + 1e-3):
             return done("tumbling_start", "no deflection sequence found keeps |psi|, |phi| "
                                           "below pi/2 from this start", **kw)
         return done("horizon_too_short", f"no deflection sequence found settles within the "

@@ -80,7 +80,9 @@ def suite_results(tmp_path_factory):
     cache = tmp_path_factory.mktemp("optimal-cache")
     scs = {s.name: s for s in load_scenarios("standard")}
     chosen = [scs["paper-circular-K0.5-B0.3"], scs["std-00-nominal"], scs["std-02-nominal"]]
-    return cache, chosen, [solve_scenario(s, directory=cache) for s in chosen]
+    # hold "none": the equilibrium (e = 0) / the forced periodic libration (e > 0) as target;
+    # the default "best" also tries the tuned-PD limit cycle for e > 0 and can only be faster
+    return cache, chosen, [solve_scenario(s, "none", directory=cache) for s in chosen]
 
 
 def test_replayed_optimum_no_slower_than_tuned_pd(suite_results):
@@ -96,12 +98,12 @@ def test_replayed_optimum_no_slower_than_tuned_pd(suite_results):
 
 def test_env_rollout_of_the_optimal_policy_reproduces_the_bound(suite_results):
     cache, scs, results = suite_results
-    pol = OptimalPolicy(scenarios=scs, directory=cache, progress=False)
+    pol = OptimalPolicy(scenarios=scs, hold="none", directory=cache, progress=False)
     out = summarize(rollout(pol, scs), "optimal")
     for res, row in zip(results, out["scenarios"]):
         assert row["damping_time_orbits"] == pytest.approx(res.replayed_damping_time_orbits)
-    assert optimal_bounds(scs, directory=cache) == [r.replayed_damping_time_orbits
-                                                    for r in results]
+    assert optimal_bounds(scs, "none", directory=cache) == [r.replayed_damping_time_orbits
+                                                            for r in results]
     assert optimal_bounds([Scenario(name="unsolved", dpsi0=0.123)], directory=cache) == [None]
     assert isinstance(make_policy("optimal:hold=none"), OptimalPolicy)
     with pytest.raises(ValueError, match="optimal"):
