@@ -315,10 +315,10 @@ class OptimalResult:
 
     :ivar status: ``"solved"``; ``"tumbling_start"`` (already tumbled, or the tuned PD
         tumbles and no sequence found keeps ``|ψ|, |φ|`` below π/2); ``"horizon_too_short"``
-        (no sequence found settles and stays settled for one orbit within the horizon); ``"no_reference"`` (``e > 0`` and
-        neither a forced periodic libration nor a limit cycle of the hold PD exists to settle
-        on); ``"no_solution"`` (the replay of the
-        optimizer's sequence did not settle: a solver failure, reported rather than hidden).
+        (no sequence found settles and stays settled for one orbit within the horizon);
+        ``"no_reference"`` (``e > 0`` and neither a forced periodic libration nor a limit cycle
+        of the hold PD exists to settle on); ``"no_solution"`` (the replay of the optimizer's
+        sequence did not settle: a solver failure, reported rather than hidden).
     :ivar message: one line saying why.
     :ivar damping_time_orbits: the optimizer's minimum time: first sample of the band
         ``s h / 2π`` [orbits] (``None`` unless solved).
