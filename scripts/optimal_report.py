@@ -12,13 +12,12 @@ evaluated here through :func:`gym_libration.evaluation.rollout`. Only the text b
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 from pathlib import Path
 
 from gym_libration.evaluation import rollout, summarize
-from gym_libration.optimal import cache_dir, scenario_key, solve_scenario
+from gym_libration.optimal import cached_result, solve_scenario
 from gym_libration.scenarios import load_scenarios
 
 BEGIN, END = "<!-- optimal-table -->", "<!-- /optimal-table -->"
@@ -34,19 +33,16 @@ def table(suite: str, solve: bool) -> str:
     scs = load_scenarios(suite)
     base = {b: [r["damping_time_orbits"] for r in summarize(rollout(b, scs), b)["scenarios"]]
             for b in BASELINES}
-    rows = [("| scenario | e | bound [orbits] | optimizer [orbits] | tuned PD | PD / bound | "
-             "tuned prop. | prop. / bound | status | solve [s] |"),
-            "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = [("| scenario | e | bound [orbits] | optimizer [orbits] | target | tuned PD | "
+             "PD / bound | tuned prop. | prop. / bound | status | solve [s], all targets |"),
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     ratios: dict[str, list[float]] = {b: [] for b in BASELINES}
     bounds, times_c, times_e = [], [], []
     for i, sc in enumerate(scs):
-        if solve:
-            res = solve_scenario(sc).to_dict()
-        else:
-            f = cache_dir() / f"{scenario_key(sc)}.json"
-            res = json.loads(f.read_text())["result"] if f.is_file() else None
+        r = solve_scenario(sc) if solve else cached_result(sc)  # hold "best"
+        res = None if r is None else r.to_dict()
         if res is None:
-            rows.append(f"| {sc.name} | {sc.e:g} | not solved | | | | | | | |")
+            rows.append(f"| {sc.name} | {sc.e:g} | not solved | | | | | | | | |")
             continue
         b = res["replayed_damping_time_orbits"] if res["status"] == "solved" else None
         cells = []
@@ -58,9 +54,14 @@ def table(suite: str, solve: bool) -> str:
             cells += [_fmt(t), _fmt(r, ".2f")]
         if b is not None:
             bounds.append(b)
-        (times_c if sc.e == 0.0 else times_e).append(res["wall_s"])
+        parts = [cached_result(sc, h) for h in (("none",) if sc.e == 0.0 else ("none", "pd"))]
+        wall = sum(p.wall_s for p in parts if p is not None) if not solve else res["wall_s"]
+        (times_c if sc.e == 0.0 else times_e).append(wall)
+        target = "equilibrium" if sc.e == 0.0 else {"none": "forced periodic",
+                                                     "pd": "PD limit cycle"}[res["hold"]]
         rows.append(f"| {sc.name} | {sc.e:g} | {_fmt(b)} | {_fmt(res['damping_time_orbits'])} | "
-                    + " | ".join(cells) + f" | {res['status']} | {res['wall_s']:.1f} |")
+                    f"{target} | " + " | ".join(cells) + f" | {res['status']} | "
+                    f"{wall:.1f} |")
     def med(xs: list[float]) -> str:
         return _fmt(statistics.median(xs), ".3f") if xs else "—"
 
