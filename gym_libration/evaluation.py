@@ -22,6 +22,7 @@ SPEC strings (:func:`make_policy`):
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import pickle
@@ -50,6 +51,8 @@ class Policy(Protocol):
 
 PolicyFactory = Callable[[str], Policy]
 _FACTORIES: dict[str, PolicyFactory] = {}
+#: Prefixes registered by optional modules, imported on first use (heavy or extra-dependent).
+_PLUGINS = {"optimal": "gym_libration.optimal"}
 
 
 def register_policy(prefix: str, factory: PolicyFactory, overwrite: bool = False) -> None:
@@ -68,8 +71,8 @@ def register_policy(prefix: str, factory: PolicyFactory, overwrite: bool = False
 
 
 def policy_prefixes() -> list[str]:
-    """The registered SPEC prefixes."""
-    return sorted(_FACTORIES)
+    """The registered SPEC prefixes (and the optional modules' ones)."""
+    return sorted(set(_FACTORIES) | set(_PLUGINS))
 
 
 def make_policy(spec: str) -> Policy:
@@ -77,6 +80,8 @@ def make_policy(spec: str) -> Policy:
     if not isinstance(spec, str) or not spec.strip():
         raise ValueError(f"policy SPEC must be a non-empty string, got {spec!r}")
     prefix, _, arg = spec.strip().partition(":")
+    if prefix not in _FACTORIES and prefix in _PLUGINS:
+        importlib.import_module(_PLUGINS[prefix])
     if prefix not in _FACTORIES:
         raise ValueError(f"unknown policy {prefix!r} in SPEC {spec!r}; known: {policy_prefixes()}")
     return _FACTORIES[prefix](arg)

@@ -922,10 +922,9 @@ def _policy_factory(arg: str) -> OptimalPolicy:
 
 
 def _register() -> None:
-    from .evaluation import policy_prefixes, register_policy
+    from .evaluation import register_policy
 
-    if "optimal" not in policy_prefixes():
-        register_policy("optimal", _policy_factory)
+    register_policy("optimal", _policy_factory, overwrite=True)  # idempotent on re-import
 
 
 _register()
