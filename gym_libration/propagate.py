@@ -151,33 +151,46 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
     t1 = np.empty(m)
     t2 = np.empty(m)
     fh = np.zeros((4, 4, m))  # ABM derivative ring buffer [step % 4, component, member]
+    maxp = np.abs(x0)
+    maxf = np.abs(x2)
+    n_alive = 0
     for i in range(m):
         alive[i] = 1.0 if (abs(x0[i]) <= HALF_PI and abs(x2[i]) <= HALF_PI) else 0.0
-        maxabs[i, 0] = abs(x0[i])
-        maxabs[i, 1] = abs(x2[i])
+        n_alive += np.int64(alive[i])
         if store:
             hist[i, 0, :] = X0[i]
         fac[6, i], fac[7, i], fac[8, i] = orbit_factors(theta0[i], P[i])
     for k in range(nsteps):
-        for i in range(m):  # scalar pass: orbit factors and control law
+        if n_alive == 0:  # every member tumbled: the rest of the history is NaN
+            if store:
+                hist[:, k + 1:, :] = np.nan
+                uhist[:, k:, :] = np.nan
+            break
+        last = -1  # last member whose orbit factors were evaluated this step
+        for i in range(m):  # scalar pass over the upright members: orbit factors, control law
+            if alive[i] == 0.0:
+                if store:
+                    uhist[i, k, 0] = np.nan
+                    uhist[i, k, 1] = np.nan
+                continue
             fac[0, i], fac[1, i], fac[2, i] = fac[6, i], fac[7, i], fac[8, i]
-            same = (i > 0 and theta0[i] == theta0[i - 1] and e[i] == e[i - 1]
-                    and P[i, P_N] == P[i - 1, P_N] and P[i, P_RRP] == P[i - 1, P_RRP])
+            same = (last >= 0 and theta0[i] == theta0[last] and e[i] == e[last]
+                    and P[i, P_N] == P[last, P_N] and P[i, P_RRP] == P[last, P_RRP])
             if same:
                 for j in range(3, 9):
-                    fac[j, i] = fac[j, i - 1]
+                    fac[j, i] = fac[j, last]
             else:
                 th = theta0[i] + k * h
                 fac[3, i], fac[4, i], fac[5, i] = orbit_factors(th + 0.5 * h, P[i])
                 fac[6, i], fac[7, i], fac[8, i] = orbit_factors(th + h, P[i])
+            last = i
             a1, a2 = _law(theta0[i] + k * h, x0[i], x1[i], x2[i], x3[i], P[i], C[i], fac[2, i])
             lc = P[i, P_LIFT]
             t1[i] = P[i, P_TAU1] * lift(a1, lc)
             t2[i] = P[i, P_TAU2] * lift(a2, lc)
             if store:
-                ok = alive[i] > 0.0
-                uhist[i, k, 0] = t1[i] * fac[2, i] if ok else np.nan
-                uhist[i, k, 1] = t2[i] * fac[2, i] if ok else np.nan
+                uhist[i, k, 0] = t1[i] * fac[2, i]
+                uhist[i, k, 1] = t2[i] * fac[2, i]
         now, b1, b2, b3 = k % 4, (k + 3) % 4, (k + 2) % 4, (k + 1) % 4  # ring slots k, k-1..k-3
         if abm and k >= 3:
             s24 = h / 24.0
@@ -219,16 +232,23 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
         for i in range(m):  # bookkeeping: steps, maxima, tumbles, history
             a = alive[i]
             done[i] += np.int64(a)
-            maxabs[i, 0] = max(maxabs[i, 0], abs(x0[i])) if a > 0.0 else maxabs[i, 0]
-            maxabs[i, 1] = max(maxabs[i, 1], abs(x2[i])) if a > 0.0 else maxabs[i, 1]
+            maxp[i] = max(maxp[i], abs(x0[i])) if a > 0.0 else maxp[i]
+            maxf[i] = max(maxf[i], abs(x2[i])) if a > 0.0 else maxf[i]
             ok = abs(x0[i]) <= HALF_PI and abs(x2[i]) <= HALF_PI
-            if store:
-                hist[i, k + 1, 0] = x0[i] if a > 0.0 else np.nan
-                hist[i, k + 1, 1] = x1[i] if a > 0.0 else np.nan
-                hist[i, k + 1, 2] = x2[i] if a > 0.0 else np.nan
-                hist[i, k + 1, 3] = x3[i] if a > 0.0 else np.nan
             alive[i] = a if ok else 0.0
+        if store:
+            for i in range(m):
+                up = done[i] == k + 1  # upright at the start of this step
+                hist[i, k + 1, 0] = x0[i] if up else np.nan
+                hist[i, k + 1, 1] = x1[i] if up else np.nan
+                hist[i, k + 1, 2] = x2[i] if up else np.nan
+                hist[i, k + 1, 3] = x3[i] if up else np.nan
+        n_alive = 0
+        for i in range(m):
+            n_alive += np.int64(alive[i])
     for i in range(m):
+        maxabs[i, 0] = maxp[i]
+        maxabs[i, 1] = maxf[i]
         XF[i, 0], XF[i, 1], XF[i, 2], XF[i, 3] = x0[i], x1[i], x2[i], x3[i]
         steps[i] = done[i]
         axis[i], sign[i] = tumble_check(x0[i], x2[i])
