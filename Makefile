@@ -21,7 +21,7 @@ demo: install
 	$(VENV)/bin/libration demo --out results
 
 test: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest
 
 bench: install
 	$(PY) scripts/benchmark.py
