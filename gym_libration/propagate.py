@@ -192,11 +192,15 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
                 uhist[i, k, 0] = t1[i] * fac[2, i]
                 uhist[i, k, 1] = t2[i] * fac[2, i]
         now, b1, b2, b3 = k % 4, (k + 3) % 4, (k + 2) % 4, (k + 1) % 4  # ring slots k, k-1..k-3
+        if abm:  # derivative at the step start, recorded in a loop of its own so that the
+            for i in range(m):  # integrator loops below only read the history (and vectorise)
+                fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = _stage(
+                    fac[0, i], fac[1, i], fac[2, i], x0[i], x1[i], x2[i], x3[i], K[i], e[i],
+                    C1[i], bfp[i], t1[i], t2[i])
         if abm and k >= 3:
             s24 = h / 24.0
             for i in range(m):  # vectorised ABM4 (PECE)
-                f0, f1, f2, f3 = _stage(fac[0, i], fac[1, i], fac[2, i], x0[i], x1[i], x2[i],
-                                        x3[i], K[i], e[i], C1[i], bfp[i], t1[i], t2[i])
+                f0, f1, f2, f3 = fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i]
                 p0 = x0[i] + s24 * (55.0 * f0 - 59.0 * fh[b1, 0, i] + 37.0 * fh[b2, 0, i]
                                     - 9.0 * fh[b3, 0, i])
                 p1 = x1[i] + s24 * (55.0 * f1 - 59.0 * fh[b1, 1, i] + 37.0 * fh[b2, 1, i]
@@ -212,13 +216,7 @@ def propagate_chunk(theta0: np.ndarray, X0: np.ndarray, P: np.ndarray, C: np.nda
                 x1[i] += a * (9.0 * g1 + 19.0 * f1 - 5.0 * fh[b1, 1, i] + fh[b2, 1, i])
                 x2[i] += a * (9.0 * g2 + 19.0 * f2 - 5.0 * fh[b1, 2, i] + fh[b2, 2, i])
                 x3[i] += a * (9.0 * g3 + 19.0 * f3 - 5.0 * fh[b1, 3, i] + fh[b2, 3, i])
-                fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = f0, f1, f2, f3
         else:
-            if abm:  # RK4 starter: record the derivative at the step start (separate loop so
-                for i in range(m):  # that the RK4 loop below stays vectorisable)
-                    fh[now, 0, i], fh[now, 1, i], fh[now, 2, i], fh[now, 3, i] = _stage(
-                        fac[0, i], fac[1, i], fac[2, i], x0[i], x1[i], x2[i], x3[i], K[i], e[i],
-                        C1[i], bfp[i], t1[i], t2[i])
             for i in range(m):  # vectorised RK4
                 n0, n1, n2, n3 = _rk4(
                     fac[0, i], fac[1, i], fac[2, i], fac[3, i], fac[4, i], fac[5, i], fac[6, i],
