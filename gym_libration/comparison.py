@@ -95,6 +95,40 @@ def target_check(agg: dict[str, dict[str, Any]], learned: Sequence[str],
     return out
 
 
+def reachability(bounds: Sequence[float | None], times: dict[str, Sequence[float | None]],
+                 target: float) -> dict[str, Any]:
+    """How far a median target is from the best damping times known, scenario by scenario.
+
+    The *oracle* time of a scenario is the lowest of its minimum-time bound
+    (:mod:`gym_libration.optimal`, ``None``: unsolved) and the damping times every policy in
+    ``times`` reached there (``None``: unsettled) [orbits]. A controller settling on the same
+    reference motions cannot beat the oracle on any scenario, so its median cannot be below
+    the oracle's median.
+
+    :param bounds: bound per scenario [orbits]. :param times: policy name → damping time per
+        scenario, in the order of ``bounds``. :param target: the median to reach [orbits].
+    :returns: ``oracle_median`` [orbits] (``None`` if infinite), ``target`` [orbits],
+        ``headroom`` = target / oracle median (below 1: out of reach; 1.02: the median must come
+        within 2 % of the oracle's), ``n_scenarios``, ``n_above_target`` (scenarios whose
+        oracle time exceeds the target: no controller settles them by then) and the oracle
+        times themselves.
+    """
+    n = len(bounds)
+    if n == 0:
+        raise ValueError("reachability needs at least one scenario")
+    for name, t in times.items():
+        if len(t) != n:
+            raise ValueError(f"times[{name!r}] has {len(t)} entries, bounds has {n}")
+    if not (math.isfinite(target) and target > 0):
+        raise ValueError(f"target={target!r} must be a finite number in (0, inf)")
+    oracle = [min([_inf(bounds[i])] + [_inf(t[i]) for t in times.values()]) for i in range(n)]
+    med = _median(oracle)
+    return {"oracle_median": med, "target": target,
+            "headroom": None if med is None else target / med, "n_scenarios": n,
+            "n_above_target": sum(o > target for o in oracle),
+            "oracle": [o if math.isfinite(o) else None for o in oracle]}
+
+
 def compare(policies: dict[str, Any], scenarios: Sequence[Scenario],
             horizon_orbits: float | None = None) -> tuple[dict[str, Any], dict[str, Rollout]]:
     """Evaluate every policy (name → SPEC string or policy object) on ``scenarios``.

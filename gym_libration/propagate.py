@@ -329,8 +329,11 @@ def _check_state(x: np.ndarray) -> np.ndarray:
     if x.ndim not in (1, 2) or x.shape[-1] != 4:
         raise ValueError(f"initial_state must have shape (4,) or (N, 4) "
                          f"[psi, dpsi, phi, dphi], got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise ValueError("initial_state must be finite")
+    bad = ~np.isfinite(x)
+    if np.any(bad):
+        names = sorted({("psi0", "dpsi0", "phi0", "dphi0")[j] for j in np.flatnonzero(bad) % 4})
+        raise ValueError(f"initial_state must be finite: {', '.join(names)} is not "
+                         f"(allowed: finite numbers [rad, rad/rad])")
     return x
 
 

@@ -353,8 +353,11 @@ def _ray_center(dpsi: np.ndarray, axis_stable: np.ndarray, run: Callable) -> flo
 
 def expected_work(grid: Sequence[int] = GRID, dphi_range: Sequence[float] = DPHI_RANGE,
                   n_rays: int = 360) -> int:
-    """Rough number of trajectories of one map (for progress bars) [-]."""
-    dphi = np.linspace(float(dphi_range[0]), float(dphi_range[1]), int(grid[1]))
+    """Rough number of trajectories of one map (for progress bars) [-]; ValueError on the
+    settings :func:`stability_map` rejects, so a bar never starts on bad input."""
+    _check_settings(1.0, grid, n_rays, 0.5)
+    lo, hi = _check_range("dphi_range", dphi_range)
+    dphi = np.linspace(lo, hi, int(grid[1]))
     rows = np.unique(np.round(np.abs(dphi), 12)).size
     return int(grid[0]) * rows + (n_rays // 2 + 1) * 12
 

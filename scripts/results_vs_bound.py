@@ -19,7 +19,7 @@ import statistics
 from pathlib import Path
 
 from gym_libration.cli.demo import policies
-from gym_libration.comparison import compare
+from gym_libration.comparison import TARGET_VS_PD, compare, reachability
 from gym_libration.optimal import optimal_bounds
 from gym_libration.scenarios import load_scenarios
 
@@ -45,7 +45,23 @@ def table(bounds: list[float | None], result: dict) -> str:
     rows.append("")
     rows.append(f"Bounds: {len(solved)} of {len(bounds)} standard scenarios solved "
                 f"(`docs/OPTIMAL.md` lists each, and why the others have none).")
+    rows += ["", reach_text(bounds, result)]
     return "\n".join(rows)
+
+
+def reach_text(bounds: list[float | None], result: dict) -> str:
+    """The oracle (per scenario, the best of the bound and every policy) against the
+    0.9 x tuned-PD target (gym_libration.comparison.reachability)."""
+    times = {name: [s["damping_time_orbits"] for s in entry["evaluation"]["scenarios"]]
+             for name, entry in result["policies"].items()}
+    pd = result["policies"]["tuned-pd"]["aggregate"]["median_damping_time_orbits"]
+    r = reachability(bounds, times, TARGET_VS_PD * pd)
+    return (f"Reachability of the tuned-PD target: per scenario the best time known (the bound "
+            f"or any policy above) has median **{_fmt(r['oracle_median'])}** orbits "
+            f"(= {_fmt(r['oracle_median'] / pd, '.3f')} x tuned PD); the target is "
+            f"{TARGET_VS_PD} x {pd:.3f} = {r['target']:.3f}, headroom target / oracle = "
+            f"{_fmt(r['headroom'], '.3f')}; {r['n_above_target']} of {r['n_scenarios']} "
+            f"scenarios have an oracle time above the target.")
 
 
 def main() -> None:

@@ -86,7 +86,7 @@ def test_dop853_controlled_agrees_with_rk4():
 
 @pytest.mark.parametrize("kwargs,fragment", [
     ({"initial_state": [0, 1, 0]}, "initial_state must have shape"),
-    ({"initial_state": [0, np.nan, 0, 0]}, "initial_state must be finite"),
+    ({"initial_state": [0, np.nan, 0, 0]}, "initial_state must be finite: dpsi0 is not"),
     ({"orbits": 0}, "orbits=0.0 is outside"),
     ({"orbits": np.inf}, "orbits=inf is outside"),
     ({"step_deg": 0}, "step_deg=0.0 is outside"),

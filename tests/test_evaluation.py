@@ -162,3 +162,22 @@ def test_cli_json_table_and_errors(tmp_path, capsys):
     assert main(["evaluate", "--policy", "none", "--scenarios", str(f)]) == 2
     assert "field 'K'=0" in capsys.readouterr().err
     assert main(["evaluate", "--policy", "nope", "--scenarios", "standard"]) == 2
+
+
+def test_reachability_takes_the_best_known_time_per_scenario():
+    from gym_libration.comparison import reachability
+
+    bounds = [0.1, None, 1.0, 2.0]
+    times = {"a": [0.5, 0.8, None, 1.5], "b": [0.2, 0.9, 1.2, None]}
+    r = reachability(bounds, times, target=0.9)
+    assert r["oracle"] == [0.1, 0.8, 1.0, 1.5]
+    assert r["oracle_median"] == pytest.approx(0.9)
+    assert r["headroom"] == pytest.approx(1.0)
+    assert r["n_above_target"] == 2 and r["n_scenarios"] == 4
+    unsolved = reachability([None, None], {"a": [None, 1.0]}, target=1.0)
+    assert unsolved["oracle"] == [None, 1.0] and unsolved["oracle_median"] is None
+    assert unsolved["headroom"] is None
+    with pytest.raises(ValueError, match=r"times\['a'\] has 1 entries, bounds has 2"):
+        reachability([0.1, 0.2], {"a": [0.1]}, target=1.0)
+    with pytest.raises(ValueError, match=r"target=0.0 must be a finite number in \(0, inf\)"):
+        reachability([0.1], {}, target=0.0)

@@ -49,7 +49,7 @@ def _bang_bang_min_time(omega: float, tau: float, x0: float, dx0: float) -> floa
     for sigma in (1.0, -1.0):
         for tau1 in np.linspace(0.1, math.pi, 8):
             for T in np.linspace(0.5, 30.0, 30):
-                sol = least_squares(lambda z: _backward(sigma, z[0], z[1]) - target,
+                sol = least_squares(lambda z, s=sigma: _backward(s, z[0], z[1]) - target,
                                     [tau1, T], bounds=([0.0, 0.0], [math.pi, 60.0]))
                 if sol.cost < 1e-20:
                     best = min(best, sol.x[1])
