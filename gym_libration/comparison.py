@@ -101,16 +101,16 @@ def reachability(bounds: Sequence[float | None], times: dict[str, Sequence[float
 
     The *oracle* time of a scenario is the lowest of its minimum-time bound
     (:mod:`gym_libration.optimal`, ``None``: unsolved) and the damping times every policy in
-    ``times`` reached there (``None``: unsettled) [orbits]. A controller settling on the same
-    reference motions cannot beat the oracle on any scenario, so its median cannot be below
-    the oracle's median.
+    ``times`` reached there (``None``: unsettled) [orbits]. The bounds are achievable times of
+    a local solver, so the oracle is the best *known*, an upper bound on the true minimum; the
+    headroom says how close to it a policy's median must come.
 
     :param bounds: bound per scenario [orbits]. :param times: policy name → damping time per
         scenario, in the order of ``bounds``. :param target: the median to reach [orbits].
     :returns: ``oracle_median`` [orbits] (``None`` if infinite), ``target`` [orbits],
         ``headroom`` = target / oracle median (below 1: out of reach; 1.02: the median must come
         within 2 % of the oracle's), ``n_scenarios``, ``n_above_target`` (scenarios whose
-        oracle time exceeds the target: no controller settles them by then) and the oracle
+        oracle time exceeds the target: no known control settles them by then) and the oracle
         times themselves.
     """
     n = len(bounds)

@@ -63,26 +63,19 @@ def _masks(maps: list) -> list[np.ndarray]:
     return [m.mask for m in maps]
 
 
-def test_process_sweep_matches_serial() -> None:
-    sets = [LibrationParams(K=1.0, e=0.05), LibrationParams(K=0.75, e=0.0)]
+@pytest.mark.parametrize("backend,K2", [("process", 0.75), ("ray", 0.5)])
+def test_parallel_sweep_matches_serial(backend: str, K2: float) -> None:
+    if backend == "ray":
+        pytest.importorskip("ray")
+    sets = [LibrationParams(K=1.0, e=0.05), LibrationParams(K=K2, e=0.0)]
     kw = {"orbits": 3, "grid": (15, 9), "n_rays": 16}
     serial = sweep(sets, backend="serial", **kw)
-    par = sweep(sets, backend="process", workers=2, **kw)
+    par = sweep(sets, backend=backend, workers=2, **kw)
     for a, b in zip(serial, par):
         np.testing.assert_array_equal(a.mask, b.mask)
         assert a.area == pytest.approx(b.area)
-        assert a.params == b.params
-
-
-def test_ray_sweep_matches_serial() -> None:
-    pytest.importorskip("ray")
-    sets = [LibrationParams(K=1.0, e=0.05), LibrationParams(K=0.5, e=0.0)]
-    kw = {"orbits": 3, "grid": (15, 9), "n_rays": 16}
-    serial = sweep(sets, backend="serial", **kw)
-    remote = sweep(sets, backend="ray", workers=2, **kw)
-    for a, b in zip(serial, remote):
-        np.testing.assert_array_equal(a.mask, b.mask)
         assert a.max_dphi == pytest.approx(b.max_dphi)
+        assert a.params == b.params
 
 
 def test_bad_settings_raise_value_error() -> None:
