@@ -13,10 +13,13 @@ SPEC strings (:func:`make_policy`):
   ``pd:kp1=..,kd1=..,kp2=..,kd2=..``;
 * ``tuned-proportional``, ``tuned-pd``, ``paper-proportional``: gains read from
   ``gym_libration/data/tuned_gains.json`` (keys ``proportional``, ``pd``, ``paper``);
-* ``sb3:PATH``: a saved PPO or SAC model (``.zip``), normalised by ``vecnormalize.pkl`` next to
-  it when present; a ``config.yml`` next to it (``agents/train.py``) is checked against the
-  observation layout and, for a residual agent, adds its base law
-  (:mod:`gym_libration.residual`);
+* ``sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none][,algo=ppo|sac]``: a saved PPO or SAC
+  model (``.zip``, or a directory holding ``model.zip``) with its run's ``config.yml`` and
+  ``vecnormalize.pkl``, found beside the model, in its training run (checkpoints) or in
+  rl_zoo3's layout (:func:`sb3_run_files`), else refused unless named. The config is checked
+  against the observation layout and, for a residual agent, adds its base law
+  (:mod:`gym_libration.residual`). SB3 zips and ``vecnormalize.pkl`` are pickles: loading one
+  runs its code, so load only files you trust;
 * any prefix added with :func:`register_policy` (e.g. ``optimal``).
 """
 
@@ -25,8 +28,7 @@ from __future__ import annotations
 import importlib
 import json
 import math
-import pickle
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -35,7 +37,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from . import observation as ob
-from .control import PDController, ProportionalController, ZeroController
+from .control import PDController, ProportionalController, TrackingPDController, ZeroController
 from .envs import defaults as D
 from .envs.vector import LibrationVectorEnv
 from .metrics import damping_metrics
@@ -137,47 +139,211 @@ def _tuned(key: str, cls: type, names: Sequence[str]) -> PolicyFactory:
     return factory
 
 
-class SB3Policy:
-    """A saved Stable-Baselines3 model (PPO or SAC) as a policy, with its observation
-    normalisation (``vecnormalize.pkl`` beside the model) applied when present.
+#: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
+SB3_ALGOS = ("ppo", "sac")
+#: Options of the ``sb3:PATH,key=value`` SPEC.
+SB3_OPTIONS = ("config", "vecnormalize", "algo")
 
-    :param path: the model file (``.zip``; the suffix may be omitted).
+
+class _ZooLoader:
+    """A YAML safe loader that also reads the ``OrderedDict`` tags rl_zoo3 writes into its
+    ``config.yml``/``args.yml`` (as plain dicts; no other Python object is built)."""
+
+    @staticmethod
+    def load(text: str) -> Any:
+        import yaml
+
+        class Loader(yaml.SafeLoader):
+            pass
+
+        def ordered(loader: Any, node: Any) -> dict:
+            pairs = loader.construct_sequence(node.value[0], deep=True) if node.value else []
+            return {k: v for k, v in pairs}
+
+        Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+                               ordered)
+        return yaml.load(text, Loader=Loader)  # noqa: S506 (a SafeLoader subclass)
+
+
+def _read_yaml(path: Path, what: str) -> dict[str, Any]:
+    """A YAML mapping (``{}`` for an empty file); ValueError in one line when malformed."""
+    try:
+        data = _ZooLoader.load(path.read_text())
+    except Exception as exc:  # noqa: BLE001 (yaml errors, decoding errors: one message)
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{what} {str(path)!r} is not valid YAML: {first}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} {str(path)!r} must hold a mapping, got {type(data).__name__}")
+    return data
+
+
+def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
+    """Where the run that saved ``model_file`` keeps its files: ``{"config", "vecnormalize",
+    "args"}`` (``None`` when not found). Looked up, in this order:
+
+    * beside the model (a model directory of :mod:`agents.train`: ``best/``, ``final/``,
+      ``agents/trained/<algo>/``);
+    * a checkpoint ``OUT/checkpoints/<prefix>_<N>_steps.zip`` of :mod:`agents.train` or of
+      SB3's ``CheckpointCallback``: ``<prefix>_vecnormalize_<N>_steps.pkl`` beside it and the
+      run's ``OUT/config.yml``;
+    * rl_zoo3's layout ``logs/<algo>/<env>_<i>/<env>.zip`` (or ``best_model.zip``,
+      ``rl_model_<N>_steps.zip`` in that folder): ``<env>_<i>/<env>/config.yml``,
+      ``vecnormalize.pkl`` and ``args.yml``.
+    """
+    import re
+
+    p = Path(model_file)
+    d = p.parent
+    found: dict[str, Path | None] = {"config": None, "vecnormalize": None, "args": None}
+
+    def take(key: str, f: Path) -> None:
+        if found[key] is None and f.is_file():
+            found[key] = f
+
+    take("config", d / "config.yml")
+    take("vecnormalize", d / "vecnormalize.pkl")
+    take("args", d / "args.yml")
+    m = re.fullmatch(r"(.*)_(\d+)_steps\.zip", p.name)
+    if m:  # a CheckpointCallback checkpoint
+        take("vecnormalize", d / f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
+        if d.name == "checkpoints":  # agents.train: OUT/checkpoints/
+            for key, name in (("config", "config.yml"), ("args", "args.yml")):
+                take(key, d.parent / name)
+    zoo = re.fullmatch(r"(.+)_(\d+)", d.name)
+    for sub in ([d / p.stem] + ([d / zoo.group(1)] if zoo else [])):
+        if sub.is_dir():  # rl_zoo3: logs/<algo>/<env>_<i>/<env>/
+            take("config", sub / "config.yml")
+            take("vecnormalize", sub / "vecnormalize.pkl")
+            take("args", sub / "args.yml")
+    return found
+
+
+def _sb3_spec(arg: str) -> tuple[Path, dict[str, str]]:
+    """``PATH[,key=value...]`` of ``sb3:`` into the path and its options."""
+    path, *items = arg.split(",")
+    opts: dict[str, str] = {}
+    for item in items:
+        key, eq, val = item.partition("=")
+        key = key.strip()
+        if not eq or key not in SB3_OPTIONS or not val.strip():
+            raise ValueError(f"sb3: expected sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none]"
+                             f"[,algo=ppo|sac], got {item!r}")
+        opts[key] = val.strip()
+    return Path(path.strip()), opts
+
+
+def _zip_algo(p: Path) -> str | None:
+    """The algorithm of an SB3 zip, read from its JSON ``data`` (no unpickling)."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(p) as z:
+            data = json.loads(z.read("data"))
+    except Exception:  # noqa: BLE001 (not an SB3 zip: the load below reports it)
+        return None
+    if not isinstance(data, dict):
+        return None
+    if "target_entropy" in data:  # SAC's own attributes
+        return "sac"
+    if "clip_range" in data:  # PPO's
+        return "ppo"
+    return None
+
+
+def _normalize_wanted(config: Mapping[str, Any]) -> bool:
+    """Whether ``config.yml`` records observation normalisation (project or rl_zoo3 form)."""
+    v = config.get("normalize")
+    if isinstance(v, str):
+        s = v.strip()
+        if s.lower() in ("", "false", "none", "0"):
+            return False
+        return "'norm_obs': False" not in s and '"norm_obs": False' not in s
+    if isinstance(v, Mapping):
+        return bool(v.get("norm_obs", True))
+    return bool(v)
+
+
+class SB3Policy:
+    """A saved Stable-Baselines3 model (PPO or SAC) as a policy, with the observation
+    normalisation and the configuration of the run that saved it.
+
+    The run's ``config.yml`` and ``vecnormalize.pkl`` are found by :func:`sb3_run_files`
+    (model directory, checkpoint, rl_zoo3 layout) or given explicitly. A model without a
+    ``config.yml`` is refused unless ``config="none"`` says that it has none; a config that
+    records normalisation without a ``vecnormalize.pkl`` is refused unless
+    ``vecnormalize="none"``. The algorithm is the recorded one (``config.yml``'s ``algo``, the
+    zoo's ``args.yml``, else the zip's policy class).
+
+    SB3 model files and ``vecnormalize.pkl`` are pickles: loading one runs its code. Load only
+    files you trust.
+
+    :param path: the model file (``.zip``; the suffix may be omitted) or a directory holding
+        ``model.zip``.
+    :param config: ``config.yml`` path, ``"none"``, or ``None`` to look it up.
+    :param vecnormalize: ``vecnormalize.pkl`` path, ``"none"``, or ``None`` to look it up.
+    :param algo: ``"ppo"`` or ``"sac"`` to override the recorded algorithm.
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, config: str | Path | None = None,
+                 vecnormalize: str | Path | None = None, algo: str | None = None) -> None:
         p = Path(path)
+        if p.is_dir():
+            if not (p / "model.zip").is_file():
+                raise FileNotFoundError(f"sb3 model directory {str(path)!r} has no model.zip")
+            p = p / "model.zip"
         if not p.is_file() and p.with_suffix(".zip").is_file():
             p = p.with_suffix(".zip")
         if not p.is_file():
             raise FileNotFoundError(f"sb3 model {str(path)!r} not found")
+        found = sb3_run_files(p)
+        how = (f"copy the run's files beside the model or name them: "
+               f"sb3:{p},config=FILE,vecnormalize=FILE")
+        cfg_file = _explicit(config, "config", found["config"])
+        if cfg_file is None and config is None:
+            raise ValueError(f"sb3 model {str(p)!r}: no config.yml found beside it, in its "
+                             f"run directory or in the rl_zoo3 layout, so its observation "
+                             f"normalisation and residual base are unknown; {how} (or "
+                             f"config=none for a model trained without either)")
+        self.config = _model_config(p, cfg_file) if cfg_file is not None else {}
+        vn_file = _explicit(vecnormalize, "vecnormalize", found["vecnormalize"])
+        if vn_file is None and vecnormalize is None and _normalize_wanted(self.config):
+            raise ValueError(f"sb3 model {str(p)!r}: its config.yml records observation "
+                             f"normalisation but no vecnormalize.pkl was found beside it, in "
+                             f"its run directory or in the rl_zoo3 layout; {how}")
+        self.algo = self._algo(p, algo, found["args"])
         from stable_baselines3 import PPO, SAC
 
-        model = None
-        errors = []
-        for algo in (PPO, SAC):
-            try:
-                model = algo.load(p, device="cpu")
-                break
-            except Exception as exc:  # noqa: BLE001 (a zip of another algorithm)
-                errors.append(f"{algo.__name__}: {type(exc).__name__}: {exc}")
-        if model is None:
-            raise ValueError(f"sb3 model {str(p)!r} is neither PPO nor SAC ({'; '.join(errors)})")
+        cls = {"ppo": PPO, "sac": SAC}[self.algo]
+        try:
+            model = cls.load(p, device="cpu")
+        except Exception as exc:  # noqa: BLE001 (a corrupt zip or one of another algorithm)
+            raise ValueError(f"sb3 model {str(p)!r} does not load as {self.algo.upper()}: "
+                             f"{type(exc).__name__}: {_first_line(exc)}") from None
         shape = getattr(model.observation_space, "shape", None)
         if shape != (ob.OBS_DIM,):
             raise ValueError(f"sb3 model {str(p)!r} expects observations of shape {shape}, "
                              f"the environment gives ({ob.OBS_DIM},)")
         self.model = model
         self.path = p
-        self.config = _model_config(p)
-        self.normalizer = None
-        vn = p.parent / "vecnormalize.pkl"
-        if vn.is_file():
-            with vn.open("rb") as fh:
-                self.normalizer = pickle.load(fh)
-            rms = getattr(self.normalizer, "obs_rms", None)
-            if getattr(rms, "mean", np.zeros(ob.OBS_DIM)).shape != (ob.OBS_DIM,):
-                raise ValueError(f"{vn}: observation statistics do not match shape "
-                                 f"({ob.OBS_DIM},)")
+        self.normalizer = _load_vecnormalize(vn_file) if vn_file is not None else None
+        self.files = {"model": p, "config": cfg_file, "vecnormalize": vn_file}
+
+    def _algo(self, p: Path, algo: str | None, args_file: Path | None) -> str:
+        recorded = algo or self.config.get("algo")
+        if recorded is None and args_file is not None:  # rl_zoo3 keeps it in args.yml
+            recorded = _read_yaml(args_file, "args.yml").get("algo")
+        if recorded is None:
+            recorded = _zip_algo(p)
+        if recorded is None:
+            raise ValueError(f"sb3 model {str(p)!r}: the algorithm is not recorded; pass "
+                             f"sb3:{p},algo=ppo or algo=sac")
+        a = str(recorded).lower()
+        if a not in SB3_ALGOS:
+            raise ValueError(f"sb3 model {str(p)!r}: algo={recorded!r} is not supported; "
+                             f"allowed: {list(SB3_ALGOS)}")
+        return a
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
@@ -192,27 +358,70 @@ class SB3Policy:
         return f"SB3Policy({type(self.model).__name__}, {str(self.path)!r})"
 
 
-def _model_config(model_file: Path) -> dict[str, Any]:
-    """``config.yml`` beside a model (written by ``agents/train.py``), ``{}`` when absent;
-    ValueError when it records another observation layout than this package's."""
-    cfg = model_file.parent / "config.yml"
+def _first_line(exc: BaseException) -> str:
+    s = str(exc).strip()
+    return s.splitlines()[0] if s else type(exc).__name__
+
+
+def _explicit(value: str | Path | None, what: str, found: Path | None) -> Path | None:
+    """The file named by an ``sb3:`` option (``"none"``: no file), else the one found."""
+    if value is None:
+        return found
+    if str(value).lower() == "none":
+        return None
+    f = Path(value)
+    if not f.is_file():
+        raise FileNotFoundError(f"sb3 {what} file {str(value)!r} not found")
+    return f
+
+
+def _load_vecnormalize(path: Path) -> Any:
+    """``VecNormalize.load`` onto a one-env stand-in; ValueError in one line when corrupt or of
+    another observation shape."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    venv = DummyVecEnv([lambda: gym.make("Libration-v0")])
+    try:
+        norm = VecNormalize.load(str(path), venv)
+    except Exception as exc:  # noqa: BLE001 (unpickling or shape errors: one message)
+        raise ValueError(f"vecnormalize file {str(path)!r} does not load as SB3's VecNormalize "
+                         f"for a ({ob.OBS_DIM},) observation: {type(exc).__name__}: "
+                         f"{_first_line(exc)}") from None
+    rms = getattr(norm, "obs_rms", None)
+    if getattr(rms, "mean", np.zeros(ob.OBS_DIM)).shape != (ob.OBS_DIM,):
+        raise ValueError(f"{path}: observation statistics do not match shape ({ob.OBS_DIM},)")
+    norm.training = False
+    return norm
+
+
+def _model_config(model_file: Path, cfg: Path | None = None) -> dict[str, Any]:
+    """The run's ``config.yml`` (``agents/train.py`` or rl_zoo3; default: beside the model),
+    ``{}`` when absent; ValueError when malformed or when it records another observation
+    layout than this package's."""
+    cfg = model_file.parent / "config.yml" if cfg is None else cfg
     if not cfg.is_file():
         return {}
-    import yaml
-
-    data = yaml.safe_load(cfg.read_text()) or {}
+    data = _read_yaml(cfg, "config.yml")
     layout = data.get("observation")
+    if layout is not None and not isinstance(layout, dict):
+        raise ValueError(f"config.yml {str(cfg)!r}: 'observation' must be a mapping with "
+                         f"'dim' and 'names', got {layout!r}")
     if layout is not None and (layout.get("dim") != ob.OBS_DIM
                                or list(layout.get("names", [])) != list(ob.NAMES)):
         raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
                          f"{layout}, this package produces {list(ob.NAMES)}; retrain it")
+    if data.get("residual") and not isinstance(data.get("residual_gains"), dict):
+        raise ValueError(f"config.yml {str(cfg)!r}: a residual model needs 'residual_gains' "
+                         f"(a mapping of gains)")
     return data
 
 
 def _sb3(arg: str) -> Policy:
     if not arg:
         raise ValueError("policy 'sb3' needs a path: sb3:PATH")
-    pol = SB3Policy(arg)
+    path, opts = _sb3_spec(arg)
+    pol = SB3Policy(path, **opts)
     if pol.config.get("residual"):  # a residual agent: tuned law + learned correction
         from .residual import ResidualPolicy
 
@@ -233,6 +442,10 @@ register_policy("pd", lambda a: PDController(
 register_policy("tuned-proportional", _tuned("proportional", ProportionalController,
                                              ("mu1", "mu2")))
 register_policy("tuned-pd", _tuned("pd", PDController, ("kp1", "kd1", "kp2", "kd2")))
+register_policy("tracking-pd", lambda a: TrackingPDController(
+    **_gains(a, ("kp1", "kd1", "kp2", "kd2"), "tracking-pd")))
+register_policy("tuned-tracking-pd", _tuned("tracking_pd", TrackingPDController,
+                                            ("kp1", "kd1", "kp2", "kd2")))
 register_policy("paper-proportional", _tuned("paper", ProportionalController, ("mu1", "mu2")))
 register_policy("sb3", _sb3)
 
@@ -335,21 +548,36 @@ def _finite_or_none(v: float) -> float | None:
 def evaluate(policy: Policy | str, scenarios: Sequence[Scenario] | str,
              horizon_orbits: float | None = None,
              progress: Callable[[int, int], None] | None = None,
+             bounds: Mapping[str, float | None] | None = None,
              **env_kwargs: Any) -> dict[str, Any]:
-    """Evaluate ``policy`` on ``scenarios`` (:func:`rollout`, then :func:`summarize`)."""
+    """Evaluate ``policy`` on ``scenarios`` (:func:`rollout`, then :func:`summarize`; ``bounds``
+    as there)."""
     ro = rollout(policy, scenarios, horizon_orbits, progress, **env_kwargs)
-    return summarize(ro, policy if isinstance(policy, str) else repr(policy), horizon_orbits)
+    return summarize(ro, policy if isinstance(policy, str) else repr(policy), horizon_orbits,
+                     bounds=bounds)
 
 
-def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
-              ) -> dict[str, Any]:
+def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None,
+              bounds: Mapping[str, float | None] | None = None) -> dict[str, Any]:
     """The JSON-ready result of a rollout.
 
     ``{"policy", "horizon_orbits", "step_deg", "scenarios": [{"name", "damping_time_orbits"
     (null if infinite), "tumbled", "residual_psi", "residual_phi", "control_effort",
-    "return"}], "summary": {"median_damping_time_orbits" (inf counted as inf, null if the
-    median is infinite), "settled_fraction", "tumbles", "n_scenarios"}}``.
+    "return", "bound_orbits"}], "summary": {"median_damping_time_orbits" (inf counted as inf,
+    null if the median is infinite), "settled_fraction", "tumbles", "n_scenarios",
+    "optimality_score", "mean_damping_time_capped_orbits", "n_bounds"}}``.
+
+    ``bound_orbits`` is the scenario's minimum-time bound (null: none known), from ``bounds``
+    (scenario name → bound or None, validated: names outside the suite, negative or
+    non-numeric values are a ValueError) or, without it, :func:`gym_libration.bounds.
+    default_bounds` (shipped suites: their shipped bounds; other scenarios: the cache).
+    ``optimality_score`` (:func:`gym_libration.bounds.optimality_score`) is null when no
+    scenario has a bound; ``mean_damping_time_capped_orbits`` counts an unsettled or tumbled
+    scenario as its horizon.
     """
+    from .bounds import bounds_for, capped_mean_damping_time, optimality_score
+
+    bound_list = bounds_for(ro.scenarios, bounds)
     rows = []
     damp = []
     for i, sc in enumerate(ro.scenarios):
@@ -360,8 +588,11 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
         rows.append({"name": sc.name, "damping_time_orbits": d["damping_time_orbits"],
                      "tumbled": m.tumbled, "residual_psi": d["residual_psi"],
                      "residual_phi": d["residual_phi"], "control_effort": m.control_effort,
-                     "return": float(np.nansum(ro.rewards[i]))})
+                     "return": float(np.nansum(ro.rewards[i])), "bound_orbits": bound_list[i]})
     damp_a = np.array(damp)
+    horizons = [horizon_orbits if horizon_orbits is not None else s.orbits for s in ro.scenarios]
+    times = [r["damping_time_orbits"] for r in rows]
+    tumbled = [bool(k) for k in ro.tumbled]
     orbits = sorted({s.orbits for s in ro.scenarios})
     return {
         "policy": policy_name,
@@ -372,5 +603,9 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
         "summary": {"median_damping_time_orbits": _finite_or_none(float(np.median(damp_a))),
                     "settled_fraction": float(np.mean(np.isfinite(damp_a))),
                     "tumbles": int(ro.tumbled.sum()),
-                    "n_scenarios": len(rows)},
+                    "n_scenarios": len(rows),
+                    "optimality_score": optimality_score(times, bound_list, tumbled),
+                    "mean_damping_time_capped_orbits": capped_mean_damping_time(times, horizons,
+                                                                                tumbled),
+                    "n_bounds": sum(b is not None for b in bound_list)},
     }

@@ -105,6 +105,13 @@ def _save_model(tmp_path, env_id, normalize):
     model.save(tmp_path / "model.zip")
     if normalize:
         venv.save(tmp_path / "vecnormalize.pkl")
+    if env_id.startswith("Libration"):  # the run's config.yml, as agents.train writes it
+        import yaml
+
+        (tmp_path / "config.yml").write_text(yaml.safe_dump({
+            "algo": "ppo", "normalize": {"norm_obs": True} if normalize else False,
+            "observation": {"dim": 12, "names": list(
+                __import__("gym_libration").observation.NAMES)}}))
     return tmp_path / "model.zip"
 
 
@@ -145,7 +152,7 @@ def test_sb3_residual_config_wraps_the_base_law(tmp_path):
 def test_sb3_model_of_another_env_is_rejected(tmp_path):
     path = _save_model(tmp_path, "Pendulum-v1", normalize=False)
     with pytest.raises(ValueError, match=r"shape \(3,\).*\(12,\)"):
-        make_policy(f"sb3:{path}")
+        make_policy(f"sb3:{path},config=none")
 
 
 def test_cli_json_table_and_errors(tmp_path, capsys):

@@ -1,0 +1,139 @@
+"""``sb3:PATH`` finds the run's normalisation and config (model directory, checkpoint, rl_zoo3
+layout) or refuses; loads by the recorded algorithm; one-line errors for corrupt files."""
+
+import shutil
+from collections import OrderedDict
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+from gym_libration import observation as ob
+from gym_libration.cli import main
+from gym_libration.evaluation import SB3Policy, make_policy, sb3_run_files, tuned_gains
+from gym_libration.residual import ResidualPolicy
+
+LAYOUT = {"dim": ob.OBS_DIM, "names": list(ob.NAMES)}
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    """One tiny normalised PPO model: ``model.zip`` and ``vecnormalize.pkl``."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    d = tmp_path_factory.mktemp("sb3")
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("Libration-v0")]))
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=32, n_epochs=1, device="cpu", seed=0)
+    model.learn(32)
+    model.save(d / "model.zip")
+    venv.obs_rms.mean[:] = 0.25  # recognisable statistics
+    venv.save(d / "vecnormalize.pkl")
+    return d
+
+
+def _config(**extra):
+    cfg = {"algo": "ppo", "normalize": {"norm_obs": True}, "observation": LAYOUT,
+           "residual": "tuned-pd", "residual_gains": tuned_gains()["pd"], "residual_scale": 0.5,
+           "residual_gate": 0.1}
+    cfg.update(extra)
+    return yaml.safe_dump(cfg)
+
+
+def _checkpoint_run(saved, tmp_path):
+    run = tmp_path / "runs" / "X"
+    (run / "checkpoints").mkdir(parents=True)
+    (run / "config.yml").write_text(_config())
+    shutil.copy(saved / "model.zip", run / "checkpoints" / "rl_model_4096_steps.zip")
+    shutil.copy(saved / "vecnormalize.pkl",
+                run / "checkpoints" / "rl_model_vecnormalize_4096_steps.pkl")
+    return run / "checkpoints" / "rl_model_4096_steps.zip"
+
+
+def test_checkpoint_finds_the_run_config_and_its_vecnormalize(saved, tmp_path):
+    ckpt = _checkpoint_run(saved, tmp_path)
+    files = sb3_run_files(ckpt)
+    assert files["config"] == ckpt.parent.parent / "config.yml"
+    assert files["vecnormalize"].name == "rl_model_vecnormalize_4096_steps.pkl"
+    pol = make_policy(f"sb3:{ckpt}")
+    assert isinstance(pol, ResidualPolicy)  # the residual base is kept
+    assert pol.learned.normalizer is not None
+    np.testing.assert_allclose(pol.learned.normalizer.obs_rms.mean, 0.25)
+
+
+def test_rl_zoo3_layout(saved, tmp_path):
+    run = tmp_path / "logs" / "ppo" / "Libration-v0_1"
+    (run / "Libration-v0").mkdir(parents=True)
+    shutil.copy(saved / "model.zip", run / "Libration-v0.zip")
+    shutil.copy(saved / "vecnormalize.pkl", run / "Libration-v0" / "vecnormalize.pkl")
+    # rl_zoo3 writes OrderedDicts with yaml.dump (python/object tags) and the algo in args.yml
+    (run / "Libration-v0" / "config.yml").write_text(yaml.dump(OrderedDict(
+        [("n_envs", 8), ("normalize", "{'norm_obs': True, 'norm_reward': False}"),
+         ("policy", "MlpPolicy")])))
+    (run / "Libration-v0" / "args.yml").write_text(yaml.dump(OrderedDict(
+        [("algo", "ppo"), ("env", "Libration-v0")])))
+    for name in ("Libration-v0.zip", "best_model.zip"):
+        if name == "best_model.zip":
+            shutil.copy(saved / "model.zip", run / name)
+        pol = make_policy(f"sb3:{run / name}")
+        assert isinstance(pol, SB3Policy) and pol.algo == "ppo"
+        np.testing.assert_allclose(pol.normalizer.obs_rms.mean, 0.25)
+
+
+def test_a_directory_holding_model_zip_works(saved, tmp_path):
+    d = tmp_path / "m"
+    shutil.copytree(saved, d)
+    (d / "config.yml").write_text(_config(residual=None))
+    pol = make_policy(f"sb3:{d}")
+    assert isinstance(pol, SB3Policy) and pol.normalizer is not None
+    a, _ = pol.predict(np.zeros((3, ob.OBS_DIM), np.float32))
+    assert a.shape == (3, 2)
+
+
+def test_missing_config_or_vecnormalize_is_refused_with_how_to_pass_it(saved, tmp_path, capsys):
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    shutil.copy(saved / "model.zip", bare / "model.zip")
+    assert main(["evaluate", "--policy", f"sb3:{bare / 'model.zip'}"]) == 2
+    err = capsys.readouterr().err
+    assert "no config.yml found" in err and "config=FILE,vecnormalize=FILE" in err
+    assert len(err.strip().splitlines()) == 1
+    (bare / "config.yml").write_text(_config())
+    with pytest.raises(ValueError, match="records observation normalisation but no "
+                                         "vecnormalize.pkl"):
+        make_policy(f"sb3:{bare / 'model.zip'}")
+    # named explicitly
+    pol = make_policy(f"sb3:{bare / 'model.zip'},vecnormalize={saved / 'vecnormalize.pkl'}")
+    np.testing.assert_allclose(pol.learned.normalizer.obs_rms.mean, 0.25)
+    # a model trained without either
+    pol = make_policy(f"sb3:{saved / 'model.zip'},config=none")
+    assert isinstance(pol, SB3Policy) and pol.config == {}
+    with pytest.raises(ValueError, match="expected sb3:PATH"):
+        make_policy(f"sb3:{bare / 'model.zip'},normalise=yes")
+
+
+def test_loads_by_the_recorded_algo(saved, tmp_path):
+    d = tmp_path / "m"
+    shutil.copytree(saved, d)
+    (d / "config.yml").write_text(_config(algo="sac", residual=None))
+    with pytest.raises(ValueError, match="does not load as SAC"):
+        make_policy(f"sb3:{d}")
+    (d / "config.yml").write_text(_config(algo="dqn", residual=None))
+    with pytest.raises(ValueError, match=r"algo='dqn' is not supported; allowed: \['ppo', 'sac'\]"):
+        make_policy(f"sb3:{d}")
+
+
+@pytest.mark.parametrize("name,content,fragment", [
+    ("vecnormalize.pkl", b"not a pickle", "does not load as SB3's VecNormalize"),
+    ("config.yml", b"algo: [ppo\n", "is not valid YAML"),
+    ("config.yml", b"- a\n- b\n", "must hold a mapping"),
+])
+def test_corrupt_files_get_one_line(saved, tmp_path, capsys, name, content, fragment):
+    d = tmp_path / "m"
+    shutil.copytree(saved, d)
+    (d / "config.yml").write_text(_config(residual=None))
+    (d / name).write_bytes(content)
+    assert main(["evaluate", "--policy", f"sb3:{d}", "--scenarios", "standard"]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and len(err.strip().splitlines()) == 1
