@@ -18,8 +18,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                     "[rad], control effort and return.")
     p.add_argument("--policy", required=True, metavar="SPEC",
                    help="none | proportional:mu1=..,mu2=.. | pd:kp1=..,kd1=..,kp2=..,kd2=.. | "
-                        "tuned-proportional | tuned-pd | paper-proportional | sb3:PATH | any "
-                        "registered prefix")
+                        "tuned-proportional | tuned-pd | paper-proportional | "
+                        "sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none][,algo=ppo|sac] "
+                        "(PATH a .zip or a directory holding model.zip; the run's config.yml "
+                        "and vecnormalize.pkl are found beside it, in its training run or in "
+                        "rl_zoo3's layout, else refused) | any registered prefix. SB3 models "
+                        "and vecnormalize.pkl are pickles: loading one runs its code, load only "
+                        "files you trust")
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)}")
     p.add_argument("--horizon", type=float, default=None, metavar="ORBITS",
