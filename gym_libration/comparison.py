@@ -13,7 +13,12 @@ Aggregates of one policy over the suite:
 * ``settled_fraction``, ``tumbles``;
 * ``median_residual_psi`` / ``median_residual_phi`` [rad]: medians of the residual amplitudes
   over the scenarios the policy did not tumble in;
-* ``median_control_effort`` [-]: median of ``∫(|u1| + |u2|) dθ`` over all scenarios.
+* ``median_control_effort`` [-]: median of ``∫(|u1| + |u2|) dθ`` over all scenarios;
+* ``optimality_score``: mean over the scenarios with a minimum-time bound of
+  ``min(1, bound / damping time)``, 0 when unsettled or tumbled (:mod:`gym_libration.bounds`;
+  null without bounds), with ``n_bounds``;
+* ``mean_damping_time_capped_orbits``: mean damping time, unsettled or tumbled counting as the
+  horizon.
 """
 
 from __future__ import annotations
@@ -54,6 +59,9 @@ def aggregate(result: dict[str, Any]) -> dict[str, Any]:
         "median_residual_psi": _median([r["residual_psi"] for r in alive]),
         "median_residual_phi": _median([r["residual_phi"] for r in alive]),
         "median_control_effort": _median([r["control_effort"] for r in rows]),
+        "optimality_score": s.get("optimality_score"),
+        "mean_damping_time_capped_orbits": s.get("mean_damping_time_capped_orbits"),
+        "n_bounds": s.get("n_bounds", 0),
         "n_scenarios": s["n_scenarios"],
     }
 
@@ -130,8 +138,12 @@ def reachability(bounds: Sequence[float | None], times: dict[str, Sequence[float
 
 
 def compare(policies: dict[str, Any], scenarios: Sequence[Scenario],
-            horizon_orbits: float | None = None) -> tuple[dict[str, Any], dict[str, Rollout]]:
-    """Evaluate every policy (name → SPEC string or policy object) on ``scenarios``.
+            horizon_orbits: float | None = None,
+            bounds: dict[str, float | None] | None = None
+            ) -> tuple[dict[str, Any], dict[str, Rollout]]:
+    """Evaluate every policy (name → SPEC string or policy object) on ``scenarios``
+    (``bounds``: scenario name → minimum-time bound, default the shipped / cached ones, see
+    :func:`~gym_libration.evaluation.summarize`).
 
     :returns: ``(result, rollouts)``: ``result = {"policies": {name: {"spec", "aggregate",
         "evaluation"}}}`` (``evaluation`` is the JSON of :func:`summarize`) and the rollouts by
@@ -144,7 +156,8 @@ def compare(policies: dict[str, Any], scenarios: Sequence[Scenario],
     for name, spec in policies.items():
         pol = make_policy(spec) if isinstance(spec, str) else spec
         ro = rollout(pol, scenarios, horizon_orbits)
-        ev = summarize(ro, spec if isinstance(spec, str) else repr(pol), horizon_orbits)
+        ev = summarize(ro, spec if isinstance(spec, str) else repr(pol), horizon_orbits,
+                       bounds=bounds)
         rollouts[name] = ro
         result["policies"][name] = {"spec": spec if isinstance(spec, str) else repr(pol),
                                     "aggregate": aggregate(ev), "evaluation": ev}
@@ -169,19 +182,25 @@ def hard_scenario(result: dict[str, Any], scenarios: Sequence[Scenario]) -> int:
 def table(result: dict[str, Any]) -> str:
     """The one table: a row per policy with the aggregates."""
     head = (f"{'policy':20s} {'median damp [orb]':>17s} {'settled':>8s} {'tumbles':>8s} "
-            f"{'res psi [rad]':>13s} {'res phi [rad]':>13s} {'effort':>8s}")
+            f"{'res psi [rad]':>13s} {'res phi [rad]':>13s} {'effort':>8s} "
+            f"{'optimality':>10s} {'capped mean [orb]':>17s}")
     lines = [head, "-" * len(head)]
+    # optimality: mean over the scenarios with a minimum-time bound of min(1, bound / time);
+    # capped mean: mean damping time, unsettled or tumbled counted as the horizon
 
     def f(v: float | None, spec: str) -> str:
         return "inf" if v is None else format(v, spec)
 
     for name, p in result["policies"].items():
         a = p["aggregate"]
+        score = "-" if a.get("optimality_score") is None else format(a["optimality_score"], ".3f")
         lines.append(f"{name:20s} {f(a['median_damping_time_orbits'], '.3f'):>17s} "
                      f"{100 * a['settled_fraction']:7.0f}% {a['tumbles']:>4d}/{a['n_scenarios']:<3d} "
                      f"{f(a['median_residual_psi'], '.4f'):>13s} "
                      f"{f(a['median_residual_phi'], '.4f'):>13s} "
-                     f"{f(a['median_control_effort'], '.2f'):>8s}")
+                     f"{f(a['median_control_effort'], '.2f'):>8s} "
+                     f"{score:>10s} "
+                     f"{f(a.get('mean_damping_time_capped_orbits'), '.3f'):>17s}")
     return "\n".join(lines)
 
 

@@ -65,7 +65,8 @@ def test_result_json_and_metrics_match_simulate():
     json.dumps(res)  # JSON-ready
     assert [r["name"] for r in res["scenarios"]] == ["easy", "tumbles"]
     assert set(res["scenarios"][0]) == {"name", "damping_time_orbits", "tumbled", "residual_psi",
-                                        "residual_phi", "control_effort", "return"}
+                                        "residual_phi", "control_effort", "return",
+                                        "bound_orbits"}
     assert set(res["summary"]) >= {"median_damping_time_orbits", "settled_fraction", "tumbles"}
     for sc, row in zip(TWO, res["scenarios"]):
         tr = simulate(sc.params(), sc.initial_state(), sc.orbits, controller=Proportional(2, 2))
@@ -81,7 +82,8 @@ def test_result_json_and_metrics_match_simulate():
 def test_summary_counts_inf_in_the_median_and_horizon_override():
     res = evaluate("none", TWO)
     assert res["summary"] == {"median_damping_time_orbits": None, "settled_fraction": 0.0,
-                              "tumbles": 1, "n_scenarios": 2}
+                              "tumbles": 1, "n_scenarios": 2, "optimality_score": None,
+                              "mean_damping_time_capped_orbits": 4.0, "n_bounds": 0}
     ro = rollout("none", TWO, horizon_orbits=2)
     assert list(ro.steps) == [240, ro.steps[1]] and ro.steps[1] < 240 and ro.tumbled[1]
 

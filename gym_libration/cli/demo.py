@@ -1,5 +1,7 @@
 """``libration demo``: the paper's controller, the tuned baselines and the shipped PPO and SAC
-agents on the standard suite, one table, a JSON file and a figure.
+agents on the standard suite, one table, a JSON file and a figure. The table has the median
+damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.bounds`), the
+optimality score and the mean damping time capped at the horizon.
 
 Every policy runs through :func:`gym_libration.comparison.compare` (the evaluation's batched
 rollout and damping metrics). The agents are read from ``agents/trained/{ppo,sac}/`` of the
@@ -71,6 +73,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"{args.scenarios} suite, {len(scenarios)} scenarios, "
           f"{scenarios[0].orbits}-orbit horizon")
     print(table(result))
+    nb = next(iter(result["policies"].values()))["aggregate"]["n_bounds"]
+    print(f"optimality: mean of min(1, bound / damping time) over the {nb} scenarios with a "
+          f"minimum-time bound (0 if unsettled or tumbled); capped mean: mean damping time, "
+          f"unsettled or tumbled counted as the horizon")
     for name in learned:
         t = result["targets"][name]
         ratio = lambda v: "inf" if v is None else f"{v:.3f}"

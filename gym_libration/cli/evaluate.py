@@ -30,6 +30,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--horizon", type=float, default=None, metavar="ORBITS",
                    help="evaluation horizon for every scenario [orbits] (default: each "
                         "scenario's 'orbits', 10)")
+    p.add_argument("--bounds", metavar="FILE",
+                   help="minimum-time bounds, a JSON object {scenario name: orbits or null} "
+                        "(`libration bounds`), for the optimality score; default: the shipped "
+                        "suites' bounds, the optimal cache for other scenarios")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--plot", metavar="FILE", help="draw the responses (psi - psi_e, phi) to FILE")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -58,16 +62,20 @@ def _fmt(v: float | None, spec: str = ".3f") -> str:
 
 def _table(result: dict) -> str:
     rows = [f"{'scenario':32s} {'damp[orb]':>9s} {'tumbled':>7s} {'res_psi':>8s} "
-            f"{'res_phi':>8s} {'effort':>8s} {'return':>9s}"]
+            f"{'res_phi':>8s} {'effort':>8s} {'return':>9s} {'bound':>7s}"]
     for r in result["scenarios"]:
+        bnd = "-" if r.get("bound_orbits") is None else _fmt(r["bound_orbits"])
         rows.append(f"{r['name'][:32]:32s} {_fmt(r['damping_time_orbits']):>9s} "
                     f"{r['tumbled']!s:>7s} {_fmt(r['residual_psi'], '.4f'):>8s} "
                     f"{_fmt(r['residual_phi'], '.4f'):>8s} {r['control_effort']:8.3f} "
-                    f"{r['return']:9.3f}")
+                    f"{r['return']:9.3f} {bnd:>7s}")
     s = result["summary"]
     rows.append(f"policy {result['policy']}: median damping time "
                 f"{_fmt(s['median_damping_time_orbits'])} orbits, settled "
                 f"{100 * s['settled_fraction']:.0f}%, tumbles {s['tumbles']}/{s['n_scenarios']}")
+    rows.append(f"optimality score {_fmt(s['optimality_score'])} ({s['n_bounds']} of "
+                f"{s['n_scenarios']} scenarios with a bound), mean damping time capped at the "
+                f"horizon {_fmt(s['mean_damping_time_capped_orbits'])} orbits")
     return "\n".join(rows)
 
 
@@ -103,12 +111,17 @@ def _plot(path: str, ro: Rollout, policy: str, scenarios: str) -> None:
 def run(args: argparse.Namespace) -> int:
     policy = make_policy(args.policy)
     scenarios = load_scenarios(args.scenarios)
+    bounds = None
+    if args.bounds:
+        from gym_libration.bounds import read_bounds
+
+        bounds = read_bounds(args.bounds, scenarios)  # validated before the rollout
     update, close = _progress(not args.json and not args.no_progress)
     try:
         ro = rollout(policy, scenarios, args.horizon, progress=update)
     finally:
         close()
-    result = summarize(ro, args.policy, args.horizon)
+    result = summarize(ro, args.policy, args.horizon, bounds=bounds)
     if args.plot:
         _plot(args.plot, ro, args.policy, args.scenarios)
     print(json.dumps(result) if args.json else _table(result))

@@ -1,0 +1,110 @@
+"""The optimality score and the bounds files (gym_libration.bounds), in the evaluation's JSON
+and on the command line."""
+
+import json
+
+import pytest
+
+from gym_libration.bounds import (
+    bounds_json,
+    capped_mean_damping_time,
+    default_bounds,
+    optimality_score,
+    parse_bounds,
+    read_bounds,
+    scenario_score,
+    shipped_bounds,
+)
+from gym_libration.cli import main
+from gym_libration.evaluation import evaluate
+from gym_libration.scenarios import SUITES, Scenario, load_scenarios
+
+TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
+       Scenario(name="tumbles", K=0.5, e=0.05, dpsi0=2.0, dphi0=2.0, orbits=4)]
+
+
+def test_score_of_a_hand_made_evaluation():
+    # settled slower than the bound, faster than the bound, unsettled, tumbled, no bound
+    times = [2.0, 0.3, None, 1.0, 0.7]
+    tumbled = [False, False, False, True, False]
+    bounds = [0.5, 0.4, 1.0, 0.2, None]
+    assert [scenario_score(t, b, k) for t, b, k in zip(times, bounds, tumbled)] == \
+        [0.25, 1.0, 0.0, 0.0, None]
+    assert optimality_score(times, bounds, tumbled) == pytest.approx((0.25 + 1.0) / 4)
+    assert optimality_score(times, [None] * 5, tumbled) is None
+    assert scenario_score(0.0, 0.0) == 1.0  # settled from the start, bound 0
+    assert capped_mean_damping_time(times, [10] * 5, tumbled) == pytest.approx(
+        (2.0 + 0.3 + 10 + 10 + 0.7) / 5)
+    with pytest.raises(ValueError, match="5 damping times but 2 bounds"):
+        optimality_score(times, [1.0, 1.0])
+
+
+def test_summary_and_rows_carry_the_score(tmp_path, monkeypatch):
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "empty-cache"))
+    res = evaluate("tuned-pd", TWO, bounds={"easy": 0.1})
+    rows, s = res["scenarios"], res["summary"]
+    t = rows[0]["damping_time_orbits"]
+    assert t is not None and rows[1]["tumbled"]
+    assert [r["bound_orbits"] for r in rows] == [0.1, None]
+    assert s["n_bounds"] == 1 and s["optimality_score"] == pytest.approx(min(1.0, 0.1 / t))
+    assert s["mean_damping_time_capped_orbits"] == pytest.approx((t + 4) / 2)
+    both = evaluate("tuned-pd", TWO, bounds={"easy": 0.1, "tumbles": 0.5})["summary"]
+    assert both["optimality_score"] == pytest.approx(min(1.0, 0.1 / t) / 2)  # tumbled: 0
+    none = evaluate("tuned-pd", TWO)["summary"]  # not shipped, not cached
+    assert none["optimality_score"] is None and none["n_bounds"] == 0
+    assert none["mean_damping_time_capped_orbits"] == pytest.approx((t + 4) / 2)
+    json.dumps(res, allow_nan=False)
+
+
+def test_shipped_suites_have_bounds_by_default():
+    for suite in SUITES:
+        b = shipped_bounds(suite)
+        scs = load_scenarios(suite)
+        if suite == "standard":
+            assert len(b) == len(scs) and sum(v is not None for v in b.values()) >= 46
+        assert default_bounds(scs) == [b.get(s.name) for s in scs] or not b
+    std = load_scenarios("standard")
+    # a changed scenario under a shipped name is not the shipped one
+    moved = Scenario(**{**std[0].to_dict(), "dpsi0": std[0].dpsi0 + 0.01})
+    assert default_bounds([moved], cache=False) == [None]
+
+
+@pytest.mark.parametrize("data, match", [
+    ([1, 2], "must be a JSON object"),
+    ({"nope": 1.0}, "entry 'nope' names no scenario"),
+    ({"easy": -0.5}, "entry 'easy'.*finite number >= 0.*got -0.5"),
+    ({"easy": "fast"}, "entry 'easy'.*number of orbits or null, got 'fast'"),
+    ({"easy": True}, "entry 'easy'.*number of orbits or null"),
+    ({"easy": float("inf")}, "entry 'easy'.*finite"),
+])
+def test_bad_bounds_are_one_line_errors(data, match):
+    with pytest.raises(ValueError, match=match) as err:
+        parse_bounds(data, TWO, "b.json")
+    assert "\n" not in str(err.value) and str(err.value).startswith("b.json: ")
+
+
+def test_bounds_file_round_trip_and_cli_errors(tmp_path, capsys):
+    f = tmp_path / "b.json"
+    f.write_text(bounds_json({"easy": 0.25, "tumbles": float("nan")}))
+    assert "NaN" not in f.read_text()
+    assert read_bounds(f, TWO) == {"easy": 0.25, "tumbles": None}
+    sc = tmp_path / "s.json"
+    sc.write_text(json.dumps([s.to_dict() for s in TWO]))
+    assert main(["evaluate", "--policy", "tuned-pd", "--scenarios", str(sc), "--bounds", str(f),
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"]["n_bounds"] == 1 and out["scenarios"][0]["bound_orbits"] == 0.25
+    assert main(["evaluate", "--policy", "tuned-pd", "--scenarios", str(sc), "--bounds", str(f),
+                 "--no-progress"]) == 0
+    assert "optimality score" in capsys.readouterr().out
+    for text, match in [('{"ghost": 1}', "entry 'ghost' names no scenario"),
+                        ('{"easy": -1}', "entry 'easy'"), ('{"easy": NaN}', "NaN is not a finite"),
+                        ('{"easy": [1]}', "entry 'easy'"), ("{", "invalid JSON")]:
+        f.write_text(text)
+        assert main(["evaluate", "--policy", "none", "--scenarios", str(sc),
+                     "--bounds", str(f)]) == 2
+        err = capsys.readouterr().err
+        assert match in err and err.count("\n") == 1, err
+    assert main(["evaluate", "--policy", "none", "--scenarios", str(sc),
+                 "--bounds", str(tmp_path / "missing.json")]) == 2
+    assert "not found" in capsys.readouterr().err
