@@ -104,6 +104,8 @@ def _gains(arg: str, names: Sequence[str], what: str) -> dict[str, float]:
             raise ValueError(f"{what}: {key} must be a number, got {val!r}") from None
         if not math.isfinite(out[key]):
             raise ValueError(f"{what}: {key} must be finite, got {val!r}")
+        if out[key] < 0:  # one rule for every gain (CLI, SPEC, the tuned files)
+            raise ValueError(f"{what}: {key}={out[key]!r} is outside the allowed range [0, inf)")
     return out
 
 
@@ -128,9 +130,13 @@ def tuned_gains() -> dict[str, Any]:
     return data
 
 
-def _tuned(key: str, cls: type, names: Sequence[str]) -> PolicyFactory:
+def _tuned(key: str, cls: type, names: Sequence[str], prefix: str | None = None
+           ) -> PolicyFactory:
+    # the SPEC prefix the user typed, for messages
+    prefix = prefix or {"paper": "paper-proportional"}.get(key, "tuned-" + key.replace("_", "-"))
+
     def factory(arg: str) -> Policy:
-        _no_arg(f"tuned {key}", arg)
+        _no_arg(prefix, arg)
         g = tuned_gains().get(key)
         if not isinstance(g, dict) or set(names) - set(g):
             raise ValueError(f"gym_libration/data/{TUNED_GAINS}: key {key!r} must hold "

@@ -381,6 +381,7 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     nsteps = max(1, round(orbits * 360.0 / step_deg))
     store = store_history or single
     out = _Outputs(n, nsteps, store)
+    out.x0 = X0
     laws = (NoControl, Proportional, PD, FixedDeflection)
     if callable(controller) and not isinstance(controller, laws):
         _run_callable(th0, X0, P, plist, h, nsteps, controller, method, rtol, atol, out)
@@ -401,6 +402,31 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
 class _Outputs:
     """Output arrays of the compiled propagator (shared by every method)."""
 
+    x0: np.ndarray | None = None
+
+    def _overflowed(self) -> None:
+        """A member whose state overflowed (non-finite after a step; initial rates too large
+        for the step, e.g. 1e100) tumbled at its last finite state, the step before: at step
+        0 when the first step overflowed. Its axis is the one that overflowed, its sign that of
+        the angle or else of the rate; ``max |ψ|``, ``max |φ|`` are unknown (NaN)."""
+        bad = ~np.all(np.isfinite(self.XF), axis=1)
+        for i in np.flatnonzero(bad):
+            xf = self.XF[i]
+            axis = AXIS_PITCH if not (np.isfinite(xf[0]) and np.isfinite(xf[1])) else AXIS_ROLL
+            j = 0 if axis == AXIS_PITCH else 2
+            last = self.x0[i] if self.x0 is not None else np.zeros(4)
+            k = max(int(self.steps[i]) - 1, 0)
+            if self.hist.shape[0] > i and k > 0:
+                last = self.hist[i, k]
+            ref = last[j] if last[j] != 0.0 else last[j + 1]
+            self.axis[i], self.sign[i] = axis, 1 if ref >= 0 else -1
+            self.steps[i] = k
+            self.XF[i] = last
+            self.maxabs[i] = np.nan
+            if self.hist.shape[0] > i:
+                self.hist[i, k + 1:] = np.nan
+                self.uhist[i, k:] = np.nan
+
     def __init__(self, n: int, nsteps: int, store: bool) -> None:
         self.hist = np.empty((n, nsteps + 1, 4) if store else (1, 1, 4))
         self.uhist = np.empty((n, nsteps, 2) if store else (1, 1, 2))
@@ -412,6 +438,7 @@ class _Outputs:
 
     def trajectory(self, plist: list, th0: np.ndarray, h: float, nsteps: int, step_deg: float,
                    method: str, single: bool, store: bool) -> Trajectory:
+        self._overflowed()
         tumbled = self.axis != AXIS_NONE
         t_orbit = np.where(tumbled, self.steps * step_deg / 360.0, np.nan)
         theta = th0[0] + h * np.arange(nsteps + 1)

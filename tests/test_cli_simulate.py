@@ -79,3 +79,56 @@ def test_argparse_errors_and_help_via_console_script():
     ok = subprocess.run([sys.executable, "-m", "gym_libration.cli", "--help"],
                         capture_output=True, text=True)
     assert ok.returncode == 0 and "simulate" in ok.stdout
+
+
+def test_overflowing_state_is_valid_json_and_tumbles_at_step_0(capsys):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning either
+        assert main(["simulate", "--dpsi0", "1e100", "--orbits", "1", "--json"]) == 0
+    text = capsys.readouterr().out
+    out = json.loads(text, parse_constant=lambda c: pytest.fail(f"invalid JSON token {c}"))
+    assert out["tumbled"] is True and out["tumble_orbit"] == 0.0
+    assert out["tumble_axis"] == "pitch" and out["tumble_sign"] == 1
+    assert out["max_abs_psi"] is None and out["jacobi_drift"] is None  # unknown, not 0.0
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["--mu1", "5"], "--mu1 is a gain of --controller proportional and would be ignored "
+                     "with --controller none"),
+    (["--controller", "pd", "--mu2", "1"], "--mu2 is a gain of --controller proportional"),
+    (["--controller", "proportional", "--kd1", "1"], "--kd1 is a gain of --controller pd"),
+    (["--controller", "pd", "--kp1", "-5"], "--kp1=-5.0 is outside the allowed range [0, inf)"),
+    (["--controller", "proportional", "--mu1", "-1"], "--mu1=-1.0 is outside the allowed range"),
+])
+def test_gains_without_their_controller_or_negative_are_errors(argv, fragment, capsys):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and "\n" not in err
+
+
+def test_csv_output_path_checked_before_work_and_reported(tmp_path, capsys):
+    assert main(["simulate", "--orbits", "1", "--csv", str(tmp_path)]) == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert main(["simulate", "--orbits", "1", "--csv", str(tmp_path / "no" / "t.csv")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    (tmp_path / "f").write_text("")
+    assert main(["simulate", "--orbits", "1", "--csv", str(tmp_path / "f" / "t.csv")]) == 2
+    assert "is a file, not a directory" in capsys.readouterr().err
+    f = tmp_path / "t.csv"
+    assert main(["simulate", "--orbits", "1", "--csv", str(f), "--json"]) == 0
+    cap = capsys.readouterr()
+    json.loads(cap.out)  # stdout stays one JSON object
+    assert f"wrote {f}" in cap.err
+    assert main(["simulate", "--orbits", "1", "--csv", str(f)]) == 0
+    assert f"wrote {f}" in capsys.readouterr().out
+
+
+def test_help_shows_defaults_and_the_difference_from_the_env(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--K K inertia parameter, 0 < K <= 1 (default: 1.0)" in text
+    assert "(default: 0.0)" in text and "(default: rk4)" in text
+    assert "NOT the environment's Libration-v0 (K = 0.9, e = 0.05, B_fp = 0.1" in text

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 
 import numpy as np
 
+from gym_libration.cli import CliError, dumps_json, output_file, report_written
 from gym_libration.control import PD, NoControl, Proportional
 from gym_libration.dynamics import equilibrium_pitch, jacobi_integral
 from gym_libration.params import PAPER_PERIGEE_ALT_KM, LibrationParams
@@ -29,32 +29,57 @@ def _psi0(text: str) -> float | str:
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="propagate one trajectory (Eqs. 5, 21, 24-27)",
                        description="Propagate one libration trajectory over true anomaly. "
-                                   "Angles in rad, rates in rad per rad of true anomaly.")
+                                   "Angles in rad, rates in rad per rad of true anomaly. "
+                                   "The defaults are the paper's circular, drag-free case "
+                                   "(K = 1, e = 0, B_fp = 0, psi0 = 0), NOT the environment's "
+                                   "Libration-v0 (K = 0.9, e = 0.05, B_fp = 0.1, psi0 = "
+                                   "equilibrium): pass them to simulate the env's satellite.")
     p.add_argument("--K", type=float, default=1.0, help="inertia parameter, 0 < K <= 1")
     p.add_argument("--e", type=float, default=0.0, help="eccentricity, 0 <= e < 1")
-    p.add_argument("--Bfp", type=float, default=0.0, help="aerodynamic coefficient at perigee")
+    p.add_argument("--Bfp", type=float, default=0.0,
+                   help="aerodynamic coefficient at perigee, 0 <= B_fp <= 1000")
     p.add_argument("--n", type=float, default=-6.0, help="density exponent (paper: -5 to -7)")
-    p.add_argument("--perigee-alt-km", type=float, default=PAPER_PERIGEE_ALT_KM)
+    p.add_argument("--perigee-alt-km", type=float, default=PAPER_PERIGEE_ALT_KM,
+                   help="perigee altitude [km]")
     p.add_argument("--tau-max", type=float, default=2.0,
                    help="flap torque bound at perigee, both axes")
-    p.add_argument("--controller", choices=["none", "proportional", "pd"], default="none")
-    p.add_argument("--mu1", type=float, default=1.0)
-    p.add_argument("--mu2", type=float, default=1.0)
-    p.add_argument("--kp1", type=float, default=0.0)
-    p.add_argument("--kd1", type=float, default=1.0)
-    p.add_argument("--kp2", type=float, default=0.0)
-    p.add_argument("--kd2", type=float, default=1.0)
+    p.add_argument("--controller", choices=["none", "proportional", "pd"], default="none",
+                   help="control law; its gains are the options below (an error without it)")
+    for name, default, law in GAINS:
+        p.add_argument(f"--{name}", type=float, default=None,
+                       help=f"gain of --controller {law}, >= 0 (default {default:g} with it)")
     p.add_argument("--theta0", type=float, default=0.0, help="initial true anomaly [rad]")
     p.add_argument("--psi0", type=_psi0, default=0.0, help="initial pitch [rad] or 'equilibrium'")
-    p.add_argument("--dpsi0", type=float, default=0.0)
-    p.add_argument("--phi0", type=float, default=0.0)
-    p.add_argument("--dphi0", type=float, default=0.0)
-    p.add_argument("--orbits", type=float, default=5.0)
-    p.add_argument("--step-deg", type=float, default=3.0)
-    p.add_argument("--method", choices=list(METHODS), default="rk4")
+    p.add_argument("--dpsi0", type=float, default=0.0, help="initial pitch rate [rad/rad]")
+    p.add_argument("--phi0", type=float, default=0.0, help="initial roll [rad]")
+    p.add_argument("--dphi0", type=float, default=0.0, help="initial roll rate [rad/rad]")
+    p.add_argument("--orbits", type=float, default=5.0, help="span [orbits]")
+    p.add_argument("--step-deg", type=float, default=3.0, help="integration step [deg]")
+    p.add_argument("--method", choices=list(METHODS), default="rk4", help="integrator")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--csv", metavar="FILE", help="write theta,psi,dpsi,phi,dphi,u1,u2")
     return p
+
+
+#: Gain options: (name, default, the --controller they belong to).
+GAINS = (("mu1", 1.0, "proportional"), ("mu2", 1.0, "proportional"), ("kp1", 0.0, "pd"),
+         ("kd1", 1.0, "pd"), ("kp2", 0.0, "pd"), ("kd2", 1.0, "pd"))
+
+
+def _gains(args: argparse.Namespace) -> dict[str, float]:
+    """The gains of ``--controller`` (defaults filled in); CliError for a gain given without
+    its controller or outside [0, inf)."""
+    out = {}
+    for name, default, law in GAINS:
+        v = getattr(args, name)
+        if v is not None and law != args.controller:
+            raise CliError(f"--{name} is a gain of --controller {law} and would be ignored "
+                           f"with --controller {args.controller}; add --controller {law}")
+        if v is not None and not (math.isfinite(v) and v >= 0):
+            raise CliError(f"--{name}={v!r} is outside the allowed range [0, inf)")
+        if law == args.controller:
+            out[name] = default if v is None else v
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,13 +88,15 @@ def run(args: argparse.Namespace) -> int:
                              tau1_max=args.tau_max, tau2_max=args.tau_max)
     pa = params.as_array()
     psi0 = equilibrium_pitch(args.theta0, pa) if args.psi0 == "equilibrium" else args.psi0
-    law = {"none": NoControl(), "proportional": Proportional(args.mu1, args.mu2),
-           "pd": PD(args.kp1, args.kd1, args.kp2, args.kd2)}[args.controller]
+    gains = _gains(args)
+    csv = output_file(args.csv, "--csv") if args.csv else None
+    law = {"none": NoControl, "proportional": Proportional, "pd": PD}[args.controller](**gains)
     x0 = np.array([psi0, args.dpsi0, args.phi0, args.dphi0], dtype=float)
     traj = simulate(params, x0, args.orbits, controller=law, theta0=args.theta0,
                     step_deg=args.step_deg, method=args.method)
     drift = None
-    if params.e == 0.0 and args.controller == "none":
+    if (params.e == 0.0 and args.controller == "none" and len(traj.states) > 1
+            and np.all(np.isfinite(traj.states))):
         H = np.array([jacobi_integral(*s, pa) for s in traj.states])
         drift = float(np.max(np.abs(H - H[0])))
     out = {
@@ -81,13 +108,15 @@ def run(args: argparse.Namespace) -> int:
         "psi0": float(psi0), "orbits": args.orbits, "method": args.method,
         "step_deg": args.step_deg, "params": params.to_dict(),
     }
-    if args.csv:
+    if gains:
+        out["gains"] = gains
+    if csv:
         n = len(traj.theta)
         u = np.vstack([traj.torques, np.full((1, 2), np.nan)])[:n]
-        np.savetxt(args.csv, np.column_stack([traj.theta, traj.states, u]), delimiter=",",
+        np.savetxt(csv, np.column_stack([traj.theta, traj.states, u]), delimiter=",",
                    header="theta,psi,dpsi,phi,dphi,u1,u2", comments="")
     if args.json:
-        print(json.dumps(out))
+        print(dumps_json(out))
     else:
         status = (f"tumbled ({traj.tumble_axis}, sign {traj.tumble_sign:+d}) at orbit "
                   f"{traj.tumble_orbit:.3f}" if traj.tumbled else "no tumble")
@@ -97,4 +126,6 @@ def run(args: argparse.Namespace) -> int:
               + ", ".join(f"{v:.6f}" for v in traj.final_state))
         if drift is not None:
             print(f"Jacobi integral drift = {drift:.3e}")
+    if csv:
+        report_written([csv], to_stderr=args.json)
     return 0
