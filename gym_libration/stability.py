@@ -90,6 +90,11 @@ class StabilityMap:
     center: float
     touches_edge: bool
     settings: dict = field(default_factory=dict)
+    #: Rays whose boundary the grid does not resolve: the stable run along the ray spans
+    #: fewer than 2 grid cells, or the refined boundary lies more than 2 cells from the
+    #: grid's estimate. Nonzero: the grid is too coarse (``mask``, ``stable_fraction`` and
+    #: ``area_grid`` are not to be trusted; the ray values are refined by propagation).
+    unresolved_rays: int = 0
 
     def summary(self) -> dict[str, Any]:
         """JSON-serialisable scalars (the ``--json`` output of ``libration stability-map``);
@@ -103,7 +108,9 @@ class StabilityMap:
             "stable_fraction": self.stable_fraction, "max_dpsi_pos": num(self.max_dpsi_pos),
             "max_dpsi_neg": num(self.max_dpsi_neg), "max_dphi": num(self.max_dphi),
             "center": num(self.center),
-            "touches_edge": self.touches_edge, "grid": [self.dpsi.size, self.dphi.size],
+            "touches_edge": self.touches_edge, "unresolved_rays": self.unresolved_rays,
+            "grid_resolves_boundary": self.unresolved_rays == 0,
+            "grid": [self.dpsi.size, self.dphi.size],
             "dpsi_range": [float(self.dpsi[0]), float(self.dpsi[-1])],
             "dphi_range": [float(self.dphi[0]), float(self.dphi[-1])], **self.settings,
         }
@@ -203,13 +210,16 @@ def _ray_limits(angles: np.ndarray, dpsi_rng: tuple[float, float],
 
 
 def _refine_rays(center: float, angles: np.ndarray, rmax: np.ndarray, lookup: _Lookup,
-                 delta: float, tol: float, run: Callable) -> np.ndarray:
+                 delta: float, tol: float, run: Callable,
+                 moved: np.ndarray | None = None) -> np.ndarray:
     """First unstable radius along each ray from ``(center, 0)``: bracket from the grid,
-    check the bracket ends by propagation (moving them by ``delta`` until they hold), then
-    bisect to ``tol``.
+    check the bracket ends by propagation (moving them by ``delta``, then 2, 4, ... times
+    ``delta`` until they hold, so that a grid far too coarse still brackets the boundary),
+    then bisect to ``tol``.
 
     ``run(dpsi, dphi) -> stable`` is one batched propagation; ``center`` must be stable. A
-    ray stable up to the grid edge gets ``rmax``.
+    ray stable up to the grid edge gets ``rmax``. ``moved`` (R,), when given, receives how
+    far each bracket moved from the grid's estimate [rad/rad].
     """
     c, s = np.cos(angles), np.sin(angles)
     nsamp = int(np.ceil(rmax.max() / delta)) + 1
@@ -220,6 +230,8 @@ def _refine_rays(center: float, angles: np.ndarray, rmax: np.ndarray, lookup: _L
     first_bad = np.where(~stab.all(axis=1), np.argmax(~stab, axis=1), nsamp)
     hi = np.minimum(first_bad * delta, rmax)
     lo = np.maximum(hi - delta, 0.0)
+    hi_grid = hi.copy()
+    step = np.full(angles.size, delta)  # doubles at every move of a bracket
 
     def run_r(rr: np.ndarray, aa: np.ndarray) -> np.ndarray:
         return run(center + rr * np.cos(aa), rr * np.sin(aa))
@@ -238,7 +250,8 @@ def _refine_rays(center: float, angles: np.ndarray, rmax: np.ndarray, lookup: _L
         lo_ok[il] = True
         hi[inward] = lo[inward]
         hi_ok[inward] = True
-        lo[inward] = np.maximum(lo[inward] - delta, 0.0)
+        lo[inward] = np.maximum(lo[inward] - step[inward], 0.0)
+        step[inward] *= 2.0
         lo_ok[inward] = lo[inward] <= 0.0
         keep = ~np.isin(ih, inward)
         ih, st_hi = ih[keep], st_hi[keep]
@@ -246,11 +259,13 @@ def _refine_rays(center: float, angles: np.ndarray, rmax: np.ndarray, lookup: _L
         fwd = ih[st_hi]  # hi is stable: the boundary is further out
         lo[fwd] = hi[fwd]
         lo_ok[fwd] = True
-        hi[fwd] = np.minimum(hi[fwd] + delta, rmax[fwd])
+        hi[fwd] = np.minimum(hi[fwd] + step[fwd], rmax[fwd])
+        step[fwd] *= 2.0
         hi_ok[fwd] = hi[fwd] >= rmax[fwd]
     open_ = hi >= rmax  # stable up to the edge: nothing to bisect
-    n_bis = max(0, int(np.ceil(np.log2(delta / tol))))
     idx = np.flatnonzero(~open_ & (hi > lo))
+    width = float(np.max(hi[idx] - lo[idx])) if idx.size else 0.0
+    n_bis = max(0, int(np.ceil(np.log2(max(width, delta) / tol))))
     for _ in range(n_bis):
         if idx.size == 0:
             break
@@ -258,7 +273,10 @@ def _refine_rays(center: float, angles: np.ndarray, rmax: np.ndarray, lookup: _L
         st = run_r(mid, angles[idx])
         lo[idx[st]] = mid[st]
         hi[idx[~st]] = mid[~st]
-    return np.where(open_, rmax, 0.5 * (lo + hi))
+    out = np.where(open_, rmax, 0.5 * (lo + hi))
+    if moved is not None:
+        moved[:] = np.abs(out - hi_grid)
+    return out
 
 
 def stability_map(params: LibrationParams, orbits: float = 20.0, grid: Sequence[int] = GRID,
@@ -309,6 +327,7 @@ def stability_map(params: LibrationParams, orbits: float = 20.0, grid: Sequence[
     half = n_rays // 2
     up = np.linspace(0.0, math.pi, half + 1)
     center = _ray_center(dpsi, mask_rows[0], run)
+    unresolved = 0
     if center is None:  # nothing on the φ0' = 0 axis survives
         radius = np.zeros(n_rays)
         r_up = np.full(half + 1, np.nan)
@@ -317,8 +336,14 @@ def stability_map(params: LibrationParams, orbits: float = 20.0, grid: Sequence[
         cx = center
         rmax_up = _ray_limits(up, (xr[0] - cx, xr[1] - cx), (0.0, float(rows[-1])))
         delta = 0.5 * min(dpsi[1] - dpsi[0], dphi[1] - dphi[0])
-        r_up = _refine_rays(cx, up, rmax_up, _Lookup(dpsi, rows, mask_rows), delta, tol, run)
+        moved = np.zeros(up.size)
+        r_up = _refine_rays(cx, up, rmax_up, _Lookup(dpsi, rows, mask_rows), delta, tol, run,
+                            moved)
         radius = np.concatenate([r_up, r_up[-2:0:-1]])
+        # the grid cell seen along each ray [rad/rad]
+        cell_r = (np.abs(np.cos(up)) * (dpsi[1] - dpsi[0])
+                  + np.abs(np.sin(up)) * (dphi[1] - dphi[0] if dphi.size > 1 else 0.0))
+        unresolved = int(np.sum((r_up < 2.0 * cell_r) | (moved > 2.0 * cell_r)))
     angles = np.concatenate([up, 2.0 * math.pi - up[-2:0:-1]])
     boundary = np.column_stack([(0.0 if center is None else cx) + radius * np.cos(angles),
                                 radius * np.sin(angles)])
@@ -332,7 +357,7 @@ def stability_map(params: LibrationParams, orbits: float = 20.0, grid: Sequence[
         ray_radius=radius, boundary=boundary, area=area, area_grid=float(mask.sum() * cell),
         stable_fraction=float(mask.mean()), max_dpsi_pos=float(cx + r_up[0]),
         max_dpsi_neg=float(cx - r_up[half]), max_dphi=float(r_up[half // 2]), center=cx,
-        touches_edge=edge,
+        touches_edge=edge, unresolved_rays=unresolved,
         settings={"n_rays": n_rays, "tol": tol, "theta0": theta0, "step_deg": step_deg,
                   "method": method})
 

@@ -101,3 +101,36 @@ def test_cli_json_has_the_contract_keys(capsys: pytest.CaptureFixture, tmp_path)
     assert out["max_dpsi_pos"] == pytest.approx(math.sqrt(3), abs=0.01)
     assert np.load(npz)["mask"].shape == (1, 7, 11)
     assert main(["stability-map", "--grid", "2", "--json", "--no-progress"]) == 2
+
+
+def test_coarse_grid_is_refined_and_flagged(capsys: pytest.CaptureFixture) -> None:
+    # 11 points over [-1000, 1000]: one grid cell (200) holds the whole stable interval (1.73)
+    rc = main(["stability-map", "--grid", "11", "--dpsi-range", "-1000", "1000", "--orbits", "1",
+               "--json", "--no-progress"])
+    assert rc == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert out["max_dpsi_pos"] == pytest.approx(math.sqrt(3), abs=0.01)  # was 67.5
+    assert out["grid_resolves_boundary"] is False and out["unresolved_rays"] > 0
+    assert "too coarse to resolve the boundary" in cap.err
+    assert main(["stability-map", "--grid", "41", "--orbits", "2", "--rays", "16", "--json",
+                 "--no-progress"]) == 0
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["grid_resolves_boundary"] is True and "coarse" not in cap.err
+
+
+def test_output_paths_checked_before_work_and_reported(capsys: pytest.CaptureFixture,
+                                                       tmp_path) -> None:
+    base = ["stability-map", "--grid", "11", "7", "--orbits", "1", "--rays", "8", "--no-progress"]
+    for opt in ("--png", "--npz"):
+        assert main([*base, opt, str(tmp_path)]) == 2  # a directory
+        assert "is a directory" in capsys.readouterr().err
+        assert main([*base, opt, str(tmp_path / "missing" / "m")]) == 2
+        assert "does not exist" in capsys.readouterr().err
+    assert main([*base, "--png", str(tmp_path / "m.xyz")]) == 2
+    assert "unknown file format 'xyz'" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())  # nothing written
+    assert main([*base, "--png", str(tmp_path / "m"), "--npz", str(tmp_path / "m")]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {tmp_path / 'm.npz'}" in out and f"wrote {tmp_path / 'm.png'}" in out
+    assert (tmp_path / "m.png").is_file() and (tmp_path / "m.npz").is_file()

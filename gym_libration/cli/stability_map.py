@@ -7,9 +7,11 @@ a sweep over their product through the executor of ``--backend``.
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 
 import numpy as np
+
+from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
 
 from gym_libration.params import LibrationParams
 from gym_libration.stability import (
@@ -77,6 +79,9 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     grid = _grid(args.grid)
+    npz = output_file(args.npz, "--npz", suffix=".npz", formats={"npz"}) if args.npz else None
+    png = (output_file(args.png, "--png", suffix=".png", formats=figure_formats())
+           if args.png else None)
     sets = [LibrationParams(K=k, e=e, B_fp=b) for k in args.K for e in args.e for b in args.Bfp]
     kw = {"orbits": args.orbits, "grid": grid, "dpsi_range": args.dpsi_range,
               "dphi_range": args.dphi_range, "n_rays": args.rays, "tol": args.tol, "theta0": args.theta0,
@@ -89,18 +94,28 @@ def run(args: argparse.Namespace) -> int:
         with tqdm(total=len(sets), unit="map", disable=args.no_progress, leave=False) as bar:
             maps = sweep(sets, backend=args.backend, workers=args.workers,
                          progress=lambda _m: bar.update(1), **kw)
-    if args.npz:
-        _save_npz(args.npz, maps)
-    if args.png:
+    if npz:
+        _save_npz(npz, maps)
+    if png:
         from gym_libration.figures import plot_stability_maps
 
-        plot_stability_maps(maps, args.png)
+        plot_stability_maps(maps, png)
     summaries = [m.summary() for m in maps]
+    for s in summaries:
+        if s["unresolved_rays"]:
+            print(f"libration stability-map: warning: K={s['K']:g} e={s['e']:g} "
+                  f"B_fp={s['B_fp']:g}: the grid {grid[0]} x {grid[1]} over the ranges is too "
+                  f"coarse to resolve the boundary ({s['unresolved_rays']} of "
+                  f"{args.rays // 2 + 1} rays: stable run shorter than 2 cells or boundary more "
+                  f"than 2 cells from the grid's); area and max_* are refined by propagation, "
+                  f"stable_fraction and area_grid are not: use a larger --grid or smaller "
+                  f"--dpsi-range/--dphi-range", file=sys.stderr)
     if args.json:
-        print(json.dumps(summaries[0] if len(maps) == 1 else {"maps": summaries}))
+        print(dumps_json(summaries[0] if len(maps) == 1 else {"maps": summaries}))
     else:
         for s in summaries:
             print(f"K={s['K']:g} e={s['e']:g} B_fp={s['B_fp']:g}: area={s['area']:.4f} "
                   f"stable_fraction={s['stable_fraction']:.4f} max_dpsi_pos={s['max_dpsi_pos']} "
                   f"max_dpsi_neg={s['max_dpsi_neg']} max_dphi={s['max_dphi']}")
+    report_written([f for f in (npz, png) if f], to_stderr=args.json)
     return 0
