@@ -72,7 +72,7 @@ from .propagate import rk4_step, simulate
 from .scenarios import Scenario
 
 #: Bumped whenever a change makes cached solutions stale.
-SOLVER_VERSION = 2
+SOLVER_VERSION = 3
 #: Hold laws that may run after the optimal sequence (see the module docstring).
 HOLDS = ("none", "pd")
 #: Holds a scenario may ask for: ``"best"`` solves both (for ``e > 0``) and keeps the faster.
@@ -333,6 +333,8 @@ class OptimalResult:
     :ivar replay: :class:`~gym_libration.metrics.DampingMetrics` of the replay, as a dict.
     :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: least-squares solves run.
     :ivar cached: read from the cache (``wall_s`` is then the original solve's).
+    :ivar source: ``"optimizer"``, or the classical policy whose own sequence was faster
+        (:func:`policy_sequence`).
     """
 
     status: str
@@ -347,6 +349,7 @@ class OptimalResult:
     wall_s: float = 0.0
     solves: int = 0
     cached: bool = False
+    source: str = "optimizer"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (the deflections as a list of pairs)."""
@@ -381,6 +384,7 @@ class _Problem:
         self.max_nfev = max_nfev
         self.solves = 0
         self.last = np.zeros((0, 2))  # the last sequence tried by :meth:`search`
+        self.progress: Any = None  # called with a short status line before every search
 
     def states(self, a: np.ndarray) -> np.ndarray:
         """States (N+1, 4) of the deflections ``a`` (N, 2) on the control grid."""
@@ -456,6 +460,8 @@ class _Problem:
 
     def search(self, s: int, guesses: Iterable[np.ndarray]) -> np.ndarray | None:
         """The first feasible sequence for entry ``s`` from the guesses in turn, or None."""
+        if self.progress is not None:
+            self.progress(f"entry {s / (self.ref.shape[0]):.3f} orbits, {self.solves} solves")
         for guess in guesses:
             a = self.solve(s, guess)
             self.last = a
@@ -517,11 +523,114 @@ def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: 
     return theta, states, torques, False
 
 
+def fallback_laws() -> list[tuple[str, Any]]:
+    """The classical policies whose own sequences bound every solve from above
+    (:func:`minimum_time`): tuned PD, tuned proportional and the paper's proportional law
+    (``gym_libration/data/tuned_gains.json``); :data:`DEFAULT_PD` without tuned gains."""
+    from .control import Proportional
+    from .evaluation import tuned_gains
+
+    try:
+        g = tuned_gains()
+    except (FileNotFoundError, ValueError):
+        return [("pd", DEFAULT_PD)]
+    out: list[tuple[str, Any]] = []
+    for name, key, cls, names in (("tuned-pd", "pd", PD, ("kp1", "kd1", "kp2", "kd2")),
+                                  ("tuned-proportional", "proportional", Proportional,
+                                   ("mu1", "mu2")),
+                                  ("paper-proportional", "paper", Proportional, ("mu1", "mu2"))):
+        try:
+            out.append((name, cls(**{n: float(g[key][n]) for n in names})))
+        except (KeyError, TypeError, ValueError):
+            continue
+    return out
+
+
+def _law_sequence(params: LibrationParams, torques: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The deflections (M, 2) that give ``torques`` (M, 2) on the grid ``theta`` (M+1,)
+    (inverse of Eqs. 25–27: ``a = L⁻¹(u / τ_max(θ))``)."""
+    pa = params.as_array()
+    tau = np.array([params.tau1_max, params.tau2_max])
+    ratio = np.array([b_fe_ratio(t, pa) for t in theta[:-1]])[:, None]
+    frac = np.clip(torques / np.where(tau * ratio > 0, tau * ratio, 1.0), -1.0, 1.0)
+    return np.vectorize(lift_inverse)(frac, pa[P_LIFT])
+
+
+def policy_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int,
+                    laws: Iterable[tuple[str, Any]] | None = None, tol: float = TOL,
+                    rate_tol: float = RATE_TOL, step_deg: float = D.STEP_DEG
+                    ) -> tuple[float, str, np.ndarray, dict] | None:
+    """The fastest classical policy as an open-loop sequence: each law of ``laws`` (default
+    :func:`fallback_laws`) is run over the horizon, its torques are turned back into
+    deflections and the sequence is replayed (:func:`replay`) and measured.
+
+    :returns: ``(replayed damping time [orbits], law name, deflections (M, 2), replay
+        metrics)`` of the fastest law that settles, or None when none does. Any policy's
+        closed-loop run is an achievable open-loop sequence, so this bounds the minimum time
+        wherever a classical policy settles.
+    """
+    x0 = np.asarray(x0, dtype=float).reshape(4)
+    n_orb = _samples_per_orbit(step_deg)
+    total = int(orbits) * n_orb
+    wth = theta0 + math.radians(step_deg) * np.arange(total + 1)
+    best = None
+    for name, law in (fallback_laws() if laws is None else laws):
+        tr = simulate(params, x0, float(orbits), controller=law, theta0=theta0,
+                      step_deg=step_deg)
+        if tr.tumbled or len(tr.theta) != total + 1:
+            continue
+        a = _law_sequence(params, np.asarray(tr.torques), wth)
+        th, st, tq, tumbled = replay(params, x0, theta0, a, orbits, "none", DEFAULT_PD, step_deg)
+        m = damping_metrics(th, st, tq, params, tumbled, tol, rate_tol)
+        t = _finite_or_none(m.damping_time_orbits)
+        if t is not None and (best is None or t < best[0]):
+            best = (t, name, a, m.to_dict())
+    return best
+
+
 def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
                  orbits: int = D.EVAL_ORBITS, hold: str = "none", hold_law: PD | None = None,
                  warm_law: PD | None = None, tol: float = TOL, rate_tol: float = RATE_TOL,
-                 step_deg: float = D.STEP_DEG, max_nfev: int = 200) -> OptimalResult:
+                 step_deg: float = D.STEP_DEG, max_nfev: int = 200,
+                 laws: Iterable[tuple[str, Any]] | None = None,
+                 progress: Any = None) -> OptimalResult:
     """Minimum-time damping sequence for one initial condition (see the module docstring).
+
+    The optimizer's replayed time is compared with the classical policies' own sequences
+    (:func:`policy_sequence`, ``laws``: default :func:`fallback_laws`): where a policy settles
+    faster, or the optimizer finds nothing (e.g. std-34, where the tuned PD settles only after
+    8 orbits), the policy's sequence is the result (``source`` names it), so a bound exists
+    wherever some classical policy settles and is never slower than one. The other parameters
+    are those of the optimizer (:func:`_optimize`, below).
+    """
+    t_start = time.perf_counter()
+    res = _optimize(params, x0, theta0, orbits, hold, hold_law, warm_law, tol, rate_tol,
+                    step_deg, max_nfev, progress)
+    x0 = np.asarray(x0, dtype=float).reshape(4)
+    if abs(x0[0]) >= 0.5 * math.pi or abs(x0[2]) >= 0.5 * math.pi or orbits < 2:
+        return res
+    pol = policy_sequence(params, x0, theta0, orbits, laws, tol, rate_tol, step_deg)
+    mine = res.replayed_damping_time_orbits if res.status == "solved" else None
+    if pol is None or (mine is not None and mine <= pol[0]):
+        return res
+    t, name, a, metrics = pol
+    was = (f"optimizer {res.status}: {res.message}" if mine is None
+           else f"optimizer replayed {mine:.4f} orbits")
+    return OptimalResult(status="solved", message=f"the {name} sequence replayed open loop "
+                         f"settles at {t:.4f} orbits ({was})", damping_time_orbits=t,
+                         replayed_damping_time_orbits=t,
+                         entry_step=int(round(t * _samples_per_orbit(step_deg))),
+                         deflections=a, hold=res.hold,
+                         warm_damping_time_orbits=res.warm_damping_time_orbits, replay=metrics,
+                         wall_s=time.perf_counter() - t_start, solves=res.solves, source=name)
+
+
+def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
+              orbits: int = D.EVAL_ORBITS, hold: str = "none", hold_law: PD | None = None,
+              warm_law: PD | None = None, tol: float = TOL, rate_tol: float = RATE_TOL,
+              step_deg: float = D.STEP_DEG, max_nfev: int = 200,
+              progress: Any = None) -> OptimalResult:
+    """The optimizer alone (see :func:`minimum_time` and the module docstring).
 
     :param params: satellite and orbit. :param x0: ``[ψ0, ψ0', φ0, φ0']`` [rad, rad/rad].
     :param theta0: initial true anomaly [rad]. :param orbits: evaluation horizon [orbits].
@@ -532,7 +641,8 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
         default :func:`default_law`; the laws of :data:`EXTRA_WARM` warm-start it too.
     :param tol: angle band [rad]. :param rate_tol: rate band [rad/rad] (the metric's).
     :param step_deg: control interval [deg of true anomaly]. :param max_nfev: iterations per
-        least-squares solve.
+        least-squares solve. :param progress: called with a one-line status before each
+        search step (``libration optimal``'s progress line), or None.
     """
     t_start = time.perf_counter()
     hold_law = default_law() if hold_law is None else hold_law
@@ -599,6 +709,7 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
     guesses = [a for _, a in starts]
 
     prob = _Problem(params, x0, theta0, ref, band, step_deg, tail, max_nfev)
+    prob.progress = progress
     s_max = total - tail
     best, s_hi = None, s_max
     for s_law, a_law in sorted((t for t in starts if t[0] is not None), key=lambda t: t[0]):

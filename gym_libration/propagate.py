@@ -26,6 +26,7 @@ from .control import (
     FixedDeflection,
     NoControl,
     Proportional,
+    TrackingPD,
     law_deflection,
 )
 from .dynamics import derivatives, equilibrium_pitch, rhs
@@ -315,6 +316,9 @@ class Trajectory:
 def _law_array(controller: Any) -> np.ndarray:
     if controller is None or controller == "none":
         return NoControl().as_array()
+    if isinstance(controller, TrackingPD):
+        raise ValueError("controller TrackingPD needs the reference motion of the environment's "
+                         "observation; run it in the env (TrackingPDController), not simulate()")
     if isinstance(controller, (NoControl, Proportional, PD, FixedDeflection)):
         return controller.as_array()
     if isinstance(controller, str):

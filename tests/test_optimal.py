@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from scipy.optimize import least_squares
 
+from gym_libration import simulate
 from gym_libration.cli import main
+from gym_libration.control import PD
 from gym_libration.evaluation import make_policy, rollout, summarize
 from gym_libration.optimal import OptimalPolicy, minimum_time, optimal_bounds, solve_scenario
 from gym_libration.params import LibrationParams
@@ -149,3 +151,46 @@ def test_cli_optimal_json_contract(tmp_path, monkeypatch, capsys):
         out["replayed_damping_time_orbits"]
     assert main(["optimal", "--scenario", str(f), "--index", "5", "--json"]) == 2
     assert "--index" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_cli_bounds_matches_optimal_on_each_scenario(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
+    f = tmp_path / "two.json"
+    dump_scenarios([Scenario(name="c1", e=0.0, dpsi0=0.3, dphi0=-0.2, orbits=2),
+                    Scenario(name="c2", e=0.0, K=0.5, dpsi0=-0.4, dphi0=0.3, orbits=2)], f)
+    out = tmp_path / "bounds.json"
+    assert main(["bounds", "--scenarios", str(f), "--out", str(out), "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "solved 2" in text and "0 from the cache" in text
+    bounds = json.loads(out.read_text())
+    assert list(bounds) == ["c1", "c2"] and all(v > 0 for v in bounds.values())
+    for i, name in enumerate(bounds):  # the solver of `libration optimal`, without the cache
+        assert main(["optimal", "--scenario", str(f), "--index", str(i), "--json",
+                     "--no-cache", "--no-progress"]) == 0
+        one = json.loads(capsys.readouterr().out)
+        assert one["replayed_damping_time_orbits"] == pytest.approx(bounds[name])
+    # a rerun resumes from the cache; a bad output path fails before any solve
+    assert main(["bounds", "--scenarios", str(f), "--out", str(out), "--no-progress"]) == 0
+    assert "2 from the cache" in capsys.readouterr().out
+    assert main(["bounds", "--scenarios", str(f), "--out", str(tmp_path / "no" / "b.json")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+
+
+def test_a_policy_that_settles_bounds_the_solve():
+    # weak flaps, a 2-orbit horizon: the optimizer finds nothing within max_nfev=1, but the
+    # tuned PD's own sequence settles; it becomes the (achievable) bound
+    params = LibrationParams(K=0.9, e=0.0, B_fp=0.1)
+    x0 = [0.0, 0.3, 0.0, 0.0]
+    from gym_libration.optimal import policy_sequence
+
+    pol = policy_sequence(params, x0, 0.0, 2)
+    assert pol is not None and pol[1] in ("tuned-pd", "tuned-proportional", "paper-proportional")
+    law = PD(1.0, 1.5, 1.0, 1.5)
+    res = minimum_time(params, x0, orbits=2, max_nfev=1, laws=[("stand-in", law)])
+    assert res.status == "solved" and res.replayed_damping_time_orbits is not None
+    tr = simulate(params, np.array(x0), 2.0, controller=law)
+    from gym_libration.metrics import damping_metrics
+
+    m = damping_metrics(tr.theta, tr.states, tr.torques, params, tr.tumbled)
+    assert res.replayed_damping_time_orbits <= m.damping_time_orbits + 1e-9

@@ -12,7 +12,7 @@ import os
 import sys
 
 #: Subcommand modules, in the order ``--help`` shows them.
-COMMANDS = ["simulate", "stability_map", "periodic", "evaluate", "demo", "optimal"]
+COMMANDS = ["simulate", "stability_map", "periodic", "evaluate", "demo", "optimal", "bounds"]
 
 
 class CliError(Exception):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 
 from gym_libration.evaluation import Rollout, make_policy, rollout, summarize
@@ -28,8 +27,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)}")
     p.add_argument("--horizon", type=float, default=None, metavar="ORBITS",
-                   help="evaluation horizon for every scenario [orbits] (default: each "
-                        "scenario's 'orbits', 10)")
+                   help="evaluation horizon for every scenario [orbits], a whole number in "
+                        "[2, 1000] as the scenario files' 'orbits' (default: each scenario's "
+                        "'orbits', 10)")
     p.add_argument("--bounds", metavar="FILE",
                    help="minimum-time bounds, a JSON object {scenario name: orbits or null} "
                         "(`libration bounds`), for the optimality score; default: the shipped "
@@ -73,7 +73,8 @@ def _table(result: dict) -> str:
     rows.append(f"policy {result['policy']}: median damping time "
                 f"{_fmt(s['median_damping_time_orbits'])} orbits, settled "
                 f"{100 * s['settled_fraction']:.0f}%, tumbles {s['tumbles']}/{s['n_scenarios']}")
-    rows.append(f"optimality score {_fmt(s['optimality_score'])} ({s['n_bounds']} of "
+    score = "none" if s["optimality_score"] is None else f"{s['optimality_score']:.3f}"
+    rows.append(f"optimality score {score} ({s['n_bounds']} of "
                 f"{s['n_scenarios']} scenarios with a bound), mean damping time capped at the "
                 f"horizon {_fmt(s['mean_damping_time_capped_orbits'])} orbits")
     return "\n".join(rows)
@@ -109,6 +110,10 @@ def _plot(path: str, ro: Rollout, policy: str, scenarios: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
+
+    plot = (output_file(args.plot, "--plot", suffix=".png", formats=figure_formats())
+            if args.plot else None)  # checked before any work
     policy = make_policy(args.policy)
     scenarios = load_scenarios(args.scenarios)
     bounds = None
@@ -122,7 +127,9 @@ def run(args: argparse.Namespace) -> int:
     finally:
         close()
     result = summarize(ro, args.policy, args.horizon, bounds=bounds)
-    if args.plot:
-        _plot(args.plot, ro, args.policy, args.scenarios)
-    print(json.dumps(result) if args.json else _table(result))
+    if plot:
+        _plot(plot, ro, args.policy, args.scenarios)
+    print(dumps_json(result) if args.json else _table(result))
+    if plot:
+        report_written([plot], to_stderr=args.json)
     return 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from gym_libration.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
 from gym_libration.scenarios import SUITES, load_scenarios
@@ -29,6 +30,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--deflections", action="store_true",
                    help="include the optimal sequence [[a1, a2], ...] in the JSON")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress line on stderr")
     return p
 
 
@@ -38,20 +41,40 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--index {args.index} is outside the allowed range "
                          f"[0, {len(scenarios) - 1}] of {args.scenario}")
     sc = scenarios[args.index]
-    res = solve_scenario(sc, hold=args.hold, cache=not args.no_cache)
+    bar = None
+    kw = {}
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=None, desc=f"optimal {sc.name}", unit="search", file=sys.stderr,
+                   leave=False)
+
+        def progress(line: str) -> None:
+            bar.set_postfix_str(line, refresh=False)
+            bar.update(1)
+
+        kw["progress"] = progress
+    try:
+        res = solve_scenario(sc, hold=args.hold, cache=not args.no_cache, **kw)
+    finally:
+        if bar is not None:
+            bar.close()
+    if res.cached and not args.no_progress:
+        print(f"libration optimal: {sc.name}: read from the cache (solved in {res.wall_s:.1f} s "
+              f"then; --no-cache solves again)", file=sys.stderr)
     out = {"name": sc.name, "status": res.status, "message": res.message,
            "damping_time_orbits": res.damping_time_orbits,
            "replayed_damping_time_orbits": res.replayed_damping_time_orbits,
            "warm_damping_time_orbits": res.warm_damping_time_orbits,
            "entry_step": res.entry_step, "hold": res.hold, "wall_s": res.wall_s,
-           "solves": res.solves, "cached": res.cached}
+           "solves": res.solves, "cached": res.cached, "source": res.source}
     if args.deflections:
         out["deflections"] = res.deflections.tolist()
     if args.json:
         print(json.dumps(out))
         return 0
     fmt = lambda v: "inf" if v is None else f"{v:.4f}"
-    print(f"{sc.name}: {res.status} ({res.message})")
+    print(f"{sc.name}: {res.status} ({res.message}){' [from the cache]' if res.cached else ''}")
     print(f"optimizer {fmt(res.damping_time_orbits)} orbits, replayed "
           f"{fmt(res.replayed_damping_time_orbits)} orbits, tuned PD "
           f"{fmt(res.warm_damping_time_orbits)} orbits; {res.wall_s:.1f} s, {res.solves} solves")
