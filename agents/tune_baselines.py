@@ -1,11 +1,15 @@
 """Tune the classical baselines on the training distribution and write
 ``gym_libration/data/tuned_gains.json``.
 
-Two laws of :mod:`gym_libration.control` are tuned, so that the learned agents are compared
+Three laws of :mod:`gym_libration.control` are tuned, so that the learned agents are compared
 with baselines tuned as well as we can, not strawmen:
 
 * the paper's velocity-proportional law (Eq. 24–25), gains ``(μ1, μ2)``;
-* the saturated PD law about the moving equilibrium, gains ``(kp1, kd1, kp2, kd2)``.
+* the saturated PD law about the moving equilibrium, gains ``(kp1, kd1, kp2, kd2)``;
+* the tracking PD, the same law about the reference motion (:mod:`gym_libration.reference`),
+  gains ``(kp1, kd1, kp2, kd2)``. It needs the reference, so its candidates run through the
+  native vector env (:func:`env_damping_times`), the other two through the propagator; both
+  apply the law at the control interval with a zero-order hold, the same RK4 step.
 
 Objective (minimised): the median damping time [orbits] of :func:`gym_libration.metrics.damping_time`
 over the tuning scenarios, a tumble or a motion that never settles counting as ``inf``; ties are
@@ -24,6 +28,7 @@ Usage (from the repository root)::
 
     python -m agents.tune_baselines --scenarios validation,sampled:100 --seed 0 \
         --out gym_libration/data/tuned_gains.json
+    python -m agents.tune_baselines --laws tracking_pd   # re-tune one law, keep the others
 """
 
 from __future__ import annotations
@@ -41,7 +46,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
-from gym_libration.control import PD, Proportional
+from gym_libration.control import PD, Proportional, TrackingPD, law_deflection_rows
 from gym_libration.envs import defaults as D
 from gym_libration.metrics import damping_time
 from gym_libration.params import N_PARAMS
@@ -173,6 +178,42 @@ def damping_times(laws: Sequence[np.ndarray], scenarios: Sequence[Scenario],
     return out, tumbled
 
 
+class _PerMemberLaw:
+    """A policy applying law row ``C[i]`` to member ``i`` (observation-based, compiled)."""
+
+    def __init__(self, C: np.ndarray) -> None:
+        self.C = np.ascontiguousarray(C, dtype=float)
+
+    def predict(self, observation: np.ndarray, state=None, episode_start=None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
+        obs = np.ascontiguousarray(observation, dtype=np.float64)
+        out = np.empty((obs.shape[0], 2))
+        law_deflection_rows(self.C, obs, 0.0, out)
+        return out, None
+
+
+def env_damping_times(laws: Sequence[np.ndarray], scenarios: Sequence[Scenario],
+                      step_deg: float = D.STEP_DEG) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`damping_times` through the native vector env (laws acting on its observation,
+    such as :class:`~gym_libration.control.TrackingPD`), in chunks of :data:`CHUNK` members."""
+    from gym_libration.evaluation import rollout
+
+    if not laws or not scenarios:
+        raise ValueError("need at least one law and one scenario")
+    out = np.empty((len(laws), len(scenarios)))
+    tumbled = np.zeros((len(laws), len(scenarios)), dtype=bool)
+    pairs = list(itertools.product(range(len(laws)), range(len(scenarios))))
+    for start in range(0, len(pairs), CHUNK):
+        chunk = pairs[start:start + CHUNK]
+        scs = [scenarios[b] for _, b in chunk]
+        ro = rollout(_PerMemberLaw(np.array([laws[a] for a, _ in chunk])), scs, step_deg=step_deg)
+        for k, (a, b) in enumerate(chunk):
+            th, xs, _ = ro.member(k)
+            tumbled[a, b] = bool(ro.tumbled[k])
+            out[a, b] = damping_time(th, xs, scs[k].params(), tumbled=tumbled[a, b])
+    return out, tumbled
+
+
 def objective(times: np.ndarray, horizon: np.ndarray) -> float:
     """Median damping time [orbits] plus the tie-breaker (module docstring); lower is better."""
     med = float(np.median(times))
@@ -184,8 +225,10 @@ def objective(times: np.ndarray, horizon: np.ndarray) -> float:
 class _Tuner:
     """Evaluates gain vectors of one law on fixed scenarios, remembering every result."""
 
-    def __init__(self, names: tuple[str, ...], make_law, scenarios: Sequence[Scenario]) -> None:
+    def __init__(self, names: tuple[str, ...], make_law, scenarios: Sequence[Scenario],
+                 times_fn=damping_times) -> None:
         self.names = names
+        self.times_fn = times_fn
         self.make_law = make_law
         self.scenarios = list(scenarios)
         self.horizon = np.array([s.orbits for s in scenarios], dtype=float)
@@ -196,7 +239,7 @@ class _Tuner:
         todo = [tuple(map(float, g)) for g in gain_sets]
         new = [g for g in dict.fromkeys(todo) if g not in self.cache]
         if new:
-            times, tumbled = damping_times([self.make_law(*g).as_array() for g in new],
+            times, tumbled = self.times_fn([self.make_law(*g).as_array() for g in new],
                                            self.scenarios)
             for g, t, tb in zip(new, times, tumbled):
                 self.cache[g] = (objective(t, self.horizon), t, tb)
@@ -238,26 +281,47 @@ def tune_pd(scenarios: Sequence[Scenario], kp_grid: Sequence[float] = KP_GRID,
     return _tune(tuner, grid, maxiter)
 
 
-def gains_document(prop: TuneResult, pd: TuneResult, scenarios_spec: str, n_scenarios: int,
-                   seed: int) -> dict:
-    """The ``tuned_gains.json`` document (layout version :data:`GAINS_VERSION`)."""
+def tune_tracking_pd(scenarios: Sequence[Scenario], kp_grid: Sequence[float] = KP_GRID,
+                     kd_grid: Sequence[float] = KD_GRID, maxiter: int = 120) -> TuneResult:
+    """Tune the tracking PD (about the reference motion) exactly as :func:`tune_pd`, its
+    candidates run through the vector env (:func:`env_damping_times`)."""
+    tuner = _Tuner(("kp1", "kd1", "kp2", "kd2"), TrackingPD, scenarios, env_damping_times)
+    grid = list(itertools.product(kp_grid, kd_grid, kp_grid, kd_grid))
+    return _tune(tuner, grid, maxiter)
+
+
+#: The tuned laws: key in ``tuned_gains.json``, tuner, default Nelder–Mead iterations.
+LAWS = {"proportional": (tune_proportional, 60), "pd": (tune_pd, 120),
+        "tracking_pd": (tune_tracking_pd, 120)}
+
+
+def gains_document(results: dict[str, TuneResult], scenarios_spec: str, n_scenarios: int,
+                   seed: int, previous: dict | None = None) -> dict:
+    """The ``tuned_gains.json`` document (layout version :data:`GAINS_VERSION`); laws not in
+    ``results`` keep their entries of ``previous``."""
+    prev = previous or {}
+    objective = dict(prev.get("objective", {}))
+    objective.update({
+        "name": "median damping time [orbits] over the tuning scenarios, tumbles and "
+                "unsettled motions counted as inf (gym_libration.metrics.damping_time, "
+                "tol 0.02 rad, rate_tol 0.02)",
+        "tie_break": f"{TIE_WEIGHT:g} x mean damping time clipped at the horizon",
+        "scenarios": scenarios_spec,
+        "n_scenarios": n_scenarios,
+    })
+    doc = {"version": GAINS_VERSION}
+    for key in LAWS:
+        if key in results:
+            doc[key] = results[key].gains
+            objective[key] = {"median_damping_time_orbits": results[key].median_damping_time,
+                              "tumbles": results[key].tumbles,
+                              "evaluations": results[key].evaluations}
+        elif key in prev:
+            doc[key] = prev[key]
     return {
-        "version": GAINS_VERSION,
-        "proportional": prop.gains,
-        "pd": pd.gains,
+        **doc,
         "paper": dict(PAPER_GAIN),
-        "objective": {
-            "name": "median damping time [orbits] over the tuning scenarios, tumbles and "
-                    "unsettled motions counted as inf (gym_libration.metrics.damping_time, "
-                    "tol 0.02 rad, rate_tol 0.02)",
-            "tie_break": f"{TIE_WEIGHT:g} x mean damping time clipped at the horizon",
-            "scenarios": scenarios_spec,
-            "n_scenarios": n_scenarios,
-            "proportional": {"median_damping_time_orbits": prop.median_damping_time,
-                             "tumbles": prop.tumbles, "evaluations": prop.evaluations},
-            "pd": {"median_damping_time_orbits": pd.median_damping_time,
-                   "tumbles": pd.tumbles, "evaluations": pd.evaluations},
-        },
+        "objective": objective,
         "seed": seed,
         "source": "python -m agents.tune_baselines (grid, then scipy Nelder-Mead in log-gain "
                   "coordinates); 'paper' is mu1 = mu2 = 1, the largest gain keeping the paper's "
@@ -276,6 +340,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of 'sampled:N' scenarios")
     p.add_argument("--maxiter", type=int, default=None,
                    help="Nelder-Mead iterations per law (default 60 proportional, 120 PD)")
+    p.add_argument("--laws", default=",".join(LAWS),
+                   help=f"comma-separated laws to tune, of {list(LAWS)} (default all); the "
+                        f"others keep their entries of the existing --out file")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output JSON file")
     return p
 
@@ -285,21 +352,27 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         scenarios = resolve_scenarios(args.scenarios, args.seed)
+        laws = [k.strip() for k in args.laws.split(",") if k.strip()]
+        bad = sorted(set(laws) - set(LAWS)) or ([] if laws else ["(none)"])
+        if bad:
+            raise ValueError(f"--laws: unknown {bad}; allowed: {list(LAWS)}")
         if args.maxiter is not None and args.maxiter < 0:
             raise ValueError(f"maxiter={args.maxiter} must be a whole number in [0, inf)")
     except (ValueError, FileNotFoundError) as exc:
         print(f"tune_baselines: error: {exc}", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    prop = tune_proportional(scenarios, maxiter=60 if args.maxiter is None else args.maxiter)
-    pd = tune_pd(scenarios, maxiter=120 if args.maxiter is None else args.maxiter)
-    doc = gains_document(prop, pd, args.scenarios, len(scenarios), args.seed)
+    results = {}
+    for key in laws:
+        fn, default_iter = LAWS[key]
+        results[key] = fn(scenarios, maxiter=default_iter if args.maxiter is None else args.maxiter)
+        r = results[key]
+        print(f"{key} {r.gains}: median {r.median_damping_time:.4f} orbits, {r.tumbles} tumbles "
+              f"({r.evaluations} evaluations)")
+    previous = json.loads(args.out.read_text()) if args.out.is_file() else None
+    doc = gains_document(results, args.scenarios, len(scenarios), args.seed, previous)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(doc, indent=2) + "\n")
-    print(f"proportional {prop.gains}: median {prop.median_damping_time:.4f} orbits, "
-          f"{prop.tumbles} tumbles ({prop.evaluations} evaluations)")
-    print(f"pd {pd.gains}: median {pd.median_damping_time:.4f} orbits, {pd.tumbles} tumbles "
-          f"({pd.evaluations} evaluations)")
     print(f"wrote {args.out} in {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -8,7 +8,11 @@ commanded torque saturates at ``τ_i,max(θ)`` exactly as in the paper:
 * velocity-proportional (the paper's, Eq. 24): ``u_i = −sat(μ_i q_i', τ_i,max(θ))``;
 * saturated PD: ``u_i = −sat(kp_i (q_i − q_i,e) + kd_i q_i', τ_i,max(θ))`` with
   ``q_1,e = ψ_e(θ)`` and ``q_2,e = 0``;
-* fixed: a given deflection pair (the environment's action, held over the interval).
+* fixed: a given deflection pair (the environment's action, held over the interval);
+* tracking PD: the saturated PD acting on the deviation from the reference motion
+  (:mod:`gym_libration.reference`), ``u_1 = −sat(kp_1 (ψ − ψ_ref) + kd_1 (ψ' − ψ'_ref),
+  τ_1,max(θ))``, roll as in the PD. It needs the reference, so it runs on the environment's
+  observation (:class:`TrackingPDController`), not inside the propagator.
 
 The policy classes (:class:`ProportionalController`, :class:`PDController`,
 :class:`ZeroController`) expose SB3's ``predict`` and compute their action from the
@@ -27,7 +31,7 @@ from . import observation as ob
 from .orbit import lift_inverse
 from .params import LIFT_CURVES
 
-CTRL_NONE, CTRL_PROPORTIONAL, CTRL_PD, CTRL_FIXED = 0, 1, 2, 3
+CTRL_NONE, CTRL_PROPORTIONAL, CTRL_PD, CTRL_FIXED, CTRL_TRACKING_PD = 0, 1, 2, 3, 4
 N_CTRL = 5
 
 
@@ -45,8 +49,10 @@ def law_deflection(c: np.ndarray, dev_psi: float, dpsi: float, phi: float, dphi:
                    tau1: float, tau2: float, lift_code: float) -> tuple[float, float]:
     """Flap deflections ``(a_1, a_2)`` of the control law ``c`` (layout: code, gains…).
 
-    :param dev_psi: pitch deviation from the moving equilibrium ``ψ − ψ_e(θ)`` [rad].
-    :param dpsi: pitch rate ``ψ'`` [rad/rad]. :param phi: roll ``φ`` [rad].
+    :param dev_psi: pitch deviation from the moving equilibrium ``ψ − ψ_e(θ)`` [rad] (tracking
+        PD: from the reference motion, ``ψ − ψ_ref(θ)``).
+    :param dpsi: pitch rate ``ψ'`` [rad/rad] (tracking PD: ``ψ' − ψ'_ref(θ)``).
+    :param phi: roll ``φ`` [rad].
     :param dphi: roll rate ``φ'`` [rad/rad].
     :param tau1: ``τ_1,max(θ)`` [-]. :param tau2: ``τ_2,max(θ)`` [-].
     """
@@ -54,7 +60,7 @@ def law_deflection(c: np.ndarray, dev_psi: float, dpsi: float, phi: float, dphi:
     if code == CTRL_PROPORTIONAL:
         return (_deflection(-c[1] * dpsi, tau1, lift_code),
                 _deflection(-c[2] * dphi, tau2, lift_code))
-    if code == CTRL_PD:
+    if code == CTRL_PD or code == CTRL_TRACKING_PD:
         return (_deflection(-(c[1] * dev_psi + c[2] * dpsi), tau1, lift_code),
                 _deflection(-(c[3] * phi + c[4] * dphi), tau2, lift_code))
     if code == CTRL_FIXED:
@@ -69,10 +75,21 @@ def law_deflection_obs(c: np.ndarray, obs: np.ndarray, lift_code: float, out: np
     for i in range(obs.shape[0]):
         o = obs[i]
         ratio = o[ob.TAU_RATIO]
-        a1, a2 = law_deflection(c, o[ob.DEV_PSI], o[ob.DPSI], o[ob.PHI], o[ob.DPHI],
+        if c[0] == CTRL_TRACKING_PD:
+            dev, rate = o[ob.REF_PSI], o[ob.REF_DPSI]
+        else:
+            dev, rate = o[ob.DEV_PSI], o[ob.DPSI]
+        a1, a2 = law_deflection(c, dev, rate, o[ob.PHI], o[ob.DPHI],
                                 ratio * o[ob.TAU1_P], ratio * o[ob.TAU2_P], lift_code)
         out[i, 0] = a1
         out[i, 1] = a2
+
+
+@njit(cache=True)
+def law_deflection_rows(C: np.ndarray, obs: np.ndarray, lift_code: float, out: np.ndarray) -> None:
+    """:func:`law_deflection_obs` with one law per row: ``C`` (N, N_CTRL), ``obs`` (N, D)."""
+    for i in range(obs.shape[0]):
+        law_deflection_obs(C[i], obs[i:i + 1], lift_code, out[i:i + 1])
 
 
 def _finite(name: str, v: float, nonneg: bool = True) -> float:
@@ -132,6 +149,18 @@ class PD:
 
 
 @dataclass(frozen=True)
+class TrackingPD(PD):
+    """Saturated PD law about the reference motion (the forced periodic libration):
+    ``u_1 = −sat(kp_1 (ψ − ψ_ref) + kd_1 (ψ' − ψ'_ref), τ_1,max(θ))``,
+    ``u_2 = −sat(kp_2 φ + kd_2 φ', τ_2,max(θ))``. Observation-based only
+    (:class:`TrackingPDController`); ``simulate`` refuses it.
+    """
+
+    def as_array(self) -> np.ndarray:
+        return np.array([CTRL_TRACKING_PD, self.kp1, self.kd1, self.kp2, self.kd2])
+
+
+@dataclass(frozen=True)
 class FixedDeflection:
     """Constant deflections ``(a_1, a_2)`` [-], clipped to ``[−1, 1]``."""
 
@@ -187,6 +216,14 @@ class PDController(_LawPolicy):
     def __init__(self, kp1: float = 0.0, kd1: float = 1.0, kp2: float = 0.0, kd2: float = 1.0,
                  lift_curve: str = "linear") -> None:
         super().__init__(PD(kp1, kd1, kp2, kd2), lift_curve)
+
+
+class TrackingPDController(_LawPolicy):
+    """Saturated PD about the reference motion as a policy (observation entries 12–13)."""
+
+    def __init__(self, kp1: float = 0.0, kd1: float = 1.0, kp2: float = 0.0, kd2: float = 1.0,
+                 lift_curve: str = "linear") -> None:
+        super().__init__(TrackingPD(kp1, kd1, kp2, kd2), lift_curve)
 
 
 class ZeroController(_LawPolicy):

@@ -16,10 +16,20 @@ index  name                meaning [unit]
 9      ``K``               inertia parameter [-]
 10     ``E``               eccentricity [-]
 11     ``BFP``             aerodynamic coefficient at perigee [-]
+12     ``REF_PSI``         pitch deviation from the reference motion ``ψ − ψ_ref(θ)`` [rad]
+13     ``REF_DPSI``        pitch-rate deviation from it ``ψ' − ψ'_ref(θ)`` [rad/rad]
+14–17  ``CYC_*``           change of ``(ψ, ψ', φ, φ')`` over the last orbit,
+                           ``x(θ) − x(θ − 2π)`` (before one orbit has passed: ``x − x_ref``)
+                           [rad, rad/rad]
 =====  ==================  =========================================================
 
-The parameters (7–11) are always present, constant within an episode, so that one
-layout serves fixed and randomized parameters alike and the state is Markov.
+The reference motion (12–13) is the forced periodic libration of the uncontrolled satellite
+(:mod:`gym_libration.reference`), the motion the satellite can reach and keep with zero
+deflection. The change over the last orbit (14–17) tells whether the motion has become
+2π-periodic, which is what the damping metric calls settled; the default reward is a
+function of these. The parameters (7–11) are always present, constant within an episode, so
+that one layout serves fixed and randomized parameters alike. Every entry is clipped to the
+observation space's finite bounds (angles ±π, roll ±π/2, rates ±``RATE_BOUND``).
 """
 
 from __future__ import annotations
@@ -33,19 +43,42 @@ from .dynamics import equilibrium_pitch
 from .orbit import b_fe_ratio
 from .params import P_BFP, P_E, P_K, P_TAU1, P_TAU2
 
-DEV_PSI, DPSI, PHI, DPHI, COS_TH, SIN_TH, TAU_RATIO, TAU1_P, TAU2_P, K, E, BFP = range(12)
-OBS_DIM = 12
+(DEV_PSI, DPSI, PHI, DPHI, COS_TH, SIN_TH, TAU_RATIO, TAU1_P, TAU2_P, K, E, BFP, REF_PSI, REF_DPSI,
+ CYC_PSI, CYC_DPSI, CYC_PHI, CYC_DPHI) = range(18)
+OBS_DIM = 18
 NAMES = ("psi_minus_psi_e", "dpsi", "phi", "dphi", "cos_theta", "sin_theta", "tau_ratio",
-         "tau1_max_p", "tau2_max_p", "K", "e", "B_fp")
+         "tau1_max_p", "tau2_max_p", "K", "e", "B_fp", "psi_minus_psi_ref", "dpsi_minus_dpsi_ref",
+         "cycle_dpsi_angle", "cycle_dpsi_rate", "cycle_phi_angle", "cycle_phi_rate")
+#: Bound of the observed rates and rate deviations [rad/rad] (a faster satellite tumbles).
+RATE_BOUND = 20.0
+#: Angle-type and rate-type entries (clipped to ±π and ±RATE_BOUND; roll to ±π/2).
+ANGLES = (DEV_PSI, REF_PSI, CYC_PSI, CYC_PHI)
+RATES = (DPSI, DPHI, REF_DPSI, CYC_DPSI, CYC_DPHI)
+
+
+@njit(cache=True, inline="always")
+def _clip(v: float, b: float) -> float:
+    """``v`` clipped to ``[−b, b]``; a non-finite value maps to the bound of its sign."""
+    if v != v:  # NaN: a blown-up state (it terminates as tumbled)
+        return b
+    return min(b, max(-b, v))
+
 
 @njit(cache=True)
-def observe(theta: float, x: np.ndarray, p: np.ndarray, out: np.ndarray) -> float:
-    """Fill ``out`` (length ``OBS_DIM``) with the observation; return ``ψ_e(θ)`` [rad]."""
+def observe(theta: float, x: np.ndarray, p: np.ndarray, ref: np.ndarray, prev: np.ndarray,
+            out: np.ndarray) -> float:
+    """Fill ``out`` (length ``OBS_DIM``) with the observation of state ``x`` at ``θ``; return
+    ``ψ_e(θ)`` [rad].
+
+    :param ref: ``(ψ_ref, ψ'_ref)`` of the reference motion at this phase [rad, rad/rad].
+    :param prev: the state one orbit earlier (or the reference before one orbit has passed).
+    """
     psi_e = equilibrium_pitch(theta, p)
-    out[DEV_PSI] = x[0] - psi_e
-    out[DPSI] = x[1]
-    out[PHI] = x[2]
-    out[DPHI] = x[3]
+    pi = math.pi
+    out[DEV_PSI] = _clip(x[0] - psi_e, pi)
+    out[DPSI] = _clip(x[1], RATE_BOUND)
+    out[PHI] = _clip(x[2], 0.5 * pi)
+    out[DPHI] = _clip(x[3], RATE_BOUND)
     out[COS_TH] = math.cos(theta)
     out[SIN_TH] = math.sin(theta)
     out[TAU_RATIO] = b_fe_ratio(theta, p)
@@ -54,4 +87,10 @@ def observe(theta: float, x: np.ndarray, p: np.ndarray, out: np.ndarray) -> floa
     out[K] = p[P_K]
     out[E] = p[P_E]
     out[BFP] = p[P_BFP]
+    out[REF_PSI] = _clip(x[0] - ref[0], pi)
+    out[REF_DPSI] = _clip(x[1] - ref[1], RATE_BOUND)
+    out[CYC_PSI] = _clip(x[0] - prev[0], pi)
+    out[CYC_DPSI] = _clip(x[1] - prev[1], RATE_BOUND)
+    out[CYC_PHI] = _clip(x[2] - prev[2], pi)
+    out[CYC_DPHI] = _clip(x[3] - prev[3], RATE_BOUND)
     return psi_e

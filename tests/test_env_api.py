@@ -12,6 +12,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import gym_libration
+from gym_libration import observation as ob
 from gym_libration import Proportional, ProportionalController, simulate
 from gym_libration.control import law_deflection
 from gym_libration.dynamics import equilibrium_pitch
@@ -56,7 +57,7 @@ def test_registration_is_idempotent_and_import_free_make_works():
             "o, _ = env.reset(seed=0); print(o.shape)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "(12,)"
+    assert out.stdout.strip() == f"({ob.OBS_DIM},)"
 
 
 def _roll(env, seed, n=200):
@@ -83,10 +84,10 @@ def test_step_types_info_and_reward_components():
     env = gym.make("Libration-v0")
     env.reset(seed=0)
     obs, r, term, trunc, info = env.step(np.array([0.5, -0.25], np.float32))
-    assert obs.dtype == np.float32 and obs.shape == (12,)
+    assert obs.dtype == np.float32 and obs.shape == (ob.OBS_DIM,)
     assert type(r) is float and type(term) is bool and type(trunc) is bool
     assert r == pytest.approx(sum(info["rewards"].values()))
-    assert set(info["rewards"]) == {"state", "action", "tumble"}
+    assert set(info["rewards"]) == {"time", "shaping", "action", "tumble"}
     p = env.unwrapped.params.as_array()
     tau = 2.0 * b_fe_ratio(0.0, p)
     assert info["tau_max"] == pytest.approx((tau, tau))
@@ -143,7 +144,7 @@ def test_reset_options_set_exact_state_theta_and_params():
     u = env.unwrapped
     assert u.params == q and u.theta == 1.0 and list(u.state) == [0.1, 0.2, -0.3, 0.4]
     assert obs[0] == pytest.approx(0.1 - equilibrium_pitch(1.0, q.as_array()), abs=1e-7)
-    assert list(obs[4:]) == pytest.approx([math.cos(1), math.sin(1), b_fe_ratio(1.0, q.as_array()),
+    assert list(obs[4:12]) == pytest.approx([math.cos(1), math.sin(1), b_fe_ratio(1.0, q.as_array()),
                                            1.0, 1.5, 0.6, 0.08, 0.3], rel=1e-6)
     env.reset(options={"params": {"K": 0.7}})
     assert u.params.K == 0.7 and u.params.e == 0.05

@@ -20,6 +20,7 @@ from gym_libration.evaluation import (
     tuned_gains,
 )
 from gym_libration.metrics import damping_metrics
+from gym_libration.observation import OBS_DIM
 from gym_libration.scenarios import Scenario, load_scenarios
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
@@ -112,7 +113,7 @@ def _save_model(tmp_path, env_id, normalize):
 
         (tmp_path / "config.yml").write_text(yaml.safe_dump({
             "algo": "ppo", "normalize": {"norm_obs": True} if normalize else False,
-            "observation": {"dim": 12, "names": list(
+            "observation": {"dim": OBS_DIM, "names": list(
                 __import__("gym_libration").observation.NAMES)}}))
     return tmp_path / "model.zip"
 
@@ -123,7 +124,7 @@ def test_sb3_models_load_with_their_normalization(tmp_path):
     assert pol.normalizer is not None
     res = evaluate(f"sb3:{path}", TWO[:1])
     assert res["scenarios"][0]["return"] < 0 and math.isfinite(res["scenarios"][0]["control_effort"])
-    obs = np.zeros((2, 12), np.float32)
+    obs = np.zeros((2, OBS_DIM), np.float32)
     a, _ = pol.predict(obs)
     assert a.shape == (2, 2)
 
@@ -136,12 +137,13 @@ def test_sb3_residual_config_wraps_the_base_law(tmp_path):
     path = _save_model(tmp_path, "Libration-v0", normalize=False)
     gains = tuned_gains()["pd"]
     (tmp_path / "config.yml").write_text(yaml.safe_dump({
-        "observation": {"dim": 12, "names": list(__import__("gym_libration").observation.NAMES)},
+        "observation": {"dim": OBS_DIM, "names": list(__import__("gym_libration").observation.NAMES)},
         "residual": "tuned-pd", "residual_gains": gains, "residual_scale": 0.25,
         "residual_gate": 0.0}))
     pol = make_policy(f"sb3:{path}")
     assert isinstance(pol, ResidualPolicy)
-    obs = np.tile(np.array([0.3, 0.5, -0.2, 0.1, 1, 0, 1, 2, 2, 0.9, 0.05, 0.1], np.float32), (3, 1))
+    obs = np.tile(np.array([0.3, 0.5, -0.2, 0.1, 1, 0, 1, 2, 2, 0.9, 0.05, 0.1]
+                          + [0.0] * (OBS_DIM - 12), np.float32), (3, 1))
     base, _ = PDController(**gains).predict(obs)
     learned, _ = pol.learned.predict(obs)
     a, _ = pol.predict(obs)
@@ -153,7 +155,7 @@ def test_sb3_residual_config_wraps_the_base_law(tmp_path):
 
 def test_sb3_model_of_another_env_is_rejected(tmp_path):
     path = _save_model(tmp_path, "Pendulum-v1", normalize=False)
-    with pytest.raises(ValueError, match=r"shape \(3,\).*\(12,\)"):
+    with pytest.raises(ValueError, match=rf"shape \(3,\).*\({OBS_DIM},\)"):
         make_policy(f"sb3:{path},config=none")
 
 

@@ -8,6 +8,7 @@ from gymnasium.vector import AutoresetMode
 import gym_libration  # noqa: F401 (registers the ids)
 from gym_libration.envs.sb3 import LibrationSB3VecEnv
 from gym_libration.envs.vector import LibrationVectorEnv
+from gym_libration import observation as ob
 from gym_libration.params import LibrationParams
 
 N = 6
@@ -25,7 +26,7 @@ def test_make_vec_uses_the_native_vector_env():
     assert isinstance(venv, LibrationVectorEnv)
     assert venv.max_episode_steps == 600
     assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    assert venv.observation_space.shape == (3, 12) and venv.action_space.shape == (3, 2)
+    assert venv.observation_space.shape == (3, ob.OBS_DIM) and venv.action_space.shape == (3, 2)
     circ = gym.make_vec("LibrationCircular-v0", num_envs=2, vectorization_mode="vector_entry_point",
                         max_episode_steps=40)
     assert circ.max_episode_steps == 40 and circ.config.params.e == 0.0
@@ -73,7 +74,7 @@ def test_per_member_parameter_sets_and_reset_options():
     env = LibrationVectorEnv(2, params=ps)
     obs, _ = env.reset(seed=0)
     assert env.params == ps
-    np.testing.assert_allclose(obs[:, 9:], [[0.6, 0.0, 0.2], [1.0, 0.1, 0.05]], rtol=1e-6)
+    np.testing.assert_allclose(obs[:, 9:12], [[0.6, 0.0, 0.2], [1.0, 0.1, 0.05]], rtol=1e-6)
     obs, _ = env.reset(options={"state": [[0.1, 0, 0, 0], None], "theta0": [0.0, 2.0]})
     assert env.states[0, 0] == 0.1 and env.theta[1] == 2.0
     with pytest.raises(ValueError, match="params"):

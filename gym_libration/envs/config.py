@@ -20,7 +20,25 @@ from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..params import LibrationParams
 from . import defaults as D
-from .step import N_RW, RATE_BOUND, RW_ACTION, RW_ANGLE, RW_DELTA, RW_RATE, RW_TUMBLE
+from ..reference import KINDS, reference_grid_cached
+from .step import (
+    N_RW,
+    RATE_BOUND,
+    REWARD_LEGACY,
+    REWARD_MIN_TIME,
+    REWARDS,
+    RW_ACTION,
+    RW_ANGLE,
+    RW_DCAP,
+    RW_DELTA,
+    RW_FORM,
+    RW_GAMMA,
+    RW_RATE,
+    RW_RATE_TOL,
+    RW_SHAPING,
+    RW_TOL,
+    RW_TUMBLE,
+)
 
 #: Parameters that domain randomization may draw, with the widest range allowed [-].
 RANDOMIZABLE = {"K": (0.0, 1.0), "e": (0.0, 0.9), "B_fp": (0.0, 10.0)}
@@ -30,15 +48,18 @@ RESET_OPTIONS = ("state", "theta0", "params")
 
 def observation_space() -> spaces.Box:
     """The observation space: :mod:`gym_libration.observation`'s layout with finite bounds
-    (angles ±π and ±π/2, rates ±``RATE_BOUND``, τ ratio [0, 2], flap bounds and ``B_fp``
-    [0, 1000] (the parameters' limits), K and e [0, 1])."""
+    (angle-type entries ±π, roll ±π/2, rate-type entries ±``RATE_BOUND``, τ ratio [0, 2],
+    flap bounds and ``B_fp`` [0, 1000] (the parameters' limits), K and e [0, 1])."""
     big = 1e3
     low = np.zeros(ob.OBS_DIM, dtype=np.float32)
     high = np.full(ob.OBS_DIM, big, dtype=np.float32)
-    low[[ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI, ob.COS_TH, ob.SIN_TH]] = (
-        -math.pi, -RATE_BOUND, -0.5 * math.pi, -RATE_BOUND, -1.0, -1.0)
-    high[[ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI, ob.COS_TH, ob.SIN_TH, ob.TAU_RATIO, ob.K, ob.E]] = (
-        math.pi, RATE_BOUND, 0.5 * math.pi, RATE_BOUND, 1.0, 1.0, 2.0, 1.0, 1.0)
+    for i in ob.ANGLES:
+        low[i], high[i] = -math.pi, math.pi
+    for i in ob.RATES:
+        low[i], high[i] = -RATE_BOUND, RATE_BOUND
+    low[ob.PHI], high[ob.PHI] = -0.5 * math.pi, 0.5 * math.pi
+    low[[ob.COS_TH, ob.SIN_TH]] = -1.0
+    high[[ob.COS_TH, ob.SIN_TH, ob.TAU_RATIO, ob.K, ob.E]] = (1.0, 1.0, 2.0, 1.0, 1.0)
     return spaces.Box(low, high, dtype=np.float32)
 
 
@@ -87,6 +108,7 @@ class EnvConfig:
     disturbance: float = D.DISTURBANCE
     randomize: dict[str, tuple[float, float]] = field(default_factory=dict)
     reward_weights: np.ndarray = field(default_factory=lambda: np.zeros(N_RW))
+    reward: str = "min_time"
 
     @property
     def h(self) -> float:
@@ -104,9 +126,17 @@ class EnvConfig:
               tau1_max: float | None = None, tau2_max: float | None = None,
               lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
               disturbance: float = D.DISTURBANCE, randomize: bool | Mapping = False,
-              w_angle: float = 1.0, w_rate: float = 1.0, huber_delta: float = 0.02,
-              action_cost: float = 0.01, tumble_penalty: float = 20.0) -> EnvConfig:
-        """Validate the environment keywords (ValueError naming the field and its range)."""
+              reward: str = "min_time", w_angle: float = 1.0, w_rate: float = 1.0,
+              huber_delta: float = 0.02, action_cost: float | None = None,
+              tumble_penalty: float = 20.0, shaping_weight: float = 0.2,
+              shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = 0.02,
+              band_rate_tol: float = 0.02) -> EnvConfig:
+        """Validate the environment keywords (ValueError naming the field and its range).
+
+        ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;
+        ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
+        ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.step`).
+        """
         params = LibrationParams(
             K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km,
             tau1_max=tau_max if tau1_max is None else tau1_max,
@@ -116,15 +146,36 @@ class EnvConfig:
         if abs(per - round(per)) > 1e-9 * per:
             raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of "
                              f"control intervals (e.g. 1, 2, 3, 4, 5, 6)")
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {list(REWARDS)}, got {reward!r}")
+        if action_cost is None:
+            action_cost = 0.0 if reward == "min_time" else 0.01
         rw = np.zeros(N_RW)
+        rw[RW_FORM] = REWARD_MIN_TIME if reward == "min_time" else REWARD_LEGACY
         rw[RW_ANGLE] = _real("w_angle", w_angle, 0.0, 1e6)
         rw[RW_RATE] = _real("w_rate", w_rate, 0.0, 1e6)
         rw[RW_DELTA] = _real("huber_delta", huber_delta, 0.0, 1e3, lo_open=True)
-        rw[RW_ACTION] = _real("action_cost", action_cost, 0.0, 1e6)
+        rw[RW_ACTION] = _real("action_cost", action_cost, 0.0, 1e3)
         rw[RW_TUMBLE] = _real("tumble_penalty", tumble_penalty, 0.0, 1e6)
+        rw[RW_SHAPING] = _real("shaping_weight", shaping_weight, 0.0, 1e3)
+        rw[RW_GAMMA] = _real("shaping_gamma", shaping_gamma, 0.0, 1.0)
+        rw[RW_DCAP] = _real("shaping_cap", shaping_cap, 0.0, 10.0, lo_open=True)
+        rw[RW_TOL] = _real("band_tol", band_tol, 0.0, 1.0, lo_open=True)
+        rw[RW_RATE_TOL] = _real("band_rate_tol", band_rate_tol, 0.0, 1.0, lo_open=True)
         return cls(params=params, step_deg=step_deg,
                    disturbance=_real("disturbance", disturbance, 0.0, 10.0),
-                   randomize=_ranges(randomize), reward_weights=rw)
+                   randomize=_ranges(randomize), reward_weights=rw, reward=reward)
+
+    def start_buffers(self, params: LibrationParams, theta0: float, x0: np.ndarray,
+                      ref: np.ndarray, buf: np.ndarray) -> str:
+        """Fill one member's reference ``ref`` (n, 2) and last-orbit buffer ``buf`` (n, 4) for
+        an episode starting at ``(θ0, x0)`` (:mod:`gym_libration.envs.step`); return the
+        reference's kind (:data:`gym_libration.reference.KINDS`)."""
+        r, kind = reference_grid_cached(params, theta0, self.step_deg)
+        ref[:] = r
+        buf[:, :2] = r
+        buf[:, 2:] = 0.0
+        return KINDS[kind]
 
     def draw_start(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None,
                    base: LibrationParams | None = None

@@ -20,14 +20,12 @@ from .step import (
     N_OUT,
     O_AXIS,
     O_PSI_E,
-    O_R_ACTION,
-    O_R_STATE,
-    O_R_TUMBLE,
     O_SIGN,
     O_TAU1,
     O_TAU2,
     O_U1,
     O_U2,
+    REWARD_COMPONENTS,
     step_member,
 )
 
@@ -165,6 +163,11 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._obs = np.zeros(ob.OBS_DIM, dtype=np.float32)
         self._out = np.zeros(N_OUT)
         self._psi_e = 0.0
+        n = self.config.steps_per_orbit
+        self._ref = np.zeros((n, 2))
+        self._buf = np.zeros((n, 4))
+        self._reference = "equilibrium_circular"
+        self._components = REWARD_COMPONENTS[self.config.reward]
         self._last_action: np.ndarray | None = None
         self._window: Any = None
         self._clock: Any = None
@@ -195,12 +198,20 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._theta0 = theta0
         self._k = 0
         self._x[:] = x0
-        self._psi_e = ob.observe(theta0, self._x, self._p, self._obs)
+        self._reference = self.config.start_buffers(params, theta0, x0, self._ref, self._buf)
+        self._psi_e = ob.observe(theta0, self._x, self._p, self._ref[0], self._buf[0], self._obs)
+        self._buf[0] = self._x
         self._last_action = None
         if self.render_mode == "human":
             self.render()
         return self._obs.copy(), {"theta": theta0, "orbit": 0.0, "psi_e": self._psi_e,
-                                  "params": params}
+                                  "params": params, "reference": self._reference}
+
+    @property
+    def reference(self) -> np.ndarray:
+        """The episode's reference motion on the control grid, (n, 2) ``(ψ_ref, ψ'_ref)`` at
+        ``θ0 + k h`` [rad, rad/rad] (a copy; :mod:`gym_libration.reference`)."""
+        return self._ref.copy()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(action, dtype=np.float64)
@@ -211,22 +222,23 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"action must be finite, got {action!r}")
         theta = self._theta0 + self._k * self._h
         o = self._out
-        step_member(theta, self._x, self._p, a1, a2, self._h, self._rw, self._obs, o)
+        step_member(theta, self._k, self._x, self._p, a1, a2, self._h, self._rw, self._ref,
+                    self._buf, self._obs, o)
         self._k += 1
         self._psi_e = o[O_PSI_E]
         self._last_action = a
         axis = int(o[O_AXIS])
-        rs, ra, rt = o[O_R_STATE], o[O_R_ACTION], o[O_R_TUMBLE]
+        rewards = {name: float(o[slot]) for name, slot in self._components}
         info = {
             "torques": (o[O_U1], o[O_U2]), "tau_max": (o[O_TAU1], o[O_TAU2]),
             "psi_e": o[O_PSI_E], "theta": theta + self._h,
             "orbit": self._k * self._h / (2.0 * math.pi),
             "tumbled": axis != 0, "tumble_axis": AXIS_NAMES[axis], "tumble_sign": int(o[O_SIGN]),
-            "rewards": {"state": rs, "action": ra, "tumble": rt},
+            "reference": self._reference, "rewards": rewards,
         }
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), float(rs + ra + rt), axis != 0, False, info
+        return self._obs.copy(), float(sum(rewards.values())), axis != 0, False, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

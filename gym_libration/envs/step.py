@@ -7,16 +7,34 @@ flap deflections held (RK4, :func:`gym_libration.propagate.rk4_step`, the same s
 it for N satellites in one parallel call (the native vector env). Nothing here restates the
 equations of motion.
 
-Reward of one interval ``[θ, θ + h]`` (components in ``info["rewards"]``)::
+Each member carries its reference motion ``ref`` (n, 2) on the control grid
+(:mod:`gym_libration.reference`, n intervals per orbit) and a ring buffer ``buf`` (n, 4) of its
+states over the last orbit (initialised to the reference, with the start state at phase 0).
+Step ``k → k+1`` reads phase ``j = (k+1) mod n``: ``ref[j]`` and ``buf[j]`` (the state one
+orbit earlier), then stores the new state in ``buf[j]``.
 
-    r_state  = −(h/2π) · (√(w_a (Δψ² + φ²) + w_r (ψ'² + φ'²) + δ²) − δ)
-    r_action = −(h/2π) · c_a · (a_1² + a_2²)
-    r_tumble = −P   on the interval where |ψ| or |φ| passes π/2, else 0
+Reward of one interval ``[θ, θ + h]``, ``reward="min_time"`` (default; components in
+``info["rewards"]``)::
 
-with ``Δψ = ψ − ψ_e(θ)`` at the end of the interval (a right Riemann sum of the integral over
-true anomaly, in orbits). ``r_state`` is a pseudo-Huber penalty on the weighted distance
-from the moving equilibrium: linear (steep) down to the knee ``δ``, so that killing a small
-residual still pays, unlike a quadratic whose gradient vanishes in the damping band.
+    r_time    = −h/2π   unless the end state x' is settled:
+                        |x' − x_ref| ≤ band  (the reference motion), or, for e > 0,
+                        |x' − x(θ + h − 2π)| ≤ band  (2π-periodic: any limit cycle)
+    r_shaping = γ Φ(x') − Φ(x),   Φ(x) = −w · min(|x − x_ref|₂, d_cap)
+    r_action  = −(h/2π) · c_a · (a_1² + a_2²)
+    r_tumble  = −P   on the interval where |ψ| or |φ| passes π/2, else 0
+
+``band`` is the damping metric's (0.02 rad, 0.02 rad/rad, :mod:`gym_libration.metrics`), so
+the undiscounted time term is minus the time spent unsettled, in orbits: the metric's damping
+time, which counts any periodic motion (the tuned PD's limit cycle too) as settled. Φ is a
+potential (Ng, Harada & Russell 1999): the shaping does not change the optimal policy, and
+gives a dense signal toward the reference motion. Every term is bounded: ``|r_time| ≤ h/2π``,
+``|r_shaping| ≤ w·d_cap``, so a tumbling step costs at most ``P + w·d_cap + h/2π (1 + 2c_a)``.
+
+``reward="legacy"`` (the reward of earlier releases, now computed on the clipped observation
+so that it stays bounded)::
+
+    r_state  = −(h/2π) · (√(w_a (Δψ² + φ²) + w_r (ψ'² + φ'²) + δ²) − δ),   Δψ = ψ − ψ_e(θ)
+    r_action, r_tumble as above
 """
 
 from __future__ import annotations
@@ -26,24 +44,63 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..observation import DEV_PSI, DPHI, DPSI, PHI, observe
+from ..metrics import RATE_TOL, TOL
+from ..observation import (
+    CYC_DPHI,
+    CYC_DPSI,
+    CYC_PHI,
+    CYC_PSI,
+    DEV_PSI,
+    DPHI,
+    DPSI,
+    PHI,
+    RATE_BOUND,
+    REF_DPSI,
+    REF_PSI,
+    observe,
+)
 from ..orbit import b_fe_ratio, lift
 from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
 from ..propagate import AXIS_NONE, CHUNK, _rk4, orbit_factors, rk4_step, tumble_check
 
-#: Reward-weight vector layout: angle weight, rate weight, pseudo-Huber knee, action cost,
-#: tumble penalty.
-RW_ANGLE, RW_RATE, RW_DELTA, RW_ACTION, RW_TUMBLE = range(5)
-N_RW = 5
+__all__ = ["RATE_BOUND", "REWARDS", "step_batch", "step_member"]
+
+#: Reward forms (``reward=`` keyword of the envs).
+REWARDS = ("min_time", "legacy")
+REWARD_MIN_TIME, REWARD_LEGACY = range(2)
+#: Reward-weight vector layout: form, angle and rate weights and pseudo-Huber knee (legacy),
+#: action cost, tumble penalty, settling band on angles and rates, shaping weight, shaping
+#: discount γ, shaping distance cap.
+(RW_FORM, RW_ANGLE, RW_RATE, RW_DELTA, RW_ACTION, RW_TUMBLE, RW_TOL, RW_RATE_TOL, RW_SHAPING,
+ RW_GAMMA, RW_DCAP) = range(11)
+N_RW = 11
 #: Output layout of one step: reward components, torques applied over the interval,
 #: τ_max at the start of the interval, ψ_e at its end, tumble axis and sign.
-O_R_STATE, O_R_ACTION, O_R_TUMBLE, O_U1, O_U2, O_TAU1, O_TAU2, O_PSI_E, O_AXIS, O_SIGN = range(10)
-N_OUT = 10
-
-#: Bound of the observed rates [rad/rad] (the observation space's; a faster satellite tumbles).
-RATE_BOUND = 20.0
+(O_R_TIME, O_R_SHAPING, O_R_STATE, O_R_ACTION, O_R_TUMBLE, O_U1, O_U2, O_TAU1, O_TAU2, O_PSI_E,
+ O_AXIS, O_SIGN) = range(12)
+N_OUT = 12
+#: The components of ``info["rewards"]`` of each form, with their output slots.
+REWARD_COMPONENTS = {"min_time": (("time", O_R_TIME), ("shaping", O_R_SHAPING),
+                                  ("action", O_R_ACTION), ("tumble", O_R_TUMBLE)),
+                     "legacy": (("state", O_R_STATE), ("action", O_R_ACTION),
+                                ("tumble", O_R_TUMBLE))}
+#: Default settling band of the time term (the damping metric's).
+BAND_TOL, BAND_RATE_TOL = TOL, RATE_TOL
 
 _TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, inline="always")
+def potential(x: np.ndarray, ref: np.ndarray, rw: np.ndarray) -> float:
+    """Φ(x) = −w · min(|x − x_ref|₂, d_cap) (0 for the legacy reward) [-]."""
+    if rw[RW_FORM] != REWARD_MIN_TIME:
+        return 0.0
+    d0 = x[0] - ref[0]
+    d1 = x[1] - ref[1]
+    d = math.sqrt(d0 * d0 + d1 * d1 + x[2] * x[2] + x[3] * x[3])
+    if not (d < rw[RW_DCAP]):  # also NaN
+        d = rw[RW_DCAP]
+    return -rw[RW_SHAPING] * d
 
 
 @njit(cache=True, inline="always")
@@ -64,69 +121,91 @@ def _begin(theta: float, p: np.ndarray, a1: float, a2: float, out: np.ndarray) -
 
 @njit(cache=True, inline="always")
 def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
-            rw: np.ndarray, obs: np.ndarray, out: np.ndarray) -> None:
-    """Tumble check, observation and reward of the end state ``x`` at ``θ + h``."""
+            rw: np.ndarray, ref: np.ndarray, prev: np.ndarray, phi0: float, obs: np.ndarray,
+            out: np.ndarray) -> None:
+    """Tumble check, observation and reward of the end state ``x`` at ``θ + h``; ``ref`` and
+    ``prev`` are the reference and the state one orbit earlier at that phase, ``phi0`` the
+    potential of the start state. ``prev`` is then overwritten with ``x``."""
     axis, sign = tumble_check(x[0], x[2])
-    psi_e = observe(theta_end, x, p, obs)
-    # A tumbled end state may sit just past the bounds of the observation space.
-    obs[DEV_PSI] = min(math.pi, max(-math.pi, obs[DEV_PSI]))
-    obs[PHI] = min(0.5 * math.pi, max(-0.5 * math.pi, obs[PHI]))
-    obs[DPSI] = min(RATE_BOUND, max(-RATE_BOUND, obs[DPSI]))
-    obs[DPHI] = min(RATE_BOUND, max(-RATE_BOUND, obs[DPHI]))
-    dev = x[0] - psi_e
-    q = rw[RW_ANGLE] * (dev * dev + x[2] * x[2]) + rw[RW_RATE] * (x[1] * x[1] + x[3] * x[3])
-    d = rw[RW_DELTA]
+    psi_e = observe(theta_end, x, p, ref, prev, obs)
     frac = h / _TWO_PI
-    out[O_R_STATE] = -frac * (math.sqrt(q + d * d) - d)
     out[O_R_ACTION] = -frac * rw[RW_ACTION] * (a1 * a1 + a2 * a2)
     out[O_R_TUMBLE] = -rw[RW_TUMBLE] if axis != AXIS_NONE else 0.0
-    if not math.isfinite(out[O_R_STATE]):
-        out[O_R_STATE] = -frac * rw[RW_TUMBLE]
+    if rw[RW_FORM] == REWARD_MIN_TIME:
+        tol = rw[RW_TOL]
+        rtol = rw[RW_RATE_TOL]
+        on_ref = (abs(obs[REF_PSI]) <= tol and abs(obs[REF_DPSI]) <= rtol
+                  and abs(obs[PHI]) <= tol and abs(obs[DPHI]) <= rtol)
+        periodic = (p[P_E] != 0.0 and abs(obs[CYC_PSI]) <= tol and abs(obs[CYC_DPSI]) <= rtol
+                    and abs(obs[CYC_PHI]) <= tol and abs(obs[CYC_DPHI]) <= rtol)
+        settled = axis == AXIS_NONE and (on_ref or periodic)
+        out[O_R_TIME] = 0.0 if settled else -frac
+        out[O_R_SHAPING] = rw[RW_GAMMA] * potential(x, ref, rw) - phi0
+        out[O_R_STATE] = 0.0
+    else:
+        dev = obs[DEV_PSI]
+        q = (rw[RW_ANGLE] * (dev * dev + obs[PHI] * obs[PHI])
+             + rw[RW_RATE] * (obs[DPSI] * obs[DPSI] + obs[DPHI] * obs[DPHI]))
+        d = rw[RW_DELTA]
+        out[O_R_STATE] = -frac * (math.sqrt(q + d * d) - d)
+        out[O_R_TIME] = 0.0
+        out[O_R_SHAPING] = 0.0
     out[O_PSI_E] = psi_e
     out[O_AXIS] = axis
     out[O_SIGN] = sign
+    prev[0], prev[1], prev[2], prev[3] = x[0], x[1], x[2], x[3]
 
 
 @njit(cache=True)
-def step_member(theta: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
-                rw: np.ndarray, obs: np.ndarray, out: np.ndarray) -> None:
+def step_member(theta: float, k: int, x: np.ndarray, p: np.ndarray, a1: float, a2: float,
+                h: float, rw: np.ndarray, ref: np.ndarray, buf: np.ndarray, obs: np.ndarray,
+                out: np.ndarray) -> None:
     """Advance ``x`` (in place) over ``[θ, θ + h]`` with deflections ``a_i`` clipped to [−1, 1].
 
     :param theta: true anomaly at the start of the interval [rad].
+    :param k: control intervals since the episode start (the phase on the grid).
     :param x: state ``[ψ, ψ', φ, φ']`` [rad, rad/rad], overwritten with the end state.
     :param p: packed parameters (:meth:`LibrationParams.as_array`).
     :param h: control interval [rad]. :param rw: reward weights (layout ``RW_*``).
+    :param ref: (n, 2) reference motion on the grid. :param buf: (n, 4) last orbit's states.
     :param obs: observation of the end state (layout of :mod:`gym_libration.observation`).
     :param out: step outputs (layout ``O_*``).
     """
+    n = ref.shape[0]
+    phi0 = potential(x, ref[k % n], rw)
     a1, a2, _, _ = _begin(theta, p, a1, a2, out)
     rk4_step(theta, x, h, p, a1, a2, x)
-    _finish(theta + h, x, p, a1, a2, h, rw, obs, out)
+    j = (k + 1) % n
+    _finish(theta + h, x, p, a1, a2, h, rw, ref[j], buf[j], phi0, obs, out)
 
 
 @njit(cache=True, parallel=True)
-def step_batch(theta: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray, h: float,
-               rw: np.ndarray, skip: np.ndarray, OBS: np.ndarray, OUT: np.ndarray) -> None:
+def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray,
+               h: float, rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray, skip: np.ndarray,
+               OBS: np.ndarray, OUT: np.ndarray) -> None:
     """:func:`step_member` for every row ``i`` with ``skip[i]`` false, in parallel chunks.
 
-    ``theta`` (N,), ``X`` (N, 4) updated in place, ``P`` (N, N_PARAMS), ``A`` (N, 2),
-    ``OBS`` (N, OBS_DIM) and ``OUT`` (N, N_OUT) written. Within a chunk the RK4 step runs as
-    one branch-free loop over members (:func:`gym_libration.propagate._rk4`, SIMD), between a
+    ``theta`` (N,), ``ks`` (N,) steps since each episode start, ``X`` (N, 4) updated in place,
+    ``P`` (N, N_PARAMS), ``A`` (N, 2), ``REF`` (N, n, 2), ``BUF`` (N, n, 4) updated, ``OBS``
+    (N, OBS_DIM) and ``OUT`` (N, N_OUT) written. Within a chunk the RK4 step runs as one
+    branch-free loop over members (:func:`gym_libration.propagate._rk4`, SIMD), between a
     scalar pass for the torques and one for the observation and reward; the result equals
     :func:`step_member` bit for bit.
     """
     n = X.shape[0]
+    nph = REF.shape[1]
     for j in prange((n + CHUNK - 1) // CHUNK):
         lo = j * CHUNK
         m = min(n, lo + CHUNK) - lo
         fac = np.empty((9, m))  # sin θ, q, r at θ, θ + h/2, θ + h
         st = np.empty((4, m))
-        pk = np.empty((8, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2
+        pk = np.empty((9, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2, potential
         scratch = np.empty(N_OUT)
         for k in range(m):
             i = lo + k
             p = P[i]
             out = scratch if skip[i] else OUT[i]
+            pk[8, k] = potential(X[i], REF[i, ks[i] % nph], rw)
             pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(theta[i], p, A[i, 0], A[i, 1], out)
             fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta[i], p)
             fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta[i] + 0.5 * h, p)
@@ -142,4 +221,6 @@ def step_batch(theta: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray, h
             i = lo + k
             if not skip[i]:
                 X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
-                _finish(theta[i] + h, X[i], P[i], pk[6, k], pk[7, k], h, rw, OBS[i], OUT[i])
+                ph = (ks[i] + 1) % nph
+                _finish(theta[i] + h, X[i], P[i], pk[6, k], pk[7, k], h, rw, REF[i, ph],
+                        BUF[i, ph], pk[8, k], OBS[i], OUT[i])

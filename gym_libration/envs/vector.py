@@ -21,13 +21,11 @@ from .step import (
     N_OUT,
     O_AXIS,
     O_PSI_E,
-    O_R_ACTION,
-    O_R_STATE,
-    O_R_TUMBLE,
     O_TAU1,
     O_TAU2,
     O_U1,
     O_U2,
+    REWARD_COMPONENTS,
     step_batch,
 )
 
@@ -109,6 +107,11 @@ class LibrationVectorEnv(VectorEnv):
         self._params: list[LibrationParams] = list(self._base)
         self._P = np.ascontiguousarray([q.as_array() for q in self._base]).reshape(n, N_PARAMS)
         self._X = np.zeros((n, 4))
+        nph = self.config.steps_per_orbit
+        self._REF = np.zeros((n, nph, 2))
+        self._BUF = np.zeros((n, nph, 4))
+        self._reference = np.full(n, "equilibrium_circular", dtype=object)
+        self._components = REWARD_COMPONENTS[self.config.reward]
         self._theta0 = np.zeros(n)
         self._steps = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, ob.OBS_DIM), dtype=np.float32)
@@ -142,7 +145,11 @@ class LibrationVectorEnv(VectorEnv):
         self._X[i] = x0
         self._steps[i] = 0
         self._last_action[i] = 0.0
-        ob.observe(theta0, self._X[i], self._P[i], self._obs[i])
+        self._reference[i] = self.config.start_buffers(params, theta0, x0, self._REF[i],
+                                                       self._BUF[i])
+        ob.observe(theta0, self._X[i], self._P[i], self._REF[i, 0], self._BUF[i, 0],
+                   self._obs[i])
+        self._BUF[i, 0] = self._X[i]
 
     def _member_options(self, options: Mapping[str, Any] | None) -> list[dict[str, Any]]:
         """Split vector reset options into per-member ones: each key holds one value for all
@@ -185,7 +192,7 @@ class LibrationVectorEnv(VectorEnv):
         for i in range(n):
             self._reset_member(i, per[i])
         self._prev_done[:] = False
-        return self._obs.copy(), {}
+        return self._obs.copy(), {"reference": self._reference.copy()}
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                                  dict[str, Any]]:
@@ -198,21 +205,22 @@ class LibrationVectorEnv(VectorEnv):
             raise ValueError("actions must be finite (no NaN or inf)")
         next_step = self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
         skip = self._prev_done if next_step else self._no_skip
-        step_batch(self._theta0 + self._steps * self._h, self._X, self._P, A, self._h, self._rw,
-                   skip, self._obs, self._out)
+        step_batch(self._theta0 + self._steps * self._h, self._steps, self._X, self._P, A,
+                   self._h, self._rw, self._REF, self._BUF, skip, self._obs, self._out)
         self._steps += 1
         if self.render_mode is not None:
             self._last_action[:] = np.clip(A, -1.0, 1.0)
         out = self._out
         terminated = out[:, O_AXIS] != 0.0
         truncated = self._steps >= self.max_episode_steps
-        rewards = out[:, O_R_STATE] + out[:, O_R_ACTION] + out[:, O_R_TUMBLE]
+        rewards = np.zeros(self.num_envs)
+        for _, slot in self._components:
+            rewards = rewards + out[:, slot]
         info: dict[str, Any] = {
             "torques": out[:, O_U1:O_U2 + 1].copy(), "tau_max": out[:, O_TAU1:O_TAU2 + 1].copy(),
             "psi_e": out[:, O_PSI_E].copy(), "orbit": self._steps * (self._h / (2 * math.pi)),
-            "tumbled": terminated.copy(),
-            "rewards": {"state": out[:, O_R_STATE].copy(), "action": out[:, O_R_ACTION].copy(),
-                        "tumble": out[:, O_R_TUMBLE].copy()},
+            "tumbled": terminated.copy(), "reference": self._reference.copy(),
+            "rewards": {name: out[:, slot].copy() for name, slot in self._components},
         }
         if next_step:
             idx = np.flatnonzero(skip)
