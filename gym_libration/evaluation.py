@@ -503,9 +503,11 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
     per_orbit = int(round(360.0 / step_deg))
     if horizon_orbits is not None:
         h = float(horizon_orbits)
-        if not (math.isfinite(h) and 1 <= h <= 1000 and h * per_orbit == round(h * per_orbit)):
-            raise ValueError(f"horizon_orbits={horizon_orbits!r} must be in [1, 1000] and a whole "
-                             f"number of control intervals")
+        # the scenario files' rule for 'orbits': the metrics compare the last orbit with the
+        # one before, so fewer than 2 orbits cannot settle
+        if not (math.isfinite(h) and 2 <= h <= 1000 and h == int(h)):
+            raise ValueError(f"horizon_orbits={horizon_orbits!r} must be a whole number in "
+                             f"[2, 1000] (the scenario files' rule for 'orbits')")
         horizons = np.full(n, int(round(h * per_orbit)))
     else:
         horizons = np.array([s.orbits * per_orbit for s in scs])

@@ -4,8 +4,8 @@ Floquet multipliers (the dots of Fig. 3)."""
 from __future__ import annotations
 
 import argparse
-import json
 
+from gym_libration.cli import dumps_json
 from gym_libration.params import LibrationParams
 from gym_libration.periodic import STEP_DEG, continue_in_e
 
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     for r in records:
         r.setdefault("exists", True)
     if args.json:
-        print(json.dumps({"K": args.K, "B_fp": args.Bfp, "solutions": records}))
+        print(dumps_json({"K": args.K, "B_fp": args.Bfp, "solutions": records}))
     else:
         for r in records:
             if not r["exists"]:

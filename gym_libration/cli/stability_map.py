@@ -12,7 +12,6 @@ import sys
 import numpy as np
 
 from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
-
 from gym_libration.params import LibrationParams
 from gym_libration.stability import (
     BACKENDS,

@@ -1,0 +1,94 @@
+"""Every command: strict JSON on stdout, output paths checked before any work, the paths
+written reported, one rule for the evaluation horizon, names in messages."""
+
+import json
+import math
+
+import pytest
+
+from gym_libration.cli import CliError, dumps_json, main, output_dir, output_file
+from gym_libration.scenarios import Scenario, dump_scenarios
+
+ONE = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=2)]
+
+
+def _strict(text):
+    return json.loads(text, parse_constant=lambda c: pytest.fail(f"invalid JSON token {c}"))
+
+
+def test_dumps_json_is_strict_and_nulls_non_finite():
+    import numpy as np
+
+    text = dumps_json({"a": math.nan, "b": [np.float64(np.inf), 1.5], "c": np.int64(3),
+                       "d": np.array([1.0, np.nan]), "e": np.bool_(True)})
+    assert _strict(text) == {"a": None, "b": [None, 1.5], "c": 3, "d": [1.0, None], "e": True}
+
+
+def test_output_helpers(tmp_path):
+    with pytest.raises(CliError, match="is a directory"):
+        output_file(tmp_path, "--x")
+    with pytest.raises(CliError, match="does not exist"):
+        output_file(tmp_path / "a" / "b.png", "--x")
+    (tmp_path / "f").write_text("")
+    with pytest.raises(CliError, match="is a file, not a directory"):
+        output_file(tmp_path / "f" / "b.png", "--x")
+    with pytest.raises(CliError, match="is an existing file; a directory is wanted"):
+        output_dir(tmp_path / "f", "--out")
+    with pytest.raises(CliError, match="is a file, not a directory"):
+        output_dir(tmp_path / "f" / "sub", "--out")
+    assert output_file(tmp_path / "m", "--x", suffix=".npz") == str(tmp_path / "m.npz")
+    assert output_dir(tmp_path / "new" / "deeper", "--out") == str(tmp_path / "new" / "deeper")
+
+
+def test_unwritable_directory_is_refused(tmp_path):
+    import os
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        if os.access(ro, os.W_OK):  # running as root: permissions do not apply
+            pytest.skip("permissions are not enforced for this user")
+        with pytest.raises(CliError, match="is not writable"):
+            output_file(ro / "x.png", "--plot")
+    finally:
+        ro.chmod(0o700)
+
+
+def test_evaluate_plot_path_checked_before_work_and_reported(tmp_path, capsys):
+    f = tmp_path / "s.json"
+    dump_scenarios(ONE, f)
+    assert main(["evaluate", "--policy", "none", "--scenarios", str(f), "--plot",
+                 str(tmp_path)]) == 2
+    assert "--plot" in capsys.readouterr().err
+    assert main(["evaluate", "--policy", "none", "--scenarios", str(f), "--no-progress",
+                 "--json", "--plot", str(tmp_path / "r")]) == 0
+    cap = capsys.readouterr()
+    res = _strict(cap.out)
+    assert res["policy"] == "none"
+    assert f"wrote {tmp_path / 'r.png'}" in cap.err and (tmp_path / "r.png").is_file()
+
+
+@pytest.mark.parametrize("horizon", ["1", "2.5", "0", "1001"])
+def test_evaluate_horizon_follows_the_scenario_files_rule(horizon, capsys):
+    assert main(["evaluate", "--policy", "none", "--scenarios", "standard", "--horizon",
+                 horizon]) == 2
+    err = capsys.readouterr().err
+    assert "must be a whole number in [2, 1000]" in err and "\n" not in err.strip()
+
+
+@pytest.mark.parametrize("spec,fragment", [
+    ("paper-proportional:x", "policy 'paper-proportional' takes no argument"),
+    ("tuned-pd:1", "policy 'tuned-pd' takes no argument"),
+    ("pd:kp1=-5", "pd: kp1=-5.0 is outside the allowed range [0, inf)"),
+    ("proportional:mu1=-1", "proportional: mu1=-1.0 is outside the allowed range [0, inf)"),
+])
+def test_policy_spec_messages_name_what_was_typed(spec, fragment, capsys):
+    assert main(["evaluate", "--policy", spec]) == 2
+    assert fragment in capsys.readouterr().err
+
+
+def test_periodic_json_is_strict(capsys):
+    assert main(["periodic", "--e", "0", "0.01", "--json"]) == 0
+    out = _strict(capsys.readouterr().out)
+    assert len(out["solutions"]) == 2
