@@ -10,12 +10,17 @@ from different seeds, so they are disjoint:
 * 15 % ``offset``: a random true anomaly, pitch and roll offsets up to 0.3 rad, |rates| ≤ 1;
 * 15 % ``hard``: |rates| in [1.5, 2], e in [0.05, 0.1], B_fp in [0.2, 0.5], K in [0.5, 0.7].
 
-Usage: ``python scripts/make_suites.py`` (rewrites both files; the seeds are below).
+Usage: ``python scripts/make_suites.py`` compares the generated suites with the shipped files
+and writes nothing; ``--write`` rewrites the shipped files, ``--out DIR`` writes the two files
+into DIR instead, ``--check`` exits 1 when the shipped files differ (the seeds are below).
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -68,12 +73,43 @@ def make_suite(suite: str) -> list[Scenario]:
     return out
 
 
-def main() -> None:
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    what = ap.add_mutually_exclusive_group()
+    what.add_argument("--write", action="store_true",
+                      help=f"rewrite the shipped files in {DATA}")
+    what.add_argument("--out", type=Path, metavar="DIR",
+                      help="write standard.json and validation.json into DIR instead")
+    ap.add_argument("--check", action="store_true",
+                    help="exit 1 when the shipped files differ from the generated suites")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.out is not None and args.out.exists() and not args.out.is_dir():
+        print(f"make_suites: error: --out {str(args.out)!r} is an existing file; a directory "
+              f"is wanted", file=sys.stderr)
+        return 2
+    differ = []
     for suite in SIZES:
         sc = make_suite(suite)
-        dump_scenarios(sc, DATA / f"{suite}.json")
-        print(f"{suite}: {len(sc)} scenarios -> {DATA / f'{suite}.json'} (seed {SEEDS[suite]})")
+        shipped = DATA / f"{suite}.json"
+        same = (shipped.is_file()
+                and json.loads(shipped.read_text()) == [s.to_dict() for s in sc])
+        if not same:
+            differ.append(suite)
+        target = shipped if args.write else (args.out / f"{suite}.json" if args.out else None)
+        if target is not None:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            dump_scenarios(sc, target)
+            print(f"{suite}: {len(sc)} scenarios (seed {SEEDS[suite]}): wrote {target}")
+        else:
+            print(f"{suite}: {len(sc)} scenarios (seed {SEEDS[suite]}): shipped {shipped} "
+                  f"{'is up to date' if same else 'DIFFERS (--write to rewrite it)'}")
+    return 1 if args.check and differ and not args.write else 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""Scripts parse their arguments and write no shipped data unless asked to."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = sorted((ROOT / "scripts").glob("*.py"))
+WATCHED = [ROOT / "gym_libration" / "data", ROOT / "docs"]
+
+
+def _mtimes():
+    return {f: f.stat().st_mtime_ns for d in WATCHED for f in d.rglob("*") if f.is_file()}
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+def test_help_parses_and_writes_nothing(script):
+    before = _mtimes()
+    r = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode == 0 and "usage:" in r.stdout, r.stderr
+    assert _mtimes() == before
+
+
+def test_make_suites_writes_only_when_asked(tmp_path):
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import make_suites
+    finally:
+        sys.path.pop(0)
+    before = _mtimes()
+    assert make_suites.main([]) == 0  # compares, writes nothing
+    assert make_suites.main(["--check"]) == 0  # the shipped suites are the recorded draws
+    assert _mtimes() == before
+    assert make_suites.main(["--out", str(tmp_path / "suites")]) == 0
+    for suite in ("standard", "validation"):
+        written = json.loads((tmp_path / "suites" / f"{suite}.json").read_text())
+        shipped = json.loads((ROOT / "gym_libration" / "data" / f"{suite}.json").read_text())
+        assert written == shipped
+    assert _mtimes() == before
+    (tmp_path / "f").write_text("")
+    assert make_suites.main(["--out", str(tmp_path / "f")]) == 2
+    with pytest.raises(SystemExit):
+        make_suites.main(["--write", "--out", str(tmp_path)])  # one or the other
