@@ -1,0 +1,170 @@
+"""The learnable env: reference motion, bounded min-time reward, its alignment with the metric."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from scipy.stats import spearmanr
+
+import gym_libration  # noqa: F401 (registers the ids)
+from gym_libration import LibrationParams, NoControl, simulate
+from gym_libration import observation as ob
+from gym_libration.envs.vector import LibrationVectorEnv
+from gym_libration.evaluation import evaluate
+from gym_libration.periodic import continue_in_e
+from gym_libration.reference import reference_motion
+from gym_libration.scenarios import load_scenarios
+
+PENALTY = 20.0
+
+
+# -- reference motion ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("K,e,B_fp,theta0", [(1.0, 0.1, 0.0, 0.0), (0.9, 0.05, 0.1, 0.0),
+                                             (0.6, 0.08, 0.4, 1.3)])
+def test_reference_is_periodic_on_the_control_grid(K, e, B_fp, theta0):
+    p = LibrationParams(K=K, e=e, B_fp=B_fp)
+    ref = reference_motion(p, 3.0, theta0)
+    assert ref.kind == "periodic" and ref.states.shape == (120, 4)
+    tr = simulate(p, ref.states[0], 1.0, controller=NoControl(), theta0=theta0, step_deg=3.0)
+    assert np.max(np.abs(tr.states[-1] - tr.states[0])) < 1e-9
+    np.testing.assert_allclose(tr.states[:120], ref.states, atol=1e-9)
+
+
+@pytest.mark.parametrize("e", [0.1, 0.2, 0.3])
+def test_reference_equals_the_periodic_libration_of_the_paper(e):
+    """``libration periodic`` (0.5° steps, continuation in e) and the 3° control-grid orbit."""
+    p = LibrationParams(K=1.0, e=e, B_fp=0.0)
+    sol = continue_in_e(p, [e])[0]
+    ref = reference_motion(p, 3.0)
+    assert np.max(np.abs(ref.states[:, 0])) == pytest.approx(sol.max_abs_psi, abs=2e-4)
+    assert ref.states[0, 1] == pytest.approx(sol.dpsi0, abs=2e-4)
+
+
+def test_zero_deflection_started_on_the_reference_stays_on_it_for_ten_orbits():
+    env = gym.make("Libration-v0", max_episode_steps=1200)
+    env.reset(seed=0)
+    ref = env.unwrapped.reference
+    obs, _ = env.reset(options={"state": [ref[0, 0], ref[0, 1], 0.0, 0.0]})
+    worst = 0.0
+    for _ in range(1200):
+        obs, r, term, trunc, info = env.step(np.zeros(2, np.float32))
+        worst = max(worst, abs(obs[ob.REF_PSI]), abs(obs[ob.REF_DPSI]))
+        assert info["rewards"]["time"] == 0.0 and not term
+    assert worst < 1e-6
+
+
+def test_reference_is_the_equilibrium_in_a_circular_orbit_and_a_flagged_fallback_past_the_fold():
+    p = LibrationParams(K=0.9, e=0.0, B_fp=0.3)
+    ref = reference_motion(p)
+    assert ref.kind == "equilibrium_circular"
+    env = gym.make("LibrationCircular-v0", B_fp=0.3, K=0.9)
+    obs, info = env.reset(seed=0)
+    assert info["reference"] == "equilibrium_circular"
+    assert obs[ob.REF_PSI] == pytest.approx(obs[ob.DEV_PSI], abs=1e-7)
+    # std-40: K = 0.52, e = 0.094 lies past the fold of the forced libration's branch
+    std40 = [s for s in load_scenarios("standard") if s.name.startswith("std-40")][0]
+    fb = reference_motion(std40.params())
+    assert fb.kind == "equilibrium" and not fb.exists
+    env = gym.make("Libration-v0")
+    _, info = env.reset(seed=0, options={"params": std40.params()})
+    assert info["reference"] == "equilibrium"
+    assert env.step(np.zeros(2, np.float32))[4]["reference"] == "equilibrium"
+
+
+# -- bounded reward ------------------------------------------------------------------------------
+
+def test_reward_is_bounded_over_2000_random_episodes_in_the_vector_env():
+    env = LibrationVectorEnv(2000, randomize=True, disturbance=2.0)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    done = np.zeros(2000, dtype=bool)
+    worst, tumbles = 0.0, 0
+    for _ in range(600):
+        _, r, term, trunc, info = env.step(rng.uniform(-1, 1, (2000, 2)))
+        live = ~done
+        assert np.all(np.isfinite(r))
+        worst = min(worst, float(r[live].min()))
+        tumbles += int(term[live].sum())
+        for comp in info["rewards"].values():
+            assert np.all(np.isfinite(comp))
+        done |= term | trunc
+    assert tumbles > 100  # the test reaches the tumbling interval, where the old reward blew up
+    assert worst >= -(PENALTY + 1.0)
+
+
+def test_reward_is_bounded_over_2000_random_episodes_in_the_single_env():
+    env = gym.make("Libration-v0", randomize=True, disturbance=2.0)
+    env.action_space.seed(0)
+    worst, tumbles = 0.0, 0
+    obs, _ = env.reset(seed=0)
+    for _ in range(2000):
+        env.reset()
+        while True:
+            obs, r, term, trunc, info = env.step(env.action_space.sample())
+            assert math.isfinite(r) and env.observation_space.contains(obs)
+            worst = min(worst, r)
+            if term or trunc:
+                tumbles += term
+                break
+    assert tumbles > 100
+    assert worst >= -(PENALTY + 1.0)
+
+
+def test_legacy_reward_is_kept_and_bounded_on_a_blow_up():
+    env = gym.make("Libration-v0", reward="legacy")
+    env.reset(seed=0, options={"state": [1.5, 19.0, 1.5, 19.0]})
+    _, r, term, _, info = env.step(np.ones(2, np.float32))
+    assert set(info["rewards"]) == {"state", "action", "tumble"}
+    assert term and math.isfinite(r) and r >= -(PENALTY + 1.0)
+    with pytest.raises(ValueError, match="reward must be one of"):
+        gym.make("Libration-v0", reward="dense")
+
+
+def test_time_term_counts_the_intervals_outside_the_band():
+    """Undiscounted, the time term is minus the time spent unsettled [orbits]; with
+    ``shaping_gamma = 1`` the shaping sums to ``Φ(s_T) − Φ(s_0)``."""
+    env = gym.make("LibrationCircular-v0", max_episode_steps=1200)
+    env.reset(seed=3)
+    law = gym_libration.PDController(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0)
+    obs, _ = env.reset(seed=3)
+    time_sum, shaping_sum, first_in, outside = 0.0, 0.0, None, 0
+    d0 = math.dist(obs[[ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI]], [0, 0, 0, 0])
+    for k in range(1200):
+        obs, r, term, trunc, info = env.step(law.predict(obs)[0])
+        time_sum += info["rewards"]["time"]
+        shaping_sum += info["rewards"]["shaping"]
+        inside = info["rewards"]["time"] == 0.0
+        outside += not inside
+        if inside and first_in is None:
+            first_in = k
+    assert first_in is not None and time_sum == pytest.approx(-outside / 120)
+    d_end = math.dist(obs[[ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI]], [0, 0, 0, 0])
+    assert shaping_sum == pytest.approx(-0.2 * d_end + 0.2 * min(d0, 2.5), abs=1e-5)
+
+
+# -- alignment with the damping metric ------------------------------------------------------------
+
+CLASSICAL = ("none", "paper-proportional", "tuned-proportional", "tuned-pd", "tuned-tracking-pd")
+
+
+def test_return_ranks_the_classical_policies_as_the_damping_time_does():
+    """On the validation suite the mean return orders the policies as the mean damping time
+    capped at the horizon does, and per-scenario returns and times correlate (Spearman)."""
+    returns, times, mean_ret, mean_time = [], [], [], []
+    for spec in CLASSICAL:
+        res = evaluate(spec, "validation")
+        r = np.array([s["return"] for s in res["scenarios"]])
+        t = np.array([s["damping_time_orbits"] if s["damping_time_orbits"] is not None
+                      else sc.orbits for s, sc in zip(res["scenarios"],
+                                                     load_scenarios("validation"))])
+        returns.append(r)
+        times.append(t)
+        mean_ret.append(r.mean())
+        mean_time.append(t.mean())
+    assert list(np.argsort(-np.array(mean_ret))) == list(np.argsort(np.array(mean_time)))
+    rho = spearmanr(np.concatenate(returns), np.concatenate(times)).statistic
+    assert rho <= -0.8
