@@ -59,17 +59,6 @@ def _solve(index: int, entry: dict[str, Any], hold: str) -> dict[str, Any]:
             "source": res.source}
 
 
-def _check_out(path: str) -> None:
-    """The output file's directory must exist and be writable (checked before any solve)."""
-    if os.path.isdir(path):
-        raise ValueError(f"--out {path!r} is a directory; give a file name")
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise ValueError(f"--out {path!r}: directory {parent!r} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"--out {path!r}: directory {parent!r} is not writable")
-
-
 def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
             backend: str = "process", progress: bool = True) -> list[dict[str, Any]]:
     """Solve every scenario (cached); the per-scenario records of :func:`_solve` in order."""
@@ -81,9 +70,12 @@ def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
     out: list[dict[str, Any] | None] = [None] * len(jobs)
     bar = None
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(jobs), desc="bounds", unit="scenario", file=sys.stderr)
+        try:
+            from tqdm import tqdm
+        except ImportError:  # tqdm comes with the optimal extra
+            tqdm = None
+        if tqdm is not None:
+            bar = tqdm(total=len(jobs), desc="bounds", unit="scenario", file=sys.stderr)
     counts: Counter[str] = Counter()
 
     def done(rec: dict[str, Any]) -> None:
@@ -132,9 +124,10 @@ def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
 
 def run(args: argparse.Namespace) -> int:
     from gym_libration.bounds import bounds_json
+    from gym_libration.cli import output_file
 
     scenarios = load_scenarios(args.scenarios)
-    _check_out(args.out)
+    out = output_file(args.out, "--out")  # checked before any solve
     t0 = time.perf_counter()
     try:
         recs = compute(scenarios, args.hold, args.workers, args.backend, not args.no_progress)
@@ -143,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
               "same command again to resume", file=sys.stderr)
         return 130
     bounds = {scenarios[r["index"]].name: r["bound"] for r in recs}
-    with open(args.out, "w") as fh:
+    with open(out, "w") as fh:
         fh.write(bounds_json(bounds))
     counts = Counter(r["status"] for r in recs)
     cached = sum(r["cached"] for r in recs)
@@ -153,5 +146,5 @@ def run(args: argparse.Namespace) -> int:
     extra = "".join(f", {v} from the {k} sequence" for k, v in sorted(by_policy.items()))
     print(f"{args.scenarios}: {len(recs)} scenarios: {status} ({cached} from the cache{extra}); "
           f"{time.perf_counter() - t0:.1f} s")
-    print(f"wrote {args.out}")
+    print(f"wrote {out}")
     return 0

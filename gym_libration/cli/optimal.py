@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from gym_libration.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
@@ -43,9 +42,11 @@ def run(args: argparse.Namespace) -> int:
     sc = scenarios[args.index]
     bar = None
     kw = {}
-    if not args.no_progress:
+    try:
         from tqdm import tqdm
-
+    except ImportError:  # tqdm comes with the optimal extra: no progress line without it
+        tqdm = None
+    if not args.no_progress and tqdm is not None:
         bar = tqdm(total=None, desc=f"optimal {sc.name}", unit="search", file=sys.stderr,
                    leave=False)
 
@@ -71,7 +72,9 @@ def run(args: argparse.Namespace) -> int:
     if args.deflections:
         out["deflections"] = res.deflections.tolist()
     if args.json:
-        print(json.dumps(out))
+        from gym_libration.cli import dumps_json
+
+        print(dumps_json(out))
         return 0
     fmt = lambda v: "inf" if v is None else f"{v:.4f}"
     print(f"{sc.name}: {res.status} ({res.message}){' [from the cache]' if res.cached else ''}")
