@@ -31,10 +31,13 @@ def _register_envs() -> None:
     from .envs import defaults
 
     steps = defaults.EPISODE_ORBITS * round(360.0 / defaults.STEP_DEG)
-    for env_id, kwargs in (("Libration-v0", {}), ("LibrationCircular-v0", {"e": 0.0})):
+    envs = (("Libration-v0", {}, "libration:LibrationEnv", "vector:LibrationVectorEnv"),
+            ("LibrationCircular-v0", {"e": 0.0}, "circular:LibrationCircularEnv",
+             "circular:LibrationCircularVectorEnv"))  # e != 0 is an error there
+    for env_id, kwargs, single, vector in envs:
         if env_id not in registry:
-            register(id=env_id, entry_point="gym_libration.envs.libration:LibrationEnv",
-                     vector_entry_point="gym_libration.envs.vector:LibrationVectorEnv",
+            register(id=env_id, entry_point=f"gym_libration.envs.{single}",
+                     vector_entry_point=f"gym_libration.envs.{vector}",
                      max_episode_steps=steps, kwargs=kwargs)
 
 

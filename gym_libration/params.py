@@ -10,6 +10,7 @@ Symbols follow Modi & Shrivastava; every torque is normalised by ``I θ̇²`` [-
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -37,6 +38,9 @@ def _check(name: str, value: Any, lo: float, hi: float, lo_open: bool, hi_open: 
     lb = "(" if lo_open else "["
     rb = ")" if hi_open else "]"
     allowed = f"{lb}{lo:g}, {hi:g}{rb}"
+    # numbers only: a string such as "0.5" is refused, as in the scenario files
+    if isinstance(value, (str, bytes)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number in {allowed}, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

@@ -9,6 +9,7 @@ with ``seed + i`` equals a single env seeded with ``seed + i``, as in ``SyncVect
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -65,7 +66,8 @@ def observation_space() -> spaces.Box:
 
 def _real(name: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
     allowed = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-    if isinstance(v, bool):
+    # numbers only (not "0.5"): the rule of LibrationParams and of the scenario files
+    if isinstance(v, (bool, str, bytes)) or not isinstance(v, numbers.Real):
         raise ValueError(f"{name} must be a number in {allowed}, got {v!r}")
     try:
         x = float(v)
@@ -94,7 +96,9 @@ def _ranges(randomize: bool | Mapping[str, Any]) -> dict[str, tuple[float, float
         except (TypeError, ValueError):
             raise ValueError(f"randomize[{k!r}] must be a pair (low, high), got {v!r}") from None
         lo = _real(f"randomize[{k!r}] low", lo, lo_max, hi_max, lo_open=(k == "K"))
-        hi = _real(f"randomize[{k!r}] high", hi, lo, hi_max)
+        hi = _real(f"randomize[{k!r}] high", hi, lo_max, hi_max)
+        if hi < lo:
+            raise ValueError(f"randomize[{k!r}]: low={lo!r} must be <= high={hi!r}")
         out[k] = (lo, hi)
     return out
 
@@ -188,6 +192,9 @@ class EnvConfig:
         fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
         replaces the configured parameters (a vector env member's own set).
         """
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"reset options must be a dict with keys {list(RESET_OPTIONS)}, "
+                             f"got {type(options).__name__}")
         options = {k: v for k, v in (options or {}).items() if v is not None}
         unknown = sorted(set(options) - set(RESET_OPTIONS))
         if unknown:

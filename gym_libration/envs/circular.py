@@ -1,0 +1,53 @@
+"""``LibrationCircular-v0``: the libration environments with the orbit held circular.
+
+``e`` may only be 0 (a keyword ``e != 0`` is an error, not an elliptic "circular" env),
+``randomize=True`` draws K and B_fp only, and a randomization range or a member's parameter
+set with ``e`` is refused.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Mapping
+from typing import Any
+
+from . import defaults as D
+from .libration import LibrationEnv
+from .vector import LibrationVectorEnv
+
+ENV_ID = "LibrationCircular-v0"
+
+
+def circular_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The environment keywords with ``e = 0`` enforced (ValueError naming the field)."""
+    kw = dict(kwargs)
+    e = kw.pop("e", 0.0)
+    if isinstance(e, bool) or not isinstance(e, numbers.Real) or float(e) != 0.0:
+        raise ValueError(f"{ENV_ID} is the circular orbit: e must be 0, got e={e!r} (use "
+                         f"Libration-v0 for an elliptic orbit)")
+    r = kw.get("randomize", False)
+    if r is True:
+        kw["randomize"] = {k: v for k, v in D.RANDOMIZE_RANGES.items() if k != "e"}
+    elif isinstance(r, Mapping) and "e" in r:
+        raise ValueError(f"{ENV_ID} is the circular orbit: randomize may not draw 'e' (use "
+                         f"Libration-v0 to randomize the eccentricity)")
+    for q in kw.get("params") or ():
+        if getattr(q, "e", 0.0) != 0.0:
+            raise ValueError(f"{ENV_ID} is the circular orbit: params[...].e must be 0, got "
+                             f"e={q.e!r} (use Libration-v0 for an elliptic orbit)")
+    kw["e"] = 0.0
+    return kw
+
+
+class LibrationCircularEnv(LibrationEnv):
+    """:class:`~gym_libration.envs.libration.LibrationEnv` with ``e = 0`` (see the module)."""
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        super().__init__(render_mode=render_mode, **circular_kwargs(kwargs))
+
+
+class LibrationCircularVectorEnv(LibrationVectorEnv):
+    """:class:`~gym_libration.envs.vector.LibrationVectorEnv` with ``e = 0``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
+        super().__init__(num_envs, **circular_kwargs(kwargs))
