@@ -108,3 +108,16 @@ def test_bounds_file_round_trip_and_cli_errors(tmp_path, capsys):
     assert main(["evaluate", "--policy", "none", "--scenarios", str(sc),
                  "--bounds", str(tmp_path / "missing.json")]) == 2
     assert "not found" in capsys.readouterr().err
+
+
+def test_demo_table_shows_both_figures():
+    from gym_libration.comparison import compare, table
+
+    result, _ = compare({"tuned-pd": "tuned-pd", "none": "none"}, TWO, bounds={"easy": 0.1})
+    agg = result["policies"]["tuned-pd"]["aggregate"]
+    assert agg["n_bounds"] == 1 and 0 < agg["optimality_score"] <= 1
+    assert result["policies"]["none"]["aggregate"]["optimality_score"] == 0.0
+    text = table(result)
+    assert "optimality" in text and "capped mean" in text
+    assert f"{agg['optimality_score']:.3f}" in text
+    assert f"{agg['mean_damping_time_capped_orbits']:.3f}" in text

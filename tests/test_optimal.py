@@ -170,6 +170,11 @@ def test_cli_bounds_matches_optimal_on_each_scenario(tmp_path, monkeypatch, caps
                      "--no-cache", "--no-progress"]) == 0
         one = json.loads(capsys.readouterr().out)
         assert one["replayed_damping_time_orbits"] == pytest.approx(bounds[name])
+    # without --bounds, a scenario file takes its bounds from the cache
+    assert main(["evaluate", "--policy", "tuned-pd", "--scenarios", str(f), "--json"]) == 0
+    ev = json.loads(capsys.readouterr().out)
+    assert [r["bound_orbits"] for r in ev["scenarios"]] == pytest.approx(list(bounds.values()))
+    assert ev["summary"]["n_bounds"] == 2 and 0 < ev["summary"]["optimality_score"] <= 1
     # a rerun resumes from the cache; a bad output path fails before any solve
     assert main(["bounds", "--scenarios", str(f), "--out", str(out), "--no-progress"]) == 0
     assert "2 from the cache" in capsys.readouterr().out
