@@ -355,8 +355,9 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
         Python callable ``f(theta, state, params) -> (a1, a2)`` returning deflections (slow path).
     :param theta0: initial true anomaly [rad] (scalar or one per member).
     :param step_deg: step [deg of true anomaly]; default 3°, the paper's step.
-    :param method: ``"rk4"``, ``"abm4"`` (the paper's predictor–corrector) or ``"dop853"``
-        (scipy reference, adaptive inside each step, not for hot paths).
+    :param method: ``"rk4"``, ``"abm4"`` (the paper's predictor–corrector; compiled laws only,
+        a callable controller with ``"abm4"`` is a ValueError) or ``"dop853"`` (scipy
+        reference, adaptive inside each step, not for hot paths).
     :param store_history: keep the full history (batch runs may skip it).
     """
     if method not in METHODS:
@@ -388,6 +389,11 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     out.x0 = X0
     laws = (NoControl, Proportional, PD, FixedDeflection)
     if callable(controller) and not isinstance(controller, laws):
+        if method == "abm4":  # the multistep history lives in the compiled loop only
+            raise ValueError("method='abm4' is not available with a Python callable controller "
+                             "(it is sampled step by step through RK4); use method='rk4' or "
+                             "'dop853', or a compiled law (Proportional, PD, FixedDeflection) "
+                             "for abm4")
         _run_callable(th0, X0, P, plist, h, nsteps, controller, method, rtol, atol, out)
     else:
         C = np.ascontiguousarray(np.tile(_law_array(controller), (n, 1)))

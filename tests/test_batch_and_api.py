@@ -108,3 +108,15 @@ def test_gain_validation():
         Proportional(-1.0, 1.0)
     with pytest.raises(ValueError, match="kd2=nan"):
         PD(1, 1, 1, float("nan"))
+
+
+def test_abm4_with_a_python_callable_is_refused_not_run_as_rk4():
+    import gym_libration as gl
+
+    def law(theta, x, p):
+        return (0.0, 0.0)
+
+    with pytest.raises(ValueError, match="method='abm4' is not available with a Python callable"):
+        gl.simulate(gl.LibrationParams(), [0.1, 0.0, 0.0, 0.0], 1, controller=law, method="abm4")
+    tr = gl.simulate(gl.LibrationParams(), [0.1, 0.0, 0.0, 0.0], 1, controller=law, method="rk4")
+    assert tr.method == "rk4"
