@@ -9,6 +9,10 @@
 * right bottom: roll: the local vertical (grey) and the axis at φ (orange), with the roll flap
   deflection ``a_2`` as a bar underneath (bars run from the centre, full width = ±1).
 
+Every panel is labelled in a built-in 3×5 pixel font: ``ORBIT`` (orbits since θ = 0 and θ
+in degrees) on the left, ``PITCH PSI`` and ``ROLL PHI`` [rad] over the right panels, and the
+flap bars ``A1`` and ``A2`` with their deflections.
+
 It is cheap (a few small array operations per primitive), so ``RecordVideo`` can use it.
 """
 
@@ -69,6 +73,41 @@ def _bar(img: np.ndarray, cx: float, cy: float, half: float, a: float,
         _segment(img, cx, cy, cx + a * half, cy, color, 8.0)
 
 
+#: A 3×5 pixel font (rows top to bottom, ``#`` lit) for the labels.
+_FONT = {
+    "A": ("###", "#.#", "###", "#.#", "#.#"), "B": ("##.", "#.#", "##.", "#.#", "##."),
+    "C": ("###", "#..", "#..", "#..", "###"), "D": ("##.", "#.#", "#.#", "#.#", "##."),
+    "E": ("###", "#..", "##.", "#..", "###"), "G": ("###", "#..", "#.#", "#.#", "###"),
+    "H": ("#.#", "#.#", "###", "#.#", "#.#"), "I": ("###", ".#.", ".#.", ".#.", "###"),
+    "L": ("#..", "#..", "#..", "#..", "###"), "O": ("###", "#.#", "#.#", "#.#", "###"),
+    "P": ("###", "#.#", "###", "#..", "#.."), "R": ("##.", "#.#", "##.", "#.#", "#.#"),
+    "S": ("###", "#..", "###", "..#", "###"), "T": ("###", ".#.", ".#.", ".#.", ".#."),
+    "0": ("###", "#.#", "#.#", "#.#", "###"), "1": (".#.", "##.", ".#.", ".#.", "###"),
+    "2": ("###", "..#", "###", "#..", "###"), "3": ("###", "..#", "###", "..#", "###"),
+    "4": ("#.#", "#.#", "###", "..#", "..#"), "5": ("###", "#..", "###", "..#", "###"),
+    "6": ("###", "#..", "###", "#.#", "###"), "7": ("###", "..#", "..#", "..#", "..#"),
+    "8": ("###", "#.#", "###", "#.#", "###"), "9": ("###", "#.#", "###", "..#", "###"),
+    ".": ("...", "...", "...", "...", ".#."), "-": ("...", "...", "###", "...", "..."),
+    "+": ("...", ".#.", "###", ".#.", "..."), "=": ("...", "###", "...", "###", "..."),
+    " ": ("...", "...", "...", "...", "..."),
+}
+_GLYPHS = {ch: np.array([[c == "#" for c in row] for row in rows]) for ch, rows in _FONT.items()}
+TEXT = (20, 20, 20)
+
+
+def _text(img: np.ndarray, x: float, y: float, text: str, color: tuple[int, int, int] = TEXT,
+          scale: int = 2) -> None:
+    """Write ``text`` (the characters of :data:`_FONT`) with its top-left corner at (x, y)."""
+    h, w = img.shape[:2]
+    for k, ch in enumerate(text.upper()):
+        g = np.kron(_GLYPHS.get(ch, _GLYPHS[" "]), np.ones((scale, scale), dtype=bool))
+        i0, j0 = int(y), int(x) + k * 4 * scale
+        i1, j1 = min(i0 + g.shape[0], h), min(j0 + g.shape[1], w)
+        if i0 < 0 or j0 < 0 or i0 >= i1 or j0 >= j1:
+            continue
+        img[i0:i1, j0:j1][g[:i1 - i0, :j1 - j0]] = color
+
+
 def render_frame(theta: float, state: np.ndarray, params: LibrationParams, psi_e: float,
                  action: np.ndarray | None = None, height: int = 400,
                  width: int = 600) -> np.ndarray:
@@ -94,6 +133,8 @@ def render_frame(theta: float, state: np.ndarray, params: LibrationParams, psi_e
     _segment(img, sx - rod * math.cos(ang), sy + rod * math.sin(ang),
              sx + rod * math.cos(ang), sy - rod * math.sin(ang), PITCH, 3.0)
     _disc(img, sx, sy, 6.0, SAT)
+    _text(img, 8, 8, f"ORBIT {theta / (2 * math.pi):.2f}")
+    _text(img, 8, 22, f"THETA {math.degrees(theta) % 360:.0f} DEG")
 
     # Right: pitch (top) and roll (bottom), axis against the local vertical (up).
     cx = 0.75 * width
@@ -109,6 +150,10 @@ def render_frame(theta: float, state: np.ndarray, params: LibrationParams, psi_e
         _segment(img, cx - dx, cy + dy, cx + dx, cy - dy, color, 5.0)
         _disc(img, cx, cy, 5.0, SAT)
         _bar(img, cx, cy + 1.45 * length, half, a, color)
+        top = 0.5 * row * height + 6
+        _text(img, 0.5 * width + 8, top, f"{'PITCH PSI' if row == 0 else 'ROLL PHI'} "
+                                         f"{angle:+.3f}", color)
+        _text(img, 0.5 * width + 8, cy + 1.45 * length - 14, f"A{row + 1} {a:+.2f}", color)
     return img
 
 

@@ -24,14 +24,6 @@ from gym_libration.params import LibrationParams
 CASES = [("Libration-v0", {}), ("LibrationCircular-v0", {}), ("Libration-v0", {"randomize": True})]
 
 
-def _has_pygame() -> bool:
-    try:
-        import pygame  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 @pytest.mark.parametrize("env_id, kwargs", CASES)
 def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id, kwargs, monkeypatch):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
@@ -40,9 +32,10 @@ def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id, kwargs, monkey
     monkeypatch.setenv("SDL_AUDIODRIVER", "dummy")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # any warning fails the test
-        check_env(gym.make(env_id, **kwargs).unwrapped, skip_render_check=not _has_pygame())
-        check_env(gym.make(env_id, render_mode="rgb_array", **kwargs).unwrapped,
-                  skip_render_check=not _has_pygame())
+        # the plain check (every declared render mode, human included): pygame-ce is a
+        # regular dependency, so nothing is skipped
+        check_env(gym.make(env_id, **kwargs).unwrapped)
+        check_env(gym.make(env_id, render_mode="rgb_array", **kwargs).unwrapped)
         sb3_check_env(gym.make(env_id, **kwargs).unwrapped, warn=True)
 
 
@@ -260,5 +253,21 @@ def test_rgb_array_frames_show_the_state_and_human_needs_pygame(monkeypatch):
     assert (f0 != f1).any(axis=2)[:, 300:].sum() > 500  # pitch/roll panels and flap bars moved
     monkeypatch.setitem(sys.modules, "pygame", None)
     human = LibrationEnv(render_mode="human")
-    with pytest.raises(gym.error.DependencyNotInstalled, match="pygame"):
+    with pytest.raises(gym.error.DependencyNotInstalled, match="run `pip install pygame-ce`"):
         human.reset(seed=0)
+
+
+def test_rgb_array_frame_labels_its_panels():
+    from gym_libration.render import _GLYPHS, PITCH, ROLL, TEXT, _text, render_frame
+
+    p = gym_libration.LibrationParams(K=0.9, e=0.05)
+    f = render_frame(1.0, np.array([0.3, 0.0, -0.2, 0.0]), p, 0.01, np.array([0.5, -0.5]))
+    is_ = lambda region, c: (region == np.array(c, np.uint8)).all(axis=2).sum()
+    assert is_(f[5:40, :200], TEXT) > 50  # ORBIT / THETA at the top left
+    assert is_(f[4:20, 300:], PITCH) > 50 and is_(f[204:220, 300:], ROLL) > 50  # panel titles
+    g = render_frame(1.0, np.array([0.3, 0.0, -0.2, 0.0]), p, 0.01, np.array([-0.5, -0.5]))
+    assert (f[:200, 300:] != g[:200, 300:]).any()  # the A1 label and bar follow the deflection
+    img = np.zeros((12, 40, 3), np.uint8)
+    _text(img, 0, 0, "A1", (255, 255, 255))
+    lit = (img == 255).all(axis=2)
+    np.testing.assert_array_equal(lit[:10, :6], np.kron(_GLYPHS["A"], np.ones((2, 2), bool)))

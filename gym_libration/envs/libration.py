@@ -134,8 +134,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     ``render_mode="rgb_array"`` returns a ``uint8`` 400×600×3 frame drawn in plain numpy
     (:mod:`gym_libration.render`: the orbit with the satellite, its axis against the local
     vertical in pitch and in roll, the flap deflections). ``render_mode="human"`` shows the
-    same frame in a pygame-ce window (``pip install "gym-libration[render]"``, imported
-    lazily, ``DependencyNotInstalled`` otherwise) and pumps its events; without a display it
+    same frame in a pygame-ce window (a dependency; imported lazily,
+    ``DependencyNotInstalled`` when it is missing) and pumps its events; without a display it
     draws off-screen (SDL's dummy driver).
 
     ## Version History
@@ -254,8 +254,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             import pygame
         except ImportError as exc:
             raise DependencyNotInstalled(
-                'pygame is not installed; run `pip install "gym-libration[render]"` '
-                "(pygame-ce)") from exc
+                "render_mode='human' needs pygame-ce, a dependency of gym-libration that is "
+                "missing here; run `pip install pygame-ce` (or reinstall: `pip install -e .` "
+                "in the repository)") from exc
         if self._window is None:
             if not _has_display():  # headless: draw into SDL's off-screen driver
                 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
