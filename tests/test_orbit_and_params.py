@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gym_libration import LibrationParams
-from gym_libration.dynamics import equilibrium_pitch, equilibrium_pitch_printed
+from gym_libration.dynamics import derivatives, equilibrium_pitch, equilibrium_pitch_printed
 from gym_libration.orbit import b_fe, tau_max
 from gym_libration.params import (
     EARTH_RADIUS_KM,
@@ -57,11 +57,23 @@ def test_aerodynamic_torque_small_away_from_perigee():
 
 
 def test_printed_equilibrium_equals_exact_root_in_circular_orbit():
+    # The printed Eq. 23 is the root of Eq. 21 when e = 0: check the residual of the equations
+    # of motion (the compiled right-hand side, not the formula itself) at the equilibrium.
     for K, B in [(1.0, 0.1), (0.5, 0.5), (0.25, 1.0)]:
-        p = LibrationParams(K=K, e=0.0, B_fp=B).as_array()
+        params = LibrationParams(K=K, e=0.0, B_fp=B)
+        p = params.as_array()
         for th in (0.0, 1.0, -2.0):
-            assert equilibrium_pitch(th, p) == pytest.approx(equilibrium_pitch_printed(th, p),
-                                                             abs=1e-15)
+            psi = equilibrium_pitch_printed(th, p)
+            assert abs(psi) > 1e-3  # the drag moves it: a zero angle would not be a root
+            dpsi, ddpsi, dphi, ddphi = derivatives(th, psi, 0.0, 0.0, 0.0, p, 0.0, 0.0)
+            assert abs(ddpsi) < 1e-14 and dpsi == 0.0 and dphi == 0.0 and ddphi == 0.0
+            # Eq. 21 at rest, written out: 3K sinψ cosψ + B_f cosψ (cosψ + C1 sinψ) = 0
+            res = (3 * K * math.sin(psi) * math.cos(psi)
+                   + B * math.cos(psi) * (math.cos(psi) + params.C1 * math.sin(psi)))
+            assert abs(res) < 1e-14
+            assert equilibrium_pitch(th, p) == pytest.approx(psi, abs=1e-15)
+            off = derivatives(th, psi + 1e-3, 0.0, 0.0, 0.0, p, 0.0, 0.0)[1]
+            assert abs(off) > 1e-4  # the residual check can fail: a wrong angle is visible
 
 
 def test_exact_equilibrium_is_the_quasi_static_root():
