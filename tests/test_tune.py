@@ -31,11 +31,23 @@ def test_tiny_grid_beats_untuned_proportional_gain(scenarios: list[Scenario]) ->
     assert res.evaluations > 9  # the grid, then the optimizer
 
 
-def test_optimizer_never_worse_than_its_grid(scenarios: list[Scenario]) -> None:
-    grid_only = tb.tune_pd(scenarios, kp_grid=(1.0,), kd_grid=(2.0, 6.0), maxiter=0)
-    refined = tb.tune_pd(scenarios, kp_grid=(1.0,), kd_grid=(2.0, 6.0), maxiter=10)
-    assert refined.median_damping_time <= grid_only.median_damping_time
-    assert set(refined.gains) == {"kp1", "kd1", "kp2", "kd2"}
+@pytest.mark.slow
+def test_optimizer_moves_the_gains_off_a_poor_grid_point(scenarios: list[Scenario]) -> None:
+    # A one-point grid at the paper's gain (1, 1), which is not optimal on these scenarios:
+    # the optimizer must move the gains and lower the objective (it cannot just return the
+    # grid point from its cache).
+    grid_only = tb.tune_proportional(scenarios, grid=(1.0,), maxiter=0)
+    refined = tb.tune_proportional(scenarios, grid=(1.0,), maxiter=15)
+    assert grid_only.gains == {"mu1": 1.0, "mu2": 1.0} and grid_only.evaluations == 1
+    assert refined.evaluations > 10
+    assert max(abs(np.log(g)) for g in refined.gains.values()) > 0.5  # moved, by > 65 %
+    assert refined.median_damping_time < grid_only.median_damping_time - 0.5
+    horizon = np.array([s.orbits for s in scenarios], dtype=float)
+    obj = [tb.objective(tb.damping_times([Proportional(**r.gains).as_array()], scenarios)[0][0],
+                        horizon) for r in (grid_only, refined)]
+    assert obj[1] < obj[0] - 0.5
+    pd = tb.tune_pd(scenarios, kp_grid=(1.0,), kd_grid=(2.0,), maxiter=0)
+    assert set(pd.gains) == {"kp1", "kd1", "kp2", "kd2"}
 
 
 def test_tumble_counts_as_infinite_damping_time() -> None:
