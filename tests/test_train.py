@@ -79,7 +79,7 @@ def test_resume_continues_from_a_checkpoint(tmp_path: Path) -> None:
     assert PPO.load(out / "final" / "model.zip", device="cpu").num_timesteps >= 1024
 
 
-def test_residual_wrapper_applies_base_plus_gated_correction() -> None:
+def test_residual_wrapper_with_a_zero_correction_is_the_base_law() -> None:
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
     gains = tuned_gains("tuned-pd")
@@ -171,3 +171,44 @@ def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -
     cfg_file.write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match="observation layout"):
         load_agent(tmp_path / "ppo")
+
+
+def test_residual_gate_scales_the_correction_near_the_equilibrium() -> None:
+    from gym_libration import observation as ob
+    from gym_libration.residual import compose, gate
+
+    obs = np.zeros((4, ob.OBS_DIM))
+    obs[0, [ob.DEV_PSI, ob.DPSI]] = 0.03, 0.04  # |x| = 0.05: half the gate radius
+    obs[1, [ob.PHI, ob.DPHI]] = 0.3, 0.4  # |x| = 0.5: outside it
+    obs[3, ob.K] = 5.0  # entries outside (dev_psi, dpsi, phi, dphi) do not count
+    np.testing.assert_allclose(gate(obs, 0.1)[:, 0], [0.5, 1.0, 0.0, 0.0])
+    np.testing.assert_allclose(gate(obs, 0.0)[:, 0], 1.0)  # no gate
+    assert gate(obs[0], 0.1).shape == (1,)
+    a = compose(np.zeros((4, 2)), np.full((4, 2), 0.8), 0.5, gate(obs, 0.1))
+    np.testing.assert_allclose(a, [[0.2, 0.2], [0.4, 0.4], [0, 0], [0, 0]], atol=1e-7)
+
+
+def test_residual_wrapper_gates_a_nonzero_correction() -> None:
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+    from gym_libration.residual import compose, gate
+
+    gains = tuned_gains("tuned-pd")
+    base = base_controller("tuned-pd", gains)
+    kw = {"disturbance": 0.03}  # starts inside the gate radius 0.1: the gate is below 1
+    venv = ResidualActionVecEnv(LibrationSB3VecEnv(2, **kw), base, 0.5, 0.1)
+    venv.seed(3)
+    obs = venv.reset()
+    g = gate(obs, 0.1)
+    assert np.all(g < 0.9)
+    corr = np.array([[1.0, -1.0], [-0.6, 0.4]], np.float32)
+    venv.step_async(corr)
+    got = venv.step_wait()[0]
+    outs = {}
+    for name, w in (("gated", g), ("ungated", 1.0)):
+        ref = LibrationSB3VecEnv(2, **kw)
+        ref.seed(3)
+        ref_obs = ref.reset()
+        ref.step_async(compose(base.predict(ref_obs)[0], corr, 0.5, w))
+        outs[name] = ref.step_wait()[0]
+    np.testing.assert_allclose(got, outs["gated"], rtol=1e-6, atol=1e-6)
+    assert np.abs(got - outs["ungated"]).max() > 1e-4  # the gate changed the action
