@@ -164,8 +164,10 @@ def damped_responses(orbits: float = 8.0, step_deg: float = 3.0) -> dict[str, An
         "undamped_does_not_settle": math.isinf(circ[0]["damping_time"]),
         "time_index_about_one_orbit": min(times) <= 1.0,
         "time_index_unaffected_by_K_Bf": (max(base) - min(base)) <= 0.5,
-        "final_state_is_equilibrium": all(r["residual_psi"] < 0.02 and r["residual_phi"] < 0.02
-                                          for r in damped if math.isfinite(r["damping_time"])),
+        # not vacuous: at least one damped response must settle for the statement to hold
+        "final_state_is_equilibrium": any(math.isfinite(t) for t in times) and all(
+            r["residual_psi"] < 0.02 and r["residual_phi"] < 0.02
+            for r in damped if math.isfinite(r["damping_time"])),
         "worst_case_within_three_orbits": max(worst) <= 3.0,
         "large_motion_within_two_orbits": max(worst) < 2.0,
         "elliptic_roll_damped_completely": all(r["residual_phi"] < 0.02 for r in ell_ok),

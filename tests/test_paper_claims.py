@@ -30,7 +30,7 @@ def test_fig6_parameter_changes_tumble_in_pitch_with_roll_bounded(fig6: dict, ca
 
 def test_fig6_aerodynamic_tumble_is_clockwise(fig6: dict) -> None:
     assert fig6["cases"]["B_f=1"]["tumble_sign"] == -1
-    assert all(fig6["agrees"].values())
+    assert fig6["cases"]["B_f=1"]["tumbled"] and not fig6["cases"]["K=1,e=0"]["tumbled"]
 
 
 def test_fig4_aero_torque_negligible_beyond_60deg_from_e_about_0066() -> None:
@@ -42,11 +42,27 @@ def test_fig4_aero_torque_negligible_beyond_60deg_from_e_about_0066() -> None:
 
 
 def test_fig9_fig10_damping_claims() -> None:
+    # The numbers themselves, not the ``agrees`` flags of claims.py (whose thresholds live
+    # there): each assertion below fails if the physics or the metric changes.
     r = damped_responses(orbits=6.0)
-    ag = r["agrees"]
-    assert ag["undamped_does_not_settle"] and ag["final_state_is_equilibrium"]
-    assert ag["worst_case_within_three_orbits"] and ag["large_motion_within_two_orbits"]
-    assert ag["elliptic_roll_damped_completely"] and ag["elliptic_limit_cycle_grows_with_e"]
+    circ, ell = r["circular"], r["elliptic"]
+    undamped, damped = circ[0], circ[1:]
+    assert undamped["mu"] == 0.0 and math.isinf(undamped["damping_time"])
+    assert undamped["residual_psi"] > 0.5  # the free libration keeps its amplitude
+    times = [c["damping_time"] for c in damped]
+    assert len(times) == 9 and all(math.isfinite(t) for t in times)  # every damped one settles
+    assert all(c["residual_psi"] < 1e-3 and c["residual_phi"] < 1e-3 for c in damped)
+    assert min(times) <= 1.0  # "as small as the orbital period" (mu = 2: 0.65)
+    base = [c["damping_time"] for c in damped if c["mu"] == 1.0 and c["dpsi0"] == 1.0]
+    assert len(base) == 4 and max(base) - min(base) < 0.1  # unaffected by K and B_f (1.23-1.32)
+    worst = [c["damping_time"] for c in damped if c["dpsi0"] == 2.0]
+    assert len(worst) == 3 and 1.5 < max(worst) < 2.0  # "less than two orbits" (1.70)
+    # Fig. 10: roll damped completely, a pitch limit cycle that grows with e
+    ok = [x for x in ell if not x["tumbled"]]
+    assert len(ok) == 5 and all(x["residual_phi"] < 1e-3 for x in ok)
+    cycle = [x["residual_psi"] for x in ell[:3]]
+    assert [x["e"] for x in ell[:3]] == [0.05, 0.1, 0.2]
+    assert 0.03 < cycle[0] < cycle[1] < cycle[2] < 0.25
     # Disagreement with the paper: in elliptic orbits the limit cycle takes longer than one
-    # orbit to settle to 0.02 rad with (tau_max)_p = 2 and mu = 1-2.
-    assert not ag["elliptic_time_index_below_one_orbit"]
+    # orbit to settle to 0.02 rad with (tau_max)_p = 2 and mu = 1-2 (2.7-7.6 orbits here).
+    assert min(x["damping_time"] for x in ok) > 2.0
