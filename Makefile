@@ -1,11 +1,12 @@
 # Two commands for a new user on a fresh machine:
 #   make demo   create .venv, install, evaluate the shipped agents against the baselines, write a figure
 #   make test   create .venv, install, run the test suite
+#   (make test-fast: the same without the slow training, optimizer and sweep tests)
 VENV ?= .venv
 PY := $(VENV)/bin/python
 EXTRAS ?= train,plots,dev,optimal,ray
 
-.PHONY: install demo test bench figures
+.PHONY: install demo test test-fast bench figures
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -22,6 +23,10 @@ demo: install
 
 test: install
 	$(PY) -m pytest
+
+# development loop: everything but the training, optimizer and sweep tests (CI runs `make test`)
+test-fast: install
+	$(PY) -m pytest -m "not slow"
 
 bench: install
 	$(PY) scripts/benchmark.py

@@ -58,6 +58,7 @@ def _bang_bang_min_time(omega: float, tau: float, x0: float, dx0: float) -> floa
     return best / omega
 
 
+@pytest.mark.slow
 def test_single_axis_linearised_matches_bang_bang_minimum_time():
     # Circular orbit, no atmosphere, planar, small motion: psi'' + 3K psi = u, |u| <= tau.
     K, tau, dpsi0 = 1.0, 0.02, 0.05
@@ -87,6 +88,7 @@ def suite_results(tmp_path_factory):
     return cache, chosen, [solve_scenario(s, "none", directory=cache) for s in chosen]
 
 
+@pytest.mark.slow
 def test_replayed_optimum_no_slower_than_tuned_pd(suite_results):
     _, scs, results = suite_results
     tuned = summarize(rollout("tuned-pd", scs), "tuned-pd")
@@ -98,6 +100,7 @@ def test_replayed_optimum_no_slower_than_tuned_pd(suite_results):
         assert abs(res.replayed_damping_time_orbits - res.damping_time_orbits) <= 1 / 120 + 1e-9
 
 
+@pytest.mark.slow
 def test_env_rollout_of_the_optimal_policy_reproduces_the_bound(suite_results):
     cache, scs, results = suite_results
     pol = OptimalPolicy(scenarios=scs, hold="none", directory=cache, progress=False)
@@ -135,6 +138,7 @@ def test_horizon_too_short_is_a_status():
     assert res.replayed_damping_time_orbits is None
 
 
+@pytest.mark.slow
 def test_cli_optimal_json_contract(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
     f = tmp_path / "one.json"
@@ -182,6 +186,7 @@ def test_cli_bounds_matches_optimal_on_each_scenario(tmp_path, monkeypatch, caps
     assert "does not exist" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_policy_that_settles_bounds_the_solve():
     # weak flaps, a 2-orbit horizon: the optimizer finds nothing within max_nfev=1, but the
     # tuned PD's own sequence settles; it becomes the (achievable) bound

@@ -40,6 +40,7 @@ def test_map_is_symmetric_in_dphi() -> None:
     np.testing.assert_allclose(m.ray_radius[1:], m.ray_radius[1:][::-1])
 
 
+@pytest.mark.slow
 def test_area_shrinks_with_eccentricity_for_K1() -> None:
     maps = sweep([LibrationParams(K=1.0, e=e) for e in (0.0, 0.05, 0.1)], backend="serial",
                  orbits=10, grid=(41, 21), n_rays=40)
@@ -63,6 +64,7 @@ def _masks(maps: list) -> list[np.ndarray]:
     return [m.mask for m in maps]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend,K2", [("process", 0.75), ("ray", 0.5)])
 def test_parallel_sweep_matches_serial(backend: str, K2: float) -> None:
     if backend == "ray":

@@ -65,6 +65,7 @@ def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, algo: str)
     assert all(math.isfinite(r["control_effort"]) for r in res["scenarios"])
 
 
+@pytest.mark.slow
 def test_resume_continues_from_a_checkpoint(tmp_path: Path) -> None:
     hp = _hp_file(tmp_path, "ppo")
     out = tmp_path / "run"

@@ -21,6 +21,7 @@ def scenarios() -> list[Scenario]:
     return tb.sample_scenarios(10, seed=3, orbits=6)
 
 
+@pytest.mark.slow
 def test_tiny_grid_beats_untuned_proportional_gain(scenarios: list[Scenario]) -> None:
     untuned = Proportional(0.25, 0.25).as_array()
     times, _ = tb.damping_times([untuned], scenarios)
@@ -75,6 +76,7 @@ def test_cli_bad_input_exits_2(capsys: pytest.CaptureFixture) -> None:
     assert "benchmark" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_writes_gains_file(tmp_path, scenarios, monkeypatch) -> None:
     monkeypatch.setattr(tb, "MU_GRID", (1.0, 3.0))
     monkeypatch.setattr(tb, "KP_GRID", (1.0,))
