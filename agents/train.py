@@ -23,9 +23,7 @@ the whole suite. Output directory::
 from __future__ import annotations
 
 import argparse
-import csv
 import json
-import math
 import platform
 import re
 import shutil
@@ -54,8 +52,6 @@ ENV_IDS = ("Libration-v0", "LibrationCircular-v0")
 #: Env member ``i`` of a run with seed ``S`` is seeded ``ENV_SEED_STRIDE · S + i``, so runs of
 #: consecutive seeds draw disjoint episode streams (``S + i`` would share all but one member).
 ENV_SEED_STRIDE = 1000
-#: Scenario suite the evaluation callback selects the best model on (never the standard suite).
-SELECTION_SUITE = "validation"
 
 
 def package_versions() -> dict[str, str]:
@@ -105,94 +101,6 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
     return venv
 
 
-def validation_summary(policy: Any, scenarios: Any) -> dict[str, Any]:
-    """The evaluation's summary of ``policy`` on ``scenarios`` (median damping time, ...)."""
-    from gym_libration.evaluation import evaluate
-
-    return evaluate(policy, scenarios)["summary"]
-
-
-def _selection_key(summary: dict[str, Any]) -> tuple[float, float]:
-    """Lower is better: (median damping time [orbits], −settled fraction); null is inf."""
-    med = summary.get("median_damping_time_orbits")
-    return (math.inf if med is None else float(med), -float(summary.get("settled_fraction", 0)))
-
-
-def _write_model_dir(folder: Path, model: Any, venv_norm: Any, meta: dict[str, dict]) -> None:
-    """Save ``model.zip`` (+ ``vecnormalize.pkl``) and the run's yml files into ``folder``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    model.save(folder / MODEL_FILE)
-    if venv_norm is not None:
-        venv_norm.save(str(folder / VECNORMALIZE_FILE))
-    for name, data in meta.items():
-        (folder / name).write_text(yaml.safe_dump(data, sort_keys=False))
-
-
-class _ValidationCallback:
-    """Factory of the SB3 callback (imported lazily so ``--help`` needs no torch)."""
-
-    @staticmethod
-    def build(out: Path, config: dict, meta: dict, eval_freq: int, t0: float) -> Any:
-        from stable_baselines3.common.callbacks import BaseCallback
-
-        from gym_libration.scenarios import load_scenarios
-
-        scenarios = load_scenarios(SELECTION_SUITE)
-
-        class ValidationCallback(BaseCallback):
-            """At the start and every ``eval_freq`` env steps: evaluate on the validation suite;
-            keep the best model trained for at least ``eval_freq`` steps."""
-
-            def __init__(self) -> None:
-                super().__init__()
-                self.best: tuple[float, float] = (math.inf, math.inf)
-                self.last = -eval_freq
-                self.history = out / "evaluations.csv"
-
-            def _on_training_start(self) -> None:
-                self.last = self.num_timesteps - eval_freq  # evaluate the initial model too
-                if not self.history.exists():
-                    self.history.write_text("timesteps,median_damping_time_orbits,"
-                                            "settled_fraction,tumbles,wall_s\n")
-                best_json = out / "best" / "evaluation.json"
-                if best_json.is_file():  # resumed run: keep the best so far
-                    self.best = _selection_key(json.loads(best_json.read_text())["summary"])
-
-            def _on_step(self) -> bool:
-                if self.num_timesteps - self.last >= eval_freq:
-                    self.last = self.num_timesteps
-                    self.evaluate()
-                return True
-
-            def _on_training_end(self) -> None:
-                if self.num_timesteps != self.last:
-                    self.evaluate()
-
-            def evaluate(self) -> None:
-                norm = self.model.get_vec_normalize_env()
-                policy = live_policy(self.model, norm, config)
-                s = validation_summary(policy, scenarios)
-                key = _selection_key(s)
-                self.logger.record("eval/median_damping_time_orbits",
-                                   key[0] if math.isfinite(key[0]) else float("nan"))
-                self.logger.record("eval/settled_fraction", s["settled_fraction"])
-                self.logger.record("eval/tumbles", s["tumbles"])
-                with self.history.open("a", newline="") as fh:
-                    csv.writer(fh).writerow([self.num_timesteps, s["median_damping_time_orbits"],
-                                             s["settled_fraction"], s["tumbles"],
-                                             round(time.perf_counter() - t0, 1)])
-                # The untrained model (the base law itself for a residual agent) is logged
-                # as the reference but never selected.
-                if self.num_timesteps >= eval_freq and key < self.best:
-                    self.best = key
-                    _write_model_dir(out / "best", self.model, norm, meta)
-                    (out / "best" / "evaluation.json").write_text(json.dumps(
-                        {"suite": SELECTION_SUITE, "timesteps": self.num_timesteps,
-                         "summary": s}, indent=2) + "\n")
-
-        return ValidationCallback()
-
-
 def checkpoint_sibling(checkpoint: Path, kind: str) -> Path:
     """The ``kind`` file (``"vecnormalize"`` or ``"replay_buffer"``) that SB3's
     ``CheckpointCallback`` writes beside ``checkpoint`` (``<prefix>_<N>_steps.zip``)."""
@@ -222,6 +130,9 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     import torch
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+
+    from .bc import BCConfig, behaviour_clone
+    from .callbacks import SELECTION_RULE, FreezeActor, ValidationCallback, write_model_dir
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
@@ -243,6 +154,10 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     eval_freq = int(eval_freq or script["eval_freq"] or 50_000)
     checkpoint_freq = int(checkpoint_freq or max(timesteps // 4, 1))
     residual = script["residual"]
+    bc = BCConfig.from_script(script, float(kwargs.get("gamma", 0.99)))
+    if bc is not None and residual:
+        raise ValueError("bc_teacher clones a law into a pure agent; it cannot be combined "
+                         "with residual (a residual agent already starts as its base law)")
     config = {
         "algo": algo, "env_id": env_id, "seed": seed, "timesteps": timesteps,
         "env_seed": f"{ENV_SEED_STRIDE} * seed + member index",
@@ -252,7 +167,11 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
         "residual_gains": tuned_gains(residual) if residual else None,
         "residual_scale": float(script["residual_scale"] or 1.0),
         "residual_gate": float(script["residual_gate"] or 0.0),
-        "selection": f"lowest median damping time on the '{SELECTION_SUITE}' suite",
+        "pure": not residual,
+        "warm_start": None if bc is None else {
+            "method": "DAgger behaviour cloning (agents.bc), training only", **vars(bc)},
+        "actor_freeze_steps": int(script["actor_freeze_steps"] or 0),
+        "selection": SELECTION_RULE,
     }
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -260,8 +179,8 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     for name, data in meta.items():
         (out / name).write_text(yaml.safe_dump(data, sort_keys=False))
 
-    venv = make_vec_env(env_id, n_envs, seed, script["env_kwargs"])
-    venv = VecMonitor(venv, filename=str(out / "monitor.csv"))
+    raw = make_vec_env(env_id, n_envs, seed, script["env_kwargs"])
+    venv = VecMonitor(raw, filename=str(out / "monitor.csv"))
     if residual:
         venv = ResidualActionVecEnv(venv, base_controller(residual, config["residual_gains"]),
                                     config["residual_scale"], config["residual_gate"])
@@ -285,10 +204,17 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
         model = cls(script["policy"], venv, seed=seed, device="cpu", verbose=0,
                     tensorboard_log=str(out / "tb"), **kwargs)
     venv.seed(env_seed(seed, n_envs))  # the model's constructor re-seeded the env with `seed`
+    if bc is not None and resume is None:
+        record = behaviour_clone(model, raw, venv if norm else None, bc, seed,
+                                 log=lambda m: print(m, file=sys.stderr))
+        record["wall_s"] = round(time.perf_counter() - t0, 1)
+        (out / "bc.json").write_text(json.dumps(record, indent=2) + "\n")
+        venv.seed(env_seed(seed, n_envs))
     callbacks = CallbackList([
         CheckpointCallback(max(checkpoint_freq // n_envs, 1), str(out / "checkpoints"),
                            save_vecnormalize=bool(norm), save_replay_buffer=algo == "sac"),
-        _ValidationCallback.build(out, config, meta, eval_freq, t0),
+        ValidationCallback(out, config, meta, eval_freq, t0, select_initial=bc is not None),
+        FreezeActor(config["actor_freeze_steps"]),
     ])
     remaining = timesteps - model.num_timesteps
     if remaining > 0:
@@ -297,7 +223,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     wall = time.perf_counter() - t0
     final_norm = model.get_vec_normalize_env()
     meta["versions.yml"]["train_wall_s"] = round(wall, 1)
-    _write_model_dir(out / "final", model, final_norm, meta)
+    write_model_dir(out / "final", model, final_norm, meta)
     if not (out / "best" / MODEL_FILE).is_file():  # no validation ran (tiny run)
         shutil.copytree(out / "final", out / "best", dirs_exist_ok=True)
     venv.close()

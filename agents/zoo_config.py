@@ -4,7 +4,8 @@ The zoo stores ``policy_kwargs``, ``normalize`` and ``env_kwargs`` as Python-exp
 (``"dict(net_arch=[64, 64])"``); :func:`parse_expression` evaluates them with only ``dict``,
 ``nn`` (``torch.nn``) and literals in scope. The env-id entry holds only keys rl_zoo3 handles
 itself or passes to the SB3 constructor; the keys only :mod:`agents.train` reads
-(``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``, ``eval_freq``) sit in the
+(``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``, ``eval_freq``, the
+behaviour-cloning warm start ``bc_*`` of :mod:`agents.bc`, ``actor_freeze_steps``) sit in the
 top-level section ``agents.train: {<env id>: {...}}``, which the zoo ignores, and are merged
 into the entry by :func:`load_hyperparams`.
 """
@@ -26,7 +27,9 @@ HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 SCRIPT_SECTION = "agents.train"
 #: Keys handled by the training script itself (everything else goes to the SB3 constructor).
 SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "residual",
-               "residual_scale", "residual_gate", "eval_freq")
+               "residual_scale", "residual_gate", "eval_freq", "bc_teacher", "bc_rounds",
+               "bc_steps", "bc_epochs", "bc_batch_size", "bc_learning_rate", "bc_noise",
+               "actor_freeze_steps")
 
 
 def check_algo(algo: str) -> str:

@@ -193,3 +193,48 @@ def dump_scenarios(scenarios: list[Scenario], path: str | Path) -> None:
     """Write scenarios as a JSON list, one object per line (readable diffs)."""
     lines = ",\n ".join(json.dumps(s.to_dict()) for s in scenarios)
     Path(path).write_text(f"[{lines}]\n")
+
+
+# --------------------------------------------------------------------------------------------
+# The benchmark distribution (the shipped suites are seeded draws of it; the env's
+# ``randomize="suite"`` trains on it)
+# --------------------------------------------------------------------------------------------
+
+#: Scenario kinds and their shares: ``nominal`` (impulse at perigee from the equilibrium,
+#: |rates| ≤ 1.5, 30 % circular), ``offset`` (a random true anomaly, pitch and roll offsets up
+#: to 0.3 rad, |rates| ≤ 1), ``hard`` (|rates| in [1.5, 2], e in [0.05, 0.1], B_fp in
+#: [0.2, 0.5], K in [0.5, 0.7]).
+KIND_SHARES = {"nominal": 0.70, "offset": 0.15, "hard": 0.15}
+
+
+def _r(x: float) -> float:
+    return round(float(x), 4)
+
+
+def draw_scenario(kind: str, rng: np.random.Generator, name: str) -> Scenario:
+    """One scenario of ``kind`` (:data:`KIND_SHARES`) drawn from ``rng`` (values rounded to
+    4 decimals, as in the shipped files)."""
+    if kind == "nominal":
+        e = 0.0 if rng.random() < 0.3 else rng.uniform(0.01, 0.1)
+        return Scenario(name=name, K=_r(rng.uniform(0.5, 1.0)), e=_r(e),
+                        B_fp=_r(math.exp(rng.uniform(math.log(0.05), math.log(0.5)))),
+                        dpsi0=_r(rng.uniform(-1.5, 1.5)), dphi0=_r(rng.uniform(-1.5, 1.5)))
+    if kind == "offset":
+        return Scenario(name=name, K=_r(rng.uniform(0.5, 1.0)), e=_r(rng.uniform(0.0, 0.1)),
+                        B_fp=_r(rng.uniform(0.05, 0.5)), theta0=_r(rng.uniform(0, 2 * math.pi)),
+                        psi0=_r(rng.uniform(-0.3, 0.3)), phi0=_r(rng.uniform(-0.3, 0.3)),
+                        dpsi0=_r(rng.uniform(-1.0, 1.0)), dphi0=_r(rng.uniform(-1.0, 1.0)))
+    if kind == "hard":
+        sign = rng.choice([-1.0, 1.0], size=2)
+        return Scenario(name=name, K=_r(rng.uniform(0.5, 0.7)), e=_r(rng.uniform(0.05, 0.1)),
+                        B_fp=_r(rng.uniform(0.2, 0.5)), dpsi0=_r(sign[0] * rng.uniform(1.5, 2.0)),
+                        dphi0=_r(sign[1] * rng.uniform(1.5, 2.0)))
+    raise ValueError(f"kind={kind!r} must be one of {list(KIND_SHARES)}")
+
+
+def sample_scenario(rng: np.random.Generator, name: str = "sample") -> Scenario:
+    """A scenario of the benchmark distribution: a kind drawn by :data:`KIND_SHARES`, then
+    :func:`draw_scenario`."""
+    kinds = list(KIND_SHARES)
+    kind = kinds[int(rng.choice(len(kinds), p=list(KIND_SHARES.values())))]
+    return draw_scenario(kind, rng, name)

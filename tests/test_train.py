@@ -15,6 +15,7 @@ from agents.residual import ResidualActionVecEnv, tuned_gains
 from agents.trained_agent import load_agent
 from agents.zoo_config import load_hyperparams, parse_expression, split_hyperparams
 from gym_libration.evaluation import evaluate
+from gym_libration.observation import OBS_DIM
 from gym_libration.residual import ResidualPolicy, base_controller
 from gym_libration.scenarios import load_scenarios
 
@@ -23,43 +24,57 @@ SMALL = {
             "normalize": "{'norm_obs': True, 'norm_reward': True}", "n_steps": 128,
             "batch_size": 128, "n_epochs": 1,
             "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]))",
-            "env_kwargs": "dict(randomize=True)", "residual": "tuned-pd",
-            "residual_scale": 0.5, "residual_gate": 0.1, "eval_freq": 512},
+            "env_kwargs": "dict(randomize='suite')", "residual": None,
+            "bc_teacher": "tuned-tracking-pd", "bc_rounds": 2, "bc_steps": 512, "bc_epochs": 1,
+            "actor_freeze_steps": 256, "eval_freq": 512},
     "sac": {"n_envs": 4, "n_timesteps": 600, "policy": "MlpPolicy",
             "normalize": "{'norm_obs': True, 'norm_reward': False}", "buffer_size": 2000,
             "batch_size": 64, "learning_starts": 200, "gradient_steps": 1,
             "policy_kwargs": "dict(net_arch=[16])", "env_kwargs": "dict(randomize=True)",
-            "residual": None, "eval_freq": 300},
+            "residual": None, "bc_teacher": "tuned-tracking-pd", "bc_rounds": 1,
+            "bc_steps": 256, "bc_epochs": 1, "actor_freeze_steps": 200, "eval_freq": 300},
+    "ppo-residual": {"n_envs": 4, "n_timesteps": 1024, "policy": "MlpPolicy",
+                     "normalize": "{'norm_obs': True, 'norm_reward': True}", "n_steps": 128,
+                     "batch_size": 128, "n_epochs": 1,
+                     "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]))",
+                     "env_kwargs": "dict(randomize=True)", "residual": "tuned-pd",
+                     "residual_scale": 0.5, "residual_gate": 0.1, "eval_freq": 512},
 }
 FEW = load_scenarios("standard")[:3]
 
 
-def _hp_file(tmp_path: Path, algo: str) -> Path:
-    f = tmp_path / f"{algo}.yml"
-    f.write_text(yaml.safe_dump({"Libration-v0": SMALL[algo]}))
+def _hp_file(tmp_path: Path, variant: str) -> Path:
+    f = tmp_path / f"{variant}.yml"
+    f.write_text(yaml.safe_dump({"Libration-v0": SMALL[variant]}))
     return f
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, algo: str) -> None:
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", ["ppo", "sac", "ppo-residual"])
+def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, variant: str) -> None:
+    """A pure agent (warm-started by behaviour cloning) or the residual variant."""
+    algo = variant.split("-")[0]
     out = tmp_path / "run"
-    steps = SMALL[algo]["n_timesteps"]
+    steps = SMALL[variant]["n_timesteps"]
     rc = tr.main(["--algo", algo, "--timesteps", str(steps), "--seed", "3", "--out", str(out),
-                  "--hyperparams", str(_hp_file(tmp_path, algo)), "--no-progress"])
+                  "--hyperparams", str(_hp_file(tmp_path, variant)), "--no-progress"])
     assert rc == 0
     for folder in (out / "best", out / "final"):
         for name in ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl"):
             assert (folder / name).is_file(), folder / name
     cfg = yaml.safe_load((out / "best" / "config.yml").read_text())
-    assert cfg["algo"] == algo and cfg["seed"] == 3 and cfg["observation"]["dim"] == 12
+    assert cfg["algo"] == algo and cfg["seed"] == 3 and cfg["observation"]["dim"] == OBS_DIM
     assert yaml.safe_load((out / "best" / "args.yml").read_text())["seed"] == 3
     assert "stable_baselines3" in yaml.safe_load((out / "final" / "versions.yml").read_text())
     history = (out / "evaluations.csv").read_text().splitlines()
     assert len(history) >= 3  # header, the untrained model, at least one trained evaluation
     assert list((out / "checkpoints").glob("rl_model_*_steps.zip"))
     assert list((out / "tb").rglob("events.out.tfevents.*"))
+    assert cfg["pure"] == (SMALL[variant]["residual"] is None)
+    if cfg["pure"]:
+        assert cfg["warm_start"]["teacher"] == "tuned-tracking-pd" and (out / "bc.json").is_file()
     pol = load_agent(out / "best")
-    assert isinstance(pol, ResidualPolicy) == (SMALL[algo]["residual"] is not None)
+    assert isinstance(pol, ResidualPolicy) == (SMALL[variant]["residual"] is not None)
     res = evaluate(pol, FEW)
     assert len(res["scenarios"]) == 3
     assert all(math.isfinite(r["control_effort"]) for r in res["scenarios"])
@@ -117,7 +132,8 @@ def test_hyperparameter_files_are_zoo_format() -> None:
         assert isinstance(hp["policy_kwargs"], str)  # an expression string, as the zoo keeps it
         script, kwargs = split_hyperparams(hp)
         assert isinstance(kwargs["policy_kwargs"], dict) and "n_envs" not in kwargs
-        assert script["env_kwargs"]["randomize"] is True
+        assert script["env_kwargs"]["randomize"] == "suite"
+        assert script["residual"] is None and script["bc_teacher"] == "tuned-tracking-pd"
 
 
 @pytest.mark.parametrize("argv, match", [

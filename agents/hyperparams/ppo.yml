@@ -1,20 +1,42 @@
 # PPO hyperparameters in rl-baselines3-zoo format, keyed by env id
 # (use with `python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration
-# --env-kwargs randomize:True` (a pure, non-residual agent), or with
-# `python -m agents.train --algo ppo --env Libration-v0`).
+# --env-kwargs randomize:"'suite'"`, or with `python -m agents.train --algo ppo --env Libration-v0`).
+# A pure agent: the network's output is the deflection; no classical law in the evaluated action.
+# gamma 0.995 (a horizon of 200 control intervals, 1.7 orbits: damping in an elliptic orbit waits
+# for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
 # The section `agents.train` at the end holds the keys only agents.train reads:
-#   env_kwargs   keywords for the env (domain randomization over the standard suite's ranges)
-#   residual     null, or a named tuned baseline ("tuned-pd"): action = clip(base + scale * policy)
-#   residual_scale, residual_gate   s and r_0 of gym_libration.residual
-#   eval_freq    env steps between validation-suite evaluations (median damping time)
+#   env_kwargs   keywords for the env (randomize='suite': whole scenarios of the benchmark
+#                distribution at each reset)
+#   residual     null (pure), or a named tuned baseline ("tuned-pd"): the residual variant
+#   bc_*         the behaviour-cloning warm start of agents.bc (training only)
+#   actor_freeze_steps   env steps during which only the critic learns
+#   eval_freq    env steps between validation-suite evaluations (optimality score)
 Libration-v0:
-  n_envs: 16
-  n_timesteps: !!float 3e5
+  n_envs: 256
+  n_timesteps: !!float 1.2e7
   policy: 'MlpPolicy'
-  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
-  n_steps: 256
-  batch_size: 512
-  n_epochs: 10
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  n_steps: 64
+  batch_size: 4096
+  n_epochs: 5
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: !!float 5e-5
+  ent_coef: 0.0
+  clip_range: 0.1
+  target_kl: 0.02
+  max_grad_norm: 0.5
+  vf_coef: 0.5
+  policy_kwargs: "dict(log_std_init=-2.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
+
+LibrationCircular-v0:
+  n_envs: 64
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  n_steps: 64
+  batch_size: 1024
+  n_epochs: 5
   gamma: 0.99
   gae_lambda: 0.95
   learning_rate: !!float 3e-4
@@ -22,14 +44,21 @@ Libration-v0:
   clip_range: 0.2
   max_grad_norm: 0.5
   vf_coef: 0.5
-  policy_kwargs: "dict(log_std_init=-1.5, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
-# Read only by agents.train (rl_zoo3 reads only the env-id entry above, whose every key is a
-# zoo key or an SB3 constructor argument): merged into that entry.
+# Read only by agents.train (rl_zoo3 reads only the env-id entries above, whose every key is a
+# zoo key or an SB3 constructor argument): merged into those entries.
 agents.train:
   Libration-v0:
+    env_kwargs: "dict(randomize='suite')"
+    residual: null
+    bc_teacher: tuned-tracking-pd
+    bc_rounds: 4
+    bc_steps: 400000
+    bc_epochs: 4
+    actor_freeze_steps: 500000
+    eval_freq: 500000
+  LibrationCircular-v0:
     env_kwargs: "dict(randomize=True)"
-    residual: tuned-pd
-    residual_scale: 0.5
-    residual_gate: 0.1
-    eval_freq: 25000
+    residual: null
+    eval_freq: 20000

@@ -43,6 +43,8 @@ from .step import (
 
 #: Parameters that domain randomization may draw, with the widest range allowed [-].
 RANDOMIZABLE = {"K": (0.0, 1.0), "e": (0.0, 0.9), "B_fp": (0.0, 10.0)}
+#: ``randomize`` value that draws whole scenarios of the benchmark distribution at each reset.
+SUITE = "suite"
 #: Keys of ``reset(options=...)``.
 RESET_OPTIONS = ("state", "theta0", "params")
 
@@ -78,14 +80,14 @@ def _real(name: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> flo
     return x
 
 
-def _ranges(randomize: bool | Mapping[str, Any]) -> dict[str, tuple[float, float]]:
-    if randomize is False or randomize is None:
+def _ranges(randomize: bool | str | Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+    if randomize is False or randomize is None or randomize == SUITE:
         return {}
     if randomize is True:
         return dict(D.RANDOMIZE_RANGES)
     if not isinstance(randomize, Mapping):
-        raise ValueError(f"randomize must be a bool or a mapping of {sorted(RANDOMIZABLE)} to "
-                         f"(low, high), got {randomize!r}")
+        raise ValueError(f"randomize must be a bool, {SUITE!r} or a mapping of "
+                         f"{sorted(RANDOMIZABLE)} to (low, high), got {randomize!r}")
     out = {}
     for k, v in randomize.items():
         if k not in RANDOMIZABLE:
@@ -113,6 +115,7 @@ class EnvConfig:
     randomize: dict[str, tuple[float, float]] = field(default_factory=dict)
     reward_weights: np.ndarray = field(default_factory=lambda: np.zeros(N_RW))
     reward: str = "min_time"
+    suite: bool = False
 
     @property
     def h(self) -> float:
@@ -168,7 +171,8 @@ class EnvConfig:
         rw[RW_RATE_TOL] = _real("band_rate_tol", band_rate_tol, 0.0, 1.0, lo_open=True)
         return cls(params=params, step_deg=step_deg,
                    disturbance=_real("disturbance", disturbance, 0.0, 10.0),
-                   randomize=_ranges(randomize), reward_weights=rw, reward=reward)
+                   randomize=_ranges(randomize), reward_weights=rw, reward=reward,
+                   suite=isinstance(randomize, str) and randomize == SUITE)
 
     def start_buffers(self, params: LibrationParams, theta0: float, x0: np.ndarray,
                       ref: np.ndarray, buf: np.ndarray) -> str:
@@ -188,7 +192,9 @@ class EnvConfig:
 
         Randomized parameters first (uniform over ``randomize``, in the order K, e, B_fp),
         then the impulsive disturbance ``ψ0', φ0' ~ U[−d, d]`` from ``ψ0 = ψ_e(θ0)``,
-        ``φ0 = 0``. ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
+        ``φ0 = 0``. With ``randomize="suite"`` a whole scenario of the benchmark distribution
+        (:func:`gym_libration.scenarios.sample_scenario`: K, e, B_fp, θ0 and the initial
+        state) is drawn instead. ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
         fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
         replaces the configured parameters (a vector env member's own set).
         """
@@ -203,6 +209,12 @@ class EnvConfig:
         if self.randomize:
             params = params.replace(**{k: float(rng.uniform(*self.randomize[k]))
                                        for k in RANDOMIZABLE if k in self.randomize})
+        drawn = None
+        if self.suite:
+            from ..scenarios import sample_scenario
+
+            drawn = sample_scenario(rng)
+            params = params.replace(K=drawn.K, e=drawn.e, B_fp=drawn.B_fp)
         if "params" in options:
             q = options["params"]
             if isinstance(q, LibrationParams):
@@ -212,7 +224,7 @@ class EnvConfig:
             else:
                 raise ValueError(f"reset option 'params' must be LibrationParams or a dict of "
                                  f"fields, got {type(q).__name__}")
-        theta0 = _real("theta0", options.get("theta0", 0.0), -1e6, 1e6)
+        theta0 = _real("theta0", options.get("theta0", drawn.theta0 if drawn else 0.0), -1e6, 1e6)
         if "state" in options:
             x0 = np.asarray(options["state"], dtype=float)
             if x0.shape != (4,) or not np.all(np.isfinite(x0)):
@@ -222,6 +234,10 @@ class EnvConfig:
                 raise ValueError("reset option 'state': |psi| and |phi| must be < pi/2")
             if max(abs(x0[1]), abs(x0[3])) > RATE_BOUND:
                 raise ValueError(f"reset option 'state': |dpsi| and |dphi| must be <= {RATE_BOUND:g}")
+        elif drawn is not None:
+            psi0 = (equilibrium_pitch(theta0, params.as_array()) if drawn.psi0 == "equilibrium"
+                    else float(drawn.psi0))
+            x0 = np.array([psi0, drawn.dpsi0, drawn.phi0, drawn.dphi0], dtype=float)
         else:
             d = self.disturbance
             rates = rng.uniform(-d, d, size=2)

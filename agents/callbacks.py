@@ -1,0 +1,150 @@
+"""SB3 callbacks of :mod:`agents.train`: validation-suite model selection and the actor freeze
+that lets a critic catch up with a cloned policy (imported by ``train()`` only, so that
+``--help`` needs no torch)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from stable_baselines3.common.callbacks import BaseCallback
+
+from gym_libration.evaluation import evaluate
+from gym_libration.scenarios import load_scenarios
+
+from .trained_agent import MODEL_FILE, VECNORMALIZE_FILE, live_policy
+
+#: Scenario suite the evaluation callback selects the best model on (never the standard suite).
+SELECTION_SUITE = "validation"
+#: The selection rule, recorded in each run's config.yml.
+SELECTION_RULE = (f"highest optimality score on the '{SELECTION_SUITE}' suite (its shipped "
+                  f"minimum-time bounds), ties and suites without bounds by the lowest median "
+                  f"damping time")
+
+
+def selection_key(summary: dict[str, Any]) -> tuple[float, float, float]:
+    """Lower is better: (−optimality score, median damping time [orbits], −settled fraction);
+    a null score or median counts as the worst."""
+    score = summary.get("optimality_score")
+    med = summary.get("median_damping_time_orbits")
+    return (-(float(score) if score is not None else -math.inf),
+            math.inf if med is None else float(med), -float(summary.get("settled_fraction", 0)))
+
+
+def write_model_dir(folder: Path, model: Any, venv_norm: Any, meta: dict[str, dict]) -> None:
+    """Save ``model.zip`` (+ ``vecnormalize.pkl``) and the run's yml files into ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    model.save(folder / MODEL_FILE)
+    if venv_norm is not None:
+        venv_norm.save(str(folder / VECNORMALIZE_FILE))
+    for name, data in meta.items():
+        (folder / name).write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+class ValidationCallback(BaseCallback):
+    """At the start and every ``eval_freq`` env steps: evaluate on the validation suite; keep
+    the best model (:func:`selection_key`) in ``OUT/best``.
+
+    :param select_initial: whether the model before any RL update may be selected (a pure,
+        behaviour-cloned network: yes; a residual agent, whose untrained model is its base law:
+        no).
+    """
+
+    def __init__(self, out: Path, config: dict, meta: dict, eval_freq: int, t0: float,
+                 select_initial: bool = False) -> None:
+        super().__init__()
+        self.out = Path(out)
+        self.config = config
+        self.meta = meta
+        self.eval_freq = eval_freq
+        self.t0 = t0
+        self.select_initial = select_initial
+        self.scenarios = load_scenarios(SELECTION_SUITE)
+        self.best: tuple[float, float, float] = (math.inf, math.inf, math.inf)
+        self.last = -eval_freq
+        self.history = self.out / "evaluations.csv"
+
+    def _on_training_start(self) -> None:
+        self.last = self.num_timesteps - self.eval_freq  # evaluate the initial model too
+        if not self.history.exists():
+            self.history.write_text("timesteps,optimality_score,median_damping_time_orbits,"
+                                    "mean_damping_time_capped_orbits,settled_fraction,tumbles,"
+                                    "wall_s\n")
+        best_json = self.out / "best" / "evaluation.json"
+        if best_json.is_file():  # resumed run: keep the best so far
+            self.best = selection_key(json.loads(best_json.read_text())["summary"])
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self.last >= self.eval_freq:
+            self.last = self.num_timesteps
+            self.evaluate()
+        return True
+
+    def _on_training_end(self) -> None:
+        if self.num_timesteps != self.last:
+            self.evaluate()
+
+    def evaluate(self) -> None:
+        norm = self.model.get_vec_normalize_env()
+        s = evaluate(live_policy(self.model, norm, self.config), self.scenarios)["summary"]
+        key = selection_key(s)
+        for k in ("optimality_score", "median_damping_time_orbits",
+                  "mean_damping_time_capped_orbits", "settled_fraction", "tumbles"):
+            v = s.get(k)
+            self.logger.record(f"eval/{k}", float("nan") if v is None else v)
+        with self.history.open("a", newline="") as fh:
+            csv.writer(fh).writerow([self.num_timesteps, s.get("optimality_score"),
+                                     s["median_damping_time_orbits"],
+                                     s.get("mean_damping_time_capped_orbits"),
+                                     s["settled_fraction"], s["tumbles"],
+                                     round(time.perf_counter() - self.t0, 1)])
+        eligible = self.select_initial or self.num_timesteps >= self.eval_freq
+        if eligible and key < self.best:
+            self.best = key
+            write_model_dir(self.out / "best", self.model, norm, self.meta)
+            (self.out / "best" / "evaluation.json").write_text(json.dumps(
+                {"suite": SELECTION_SUITE, "timesteps": self.num_timesteps, "summary": s},
+                indent=2) + "\n")
+
+
+class FreezeActor(BaseCallback):
+    """Hold the actor's weights for the first ``steps`` env steps, so that the critic learns
+    the value of a cloned policy before the policy gradient moves it.
+
+    PPO's and SAC's optimizers skip parameters without gradients, so the actor stays exactly
+    as it was while ``requires_grad`` is off.
+    """
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self.frozen = False
+
+    def _actor_parameters(self) -> list:
+        pol = self.model.policy
+        if hasattr(pol, "actor"):  # SAC
+            return list(pol.actor.parameters())
+        return (list(pol.mlp_extractor.policy_net.parameters())
+                + list(pol.action_net.parameters()) + [pol.log_std])
+
+    def _set(self, frozen: bool) -> None:
+        for q in self._actor_parameters():
+            q.requires_grad_(not frozen)
+        self.frozen = frozen
+
+    def _on_training_start(self) -> None:
+        if self.num_timesteps < self.steps:
+            self._set(True)
+
+    def _on_step(self) -> bool:
+        if self.frozen and self.num_timesteps >= self.steps:
+            self._set(False)
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self._on_step()
