@@ -92,3 +92,20 @@ def test_periodic_json_is_strict(capsys):
     assert main(["periodic", "--e", "0", "0.01", "--json"]) == 0
     out = _strict(capsys.readouterr().out)
     assert len(out["solutions"]) == 2
+
+
+def test_every_help_shows_the_defaults():
+    import argparse
+
+    from gym_libration.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in sub.choices.items():
+        text = " ".join(p.format_help().split())
+        for action in p._actions:
+            if (not action.option_strings or action.default is None
+                    or isinstance(action.default, bool) or action.default is argparse.SUPPRESS):
+                continue
+            said = "default" in (action.help or "") and "%(default)" not in action.help
+            assert said or f"(default: {action.default})" in text, (name, action.dest)

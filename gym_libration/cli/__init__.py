@@ -147,6 +147,10 @@ def build_parser() -> argparse.ArgumentParser:
         mod = importlib.import_module(f"gym_libration.cli.{name}")
         p = mod.add_parser(sub)
         p.formatter_class = HelpFormatter  # every --help shows the defaults
+        for action in p._actions:  # options without a help text still show their default
+            if (not action.help and action.option_strings and action.default is not None
+                    and not isinstance(action.default, bool)):
+                action.help = "(default: %(default)s)"
         p.set_defaults(_run=mod.run)
     return parser
 
