@@ -69,6 +69,7 @@ from .metrics import RATE_TOL, TOL, damping_metrics
 from .orbit import b_fe_ratio, lift_inverse
 from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
 from .propagate import rk4_step, simulate
+from .reference import reference_motion
 from .scenarios import Scenario
 
 #: Bumped whenever a change makes cached solutions stale.
@@ -87,6 +88,8 @@ TERMINAL_TOL = 1e-3
 GUARD = 0.1
 #: Default warm-start / hold PD gains until tuned gains are shipped.
 DEFAULT_PD = PD(kp1=1.0, kd1=1.5, kp2=1.0, kd2=1.5)
+#: Iterations per least-squares solve when refining a policy's sequence (full horizon: costly).
+REFINE_NFEV = 50
 #: Further PD laws whose trajectories warm-start the local solver (several homotopy classes).
 EXTRA_WARM = (DEFAULT_PD, PD(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0))
 
@@ -228,7 +231,8 @@ def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",
 
     * ``e = 0``: the equilibrium ``(ψ_e, 0, 0, 0)`` (Eq. 23, exact root) for either hold.
     * ``e > 0``, ``hold="none"``: the forced 2π-periodic solution of the uncontrolled
-      satellite (:mod:`gym_libration.periodic`).
+      satellite on the control grid, the env's reference motion
+      (:func:`gym_libration.reference.reference_motion`, one definition).
     * ``e > 0``, ``hold="pd"``: the limit cycle of ``hold_law``, the steady state of a long
       closed-loop run from the equilibrium (checked periodic to 1e-10).
     """
@@ -241,9 +245,11 @@ def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",
         ref[:, 0] = equilibrium_pitch(theta0, pa)
         return ref
     if hold == "none":
-        x0 = _forced_periodic_state(params, theta0, step_deg)
-        traj = simulate(params, x0, 1.0, controller=NoControl(), theta0=theta0, step_deg=step_deg)
-        return traj.states[:n].copy()
+        ref = reference_motion(params, step_deg, theta0)
+        if not ref.exists:
+            raise ValueError(f"no forced periodic libration found for K={params.K}, "
+                             f"e={params.e}, B_fp={params.B_fp} (past the fold of its branch)")
+        return ref.states
     x = np.array([equilibrium_pitch(theta0, pa), 0.0, 0.0, 0.0])
     for _ in range(20):  # 10 orbits per round until periodic
         traj = simulate(params, x, 10.0, controller=hold_law, theta0=theta0, step_deg=step_deg)
@@ -254,48 +260,6 @@ def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",
         if np.max(np.abs(last[-1] - last[0])) < 1e-10:
             return last[:n].copy()
     raise ValueError(f"the hold law {hold_law} has no periodic steady state for {params}")
-
-
-def _forced_periodic_state(params: LibrationParams, theta0: float, step_deg: float) -> np.ndarray:
-    """State at ``θ0`` of the forced 2π-periodic solution of the uncontrolled satellite, exact
-    for the control-grid map (one :func:`rk4_step` of ``step_deg`` per sample).
-
-    :func:`gym_libration.periodic.continue_in_e` gives the solution at perigee (fine step); it
-    is carried to ``θ0`` and refined by Newton on the one-orbit map of the control grid (the
-    monodromy matrix is the product of the step Jacobians of :func:`_shoot`).
-    """
-    from .periodic import STEP_DEG as FINE_DEG
-    from .periodic import continue_in_e
-
-    sol = continue_in_e(params, [params.e])[0]
-    if sol is None:
-        raise ValueError(f"no forced periodic libration found for K={params.K}, e={params.e}, "
-                         f"B_fp={params.B_fp} (the branch from e = 0 ended)")
-    x = np.array([sol.psi0, sol.dpsi0, 0.0, 0.0])
-    deg = math.degrees(theta0 % (2.0 * math.pi))
-    if deg > 1e-9:
-        m = max(1, math.ceil(deg / FINE_DEG))
-        x = simulate(params, x, deg / 360.0, controller=NoControl(), step_deg=deg / m).final_state
-    n = _samples_per_orbit(step_deg)
-    h = math.radians(step_deg)
-    pa = params.as_array()
-    a = np.zeros((n, 2))
-    X = np.empty((n + 1, 4))
-    A = np.empty((n, 4, 4))
-    B = np.empty((n, 4, 2))
-    for _ in range(20):
-        _shoot(theta0, x, pa, a, h, X, A, B, True, 1e-7)
-        F = X[n] - x
-        if np.max(np.abs(F)) < 1e-12:
-            break
-        M = np.eye(4)
-        for k in range(n):
-            M = A[k] @ M
-        x = x - np.linalg.solve(M - np.eye(4), F)
-    else:
-        raise ValueError(f"the forced periodic libration did not converge on the "
-                         f"{step_deg:g} deg grid for {params}")
-    return x
 
 
 def _samples_per_orbit(step_deg: float) -> int:
@@ -334,7 +298,9 @@ class OptimalResult:
     :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: least-squares solves run.
     :ivar cached: read from the cache (``wall_s`` is then the original solve's).
     :ivar source: ``"optimizer"``, or the classical policy whose own sequence was faster
-        (:func:`policy_sequence`).
+        (:func:`policy_sequence`), ``"<policy>+optimizer"`` when the optimizer warm-started
+        from it (:func:`refine_sequence`) improved it.
+    :ivar refined: the policy's sequence went through :func:`refine_sequence`.
     """
 
     status: str
@@ -350,6 +316,7 @@ class OptimalResult:
     solves: int = 0
     cached: bool = False
     source: str = "optimizer"
+    refined: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (the deflections as a list of pairs)."""
@@ -385,6 +352,12 @@ class _Problem:
         self.solves = 0
         self.last = np.zeros((0, 2))  # the last sequence tried by :meth:`search`
         self.progress: Any = None  # called with a short status line before every search
+        # refinement of a policy's sequence (:func:`refine_sequence`): a fixed length, no
+        # terminal constraint, a narrower margin and the replayed metric as feasibility test
+        self.fixed_n: int | None = None
+        self.margin = BAND_MARGIN
+        self.term_scale = TERMINAL_TOL
+        self.check: Any = None
 
     def states(self, a: np.ndarray) -> np.ndarray:
         """States (N+1, 4) of the deflections ``a`` (N, 2) on the control grid."""
@@ -401,6 +374,8 @@ class _Problem:
 
     def feasible(self, a: np.ndarray, s: int) -> bool:
         """Whether ``a`` meets every constraint for entry sample ``s`` (with replay slack)."""
+        if self.check is not None:
+            return bool(self.check(a, s))
         X = self.states(a)
         n = a.shape[0]
         if not np.all(np.isfinite(X)):
@@ -412,7 +387,7 @@ class _Problem:
 
     def solve(self, s: int, guess: np.ndarray) -> np.ndarray:
         """Bounded least squares from ``guess`` for entry sample ``s``; the sequence found."""
-        n = s + self.tail
+        n = s + self.tail if self.fixed_n is None else self.fixed_n
         g = np.zeros((n, 2))
         m = min(n, guess.shape[0])
         g[:m] = guess[:m]
@@ -433,7 +408,7 @@ class _Problem:
                 r[:] = np.inf
                 J[:, :] = 0.0
             else:
-                _residuals(X, A, B, ref, self.band, s, BAND_MARGIN, TERMINAL_TOL,
+                _residuals(X, A, B, ref, self.band, s, self.margin, self.term_scale,
                            0.5 * math.pi - GUARD, True, r, J)
             cache["z"] = z.copy()
 
@@ -588,19 +563,81 @@ def policy_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
     return best
 
 
+def refine_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int,
+                    deflections: np.ndarray, tol: float = TOL, rate_tol: float = RATE_TOL,
+                    step_deg: float = D.STEP_DEG, max_nfev: int = 200, progress: Any = None
+                    ) -> tuple[float, np.ndarray, dict, int] | None:
+    """The optimizer warm-started from a policy's own sequence over the whole horizon.
+
+    The reference is the last orbit of the sequence's replay (the motion that policy settles
+    on); for a fixed entry sample ``s`` the constraints are ``|x_k − r_k| ≤ 0.45·band`` for
+    ``s ≤ k < N`` (so that the new last orbit stays within the band of the old) over the full
+    horizon ``N`` without a terminal constraint, and a candidate counts as feasible when its
+    replay settles by ``s`` (:func:`gym_libration.metrics.damping_metrics`). ``s`` is bisected
+    below the policy's entry.
+
+    :returns: ``(replayed damping time [orbits], deflections, replay metrics, solves)`` of the
+        fastest sequence found, or None when the replay of ``deflections`` does not settle.
+    """
+    x0 = np.asarray(x0, dtype=float).reshape(4)
+    n_orb = _samples_per_orbit(step_deg)
+    total = int(orbits) * n_orb
+    a0 = np.clip(np.asarray(deflections, dtype=float).reshape(-1, 2), -1.0, 1.0)[:total]
+    if a0.shape[0] < total:
+        return None
+
+    def measure(a: np.ndarray) -> tuple[float | None, dict, np.ndarray]:
+        th, st, tq, tumbled = replay(params, x0, theta0, a, orbits, "none", DEFAULT_PD,
+                                     step_deg)
+        m = damping_metrics(th, st, tq, params, tumbled, tol, rate_tol)
+        return _finite_or_none(m.damping_time_orbits), m.to_dict(), st
+
+    t0, m0, st0 = measure(a0)
+    if t0 is None:
+        return None
+    band = np.array([tol, rate_tol, tol, rate_tol])
+    prob = _Problem(params, x0, theta0, st0[total - n_orb:total].copy(), band, step_deg, 0,
+                    max_nfev)
+    prob.fixed_n, prob.margin, prob.term_scale = total, 0.5 * BAND_MARGIN, 1e12
+    prob.progress = progress
+    found: list[Any] = [None]  # (sequence, time, metrics) of the last feasible check
+
+    def check(a: np.ndarray, s: int) -> bool:
+        t, m, _ = measure(a)
+        if t is not None and t * n_orb <= s + 1e-9:
+            found[0] = (a, t, m)
+            return True
+        return False
+
+    prob.check = check
+    best, t_best, m_best = a0, t0, m0
+    lo, hi = -1, int(round(t0 * n_orb))
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        a = prob.search(mid, [best] if best is a0 else [best, a0])
+        if a is None:
+            lo = mid
+            continue
+        t, m = found[0][1:] if found[0] is not None and found[0][0] is a else measure(a)[:2]
+        best, t_best, m_best = a, t, m
+        hi = min(mid, int(round(t * n_orb)))
+    return t_best, best, m_best, prob.solves
+
+
 def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
                  orbits: int = D.EVAL_ORBITS, hold: str = "none", hold_law: PD | None = None,
                  warm_law: PD | None = None, tol: float = TOL, rate_tol: float = RATE_TOL,
                  step_deg: float = D.STEP_DEG, max_nfev: int = 200,
                  laws: Iterable[tuple[str, Any]] | None = None,
-                 progress: Any = None) -> OptimalResult:
+                 progress: Any = None, refine: bool = True) -> OptimalResult:
     """Minimum-time damping sequence for one initial condition (see the module docstring).
 
     The optimizer's replayed time is compared with the classical policies' own sequences
     (:func:`policy_sequence`, ``laws``: default :func:`fallback_laws`): where a policy settles
     faster, or the optimizer finds nothing (e.g. std-34, where the tuned PD settles only after
     8 orbits), the policy's sequence is the result (``source`` names it), so a bound exists
-    wherever some classical policy settles and is never slower than one. The other parameters
+    wherever some classical policy settles and is never slower than one. With ``refine``, that
+    sequence then warm-starts the optimizer (:func:`refine_sequence`). The other parameters
     are those of the optimizer (:func:`_optimize`, below).
     """
     t_start = time.perf_counter()
@@ -616,13 +653,43 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
     t, name, a, metrics = pol
     was = (f"optimizer {res.status}: {res.message}" if mine is None
            else f"optimizer replayed {mine:.4f} orbits")
-    return OptimalResult(status="solved", message=f"the {name} sequence replayed open loop "
-                         f"settles at {t:.4f} orbits ({was})", damping_time_orbits=t,
-                         replayed_damping_time_orbits=t,
-                         entry_step=int(round(t * _samples_per_orbit(step_deg))),
-                         deflections=a, hold=res.hold,
-                         warm_damping_time_orbits=res.warm_damping_time_orbits, replay=metrics,
-                         wall_s=time.perf_counter() - t_start, solves=res.solves, source=name)
+    out = OptimalResult(status="solved", message=f"the {name} sequence replayed open loop "
+                        f"settles at {t:.4f} orbits ({was})", damping_time_orbits=t,
+                        replayed_damping_time_orbits=t,
+                        entry_step=int(round(t * _samples_per_orbit(step_deg))),
+                        deflections=a, hold=res.hold,
+                        warm_damping_time_orbits=res.warm_damping_time_orbits, replay=metrics,
+                        wall_s=time.perf_counter() - t_start, solves=res.solves, source=name)
+    if refine:
+        out = _refined(out, params, x0, theta0, orbits, tol, rate_tol, step_deg, max_nfev,
+                       progress)
+        out.wall_s = time.perf_counter() - t_start
+    return out
+
+
+def _refined(res: OptimalResult, params: LibrationParams, x0: Any, theta0: float, orbits: int,
+             tol: float, rate_tol: float, step_deg: float, max_nfev: int = 200,
+             progress: Any = None) -> OptimalResult:
+    """``res`` (a policy's sequence) after :func:`refine_sequence`, marked ``refined``."""
+    t_start = time.perf_counter()
+    r = refine_sequence(params, x0, theta0, orbits, res.deflections, tol, rate_tol, step_deg,
+                        min(max_nfev, REFINE_NFEV), progress)
+    d = res.to_dict()
+    d.update(refined=True, cached=False, deflections=res.deflections)
+    out = OptimalResult(**d)
+    out.wall_s = res.wall_s + time.perf_counter() - t_start
+    t0 = res.replayed_damping_time_orbits
+    if r is not None:
+        out.solves += r[3]
+        if t0 is None or r[0] < t0:
+            out.damping_time_orbits = out.replayed_damping_time_orbits = r[0]
+            out.deflections, out.replay = r[1], r[2]
+            out.entry_step = int(round(r[0] * _samples_per_orbit(step_deg)))
+            out.message += f"; refined by the optimizer from it: {r[0]:.4f} orbits"
+            out.source = f"{res.source}+optimizer"
+            return out
+    out.message += "; the optimizer warm-started from it found nothing faster"
+    return out
 
 
 def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
@@ -797,29 +864,50 @@ def solve_scenario(scenario: Scenario, hold: str = "best", law: PD | None = None
         (for ``e > 0``; each cached) and the one with the shorter replayed damping time, since
         the metric accepts any limit cycle.
     :param law: warm-start and hold PD law; default :func:`default_law`.
-    :param cache: read and write the cache. :param kwargs: passed to :func:`minimum_time`.
+    :param cache: read and write the cache. :param kwargs: passed to :func:`minimum_time`
+        (``refine=False``: a result that is a policy's sequence is not refined by the
+        optimizer, :func:`refine_sequence`; a cached one that was not is refined on reading).
     """
     law = default_law() if law is None else law
     if hold == "best":
         first = solve_scenario(scenario, "none", law, cache, directory, **kwargs)
         if scenario.e == 0.0 or first.hold == "pd":
             return first  # one reference only (the equilibrium, or the PD limit cycle)
-        other = solve_scenario(scenario, "pd", law, cache, directory, **kwargs)
+        # a policy's sequence is the same for both holds: refine it once, for the one kept
+        other = solve_scenario(scenario, "pd", law, cache, directory,
+                               **{**kwargs, "refine": False})
         t1, t2 = (math.inf if r.replayed_damping_time_orbits is None
                   else r.replayed_damping_time_orbits for r in (first, other))
+        if t2 < t1 and other.source != "optimizer" and not other.refined \
+                and kwargs.get("refine", True):
+            other = solve_scenario(scenario, "pd", law, cache, directory, **kwargs)
+            t2 = math.inf if other.replayed_damping_time_orbits is None \
+                else other.replayed_damping_time_orbits
         return other if t2 < t1 else first
+    refine = kwargs.pop("refine", True)
     key = scenario_key(scenario, hold, law, kwargs.get("tol", TOL),
                        kwargs.get("rate_tol", RATE_TOL), kwargs.get("step_deg", D.STEP_DEG))
     path = Path(directory if directory is not None else cache_dir()) / f"{key}.json"
+    res = None
     if cache and path.is_file():
         try:
             d = json.loads(path.read_text())["result"]
             d["cached"] = True
-            return OptimalResult.from_dict(d)
+            res = OptimalResult.from_dict(d)
         except (ValueError, KeyError, TypeError):
             pass  # unreadable entry: solve again and overwrite it
-    res = minimum_time(scenario.params(), scenario.initial_state(), scenario.theta0,
-                       scenario.orbits, hold=hold, hold_law=law, warm_law=law, **kwargs)
+        if res is not None and not (refine and res.source != "optimizer" and not res.refined
+                                    and res.status == "solved"):
+            return res
+    if res is not None:  # a cached policy's sequence, not yet refined by the optimizer
+        res = _refined(res, scenario.params(), scenario.initial_state(), scenario.theta0,
+                       scenario.orbits, kwargs.get("tol", TOL), kwargs.get("rate_tol", RATE_TOL),
+                       kwargs.get("step_deg", D.STEP_DEG), kwargs.get("max_nfev", 200),
+                       kwargs.get("progress"))
+    else:
+        res = minimum_time(scenario.params(), scenario.initial_state(), scenario.theta0,
+                           scenario.orbits, hold=hold, hold_law=law, warm_law=law,
+                           refine=refine, **kwargs)
     if cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".tmp{os.getpid()}")
@@ -957,7 +1045,7 @@ class OptimalPolicy:
                 bar = tqdm(total=int(todo.size), desc="optimal", unit="scenario", leave=False)
             for i in todo:
                 res = solve_scenario(self.identify(obs2[i]), self.hold, self.law,
-                                     directory=self.directory)
+                                     directory=self.directory, refine=False)
                 self.results[int(i)] = res
                 self._seq[int(i)] = (res.deflections if res.status == "solved"
                                      else np.zeros((0, 2)))

@@ -204,3 +204,17 @@ def test_a_policy_that_settles_bounds_the_solve():
 
     m = damping_metrics(tr.theta, tr.states, tr.torques, params, tr.tumbled)
     assert res.replayed_damping_time_orbits <= m.damping_time_orbits + 1e-9
+
+
+@pytest.mark.slow
+def test_the_optimizer_warm_started_from_a_slow_policy_improves_on_it():
+    from gym_libration.control import Proportional
+    from gym_libration.optimal import policy_sequence, refine_sequence
+
+    params = LibrationParams(K=0.9, e=0.0, B_fp=0.1)
+    x0 = [0.0, 0.3, 0.0, 0.2]
+    t_pol, name, a, _ = policy_sequence(params, x0, 0.0, 3, laws=[("slow", Proportional(1, 1))])
+    assert name == "slow" and t_pol > 0.5
+    t, a_new, metrics, solves = refine_sequence(params, x0, 0.0, 3, a, max_nfev=50)
+    assert t < 0.5 * t_pol and solves > 0
+    assert metrics["damping_time_orbits"] == pytest.approx(t)  # the replay's own time
