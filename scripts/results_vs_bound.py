@@ -1,51 +1,56 @@
-"""The results table of docs/RESULTS.md against the minimum-time bound (issue 6's column).
+"""The results table of docs/RESULTS.md against the minimum-time bound.
 
-For every policy of the demo (paper, tuned proportional, tuned PD, PPO, SAC) on the standard
-suite: the median damping time, the median bound over the same scenarios, and the median of
-the per-scenario ratio (policy damping time / bound) where both settle. The bounds come from
-the cache of :mod:`gym_libration.optimal` (fill it with ``libration evaluate --policy optimal
---scenarios standard``) and are also written to ``docs/agents/optimal_bounds.json``; with
-``--bounds FILE`` that file is read instead of the cache.
+For every policy (no control, paper, tuned proportional, tuned PD, and the shipped PPO and SAC
+agents unless ``--no-agents``) on a suite: the median damping time, the optimality score (mean
+over the scenarios with a bound of ``min(1, bound / damping time)``, 0 when unsettled or
+tumbled, :mod:`gym_libration.bounds`), the mean damping time capped at the horizon, and the
+median of the per-scenario ratio (policy damping time / bound) where both settle. The bounds
+are the shipped ones of the suite (``gym_libration/data/bounds_<suite>.json``, written by
+``libration bounds``), or ``--bounds FILE``.
 
-    python scripts/results_vs_bound.py [--bounds docs/agents/optimal_bounds.json]
+    python scripts/results_vs_bound.py [--scenarios standard] [--bounds FILE] [--no-agents]
+        [--out docs/RESULTS.md]   (--out '' prints only)
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 from pathlib import Path
 
+from gym_libration.bounds import bounds_for, read_bounds
 from gym_libration.cli.demo import policies
 from gym_libration.comparison import TARGET_VS_PD, compare, reachability
-from gym_libration.optimal import optimal_bounds
 from gym_libration.scenarios import load_scenarios
 
-BEGIN, END = "<!-- bound-table -->", "<!-- /bound-table -->"
+BEGIN, END = "<!-- bound-table{} -->", "<!-- /bound-table{} -->"
 
 
 def _fmt(v: float | None, spec: str = ".3f") -> str:
     return "—" if v is None or not math.isfinite(v) else format(v, spec)
 
 
-def table(bounds: list[float | None], result: dict) -> str:
+def table(bounds: list[float | None], result: dict, suite: str) -> str:
     solved = [b for b in bounds if b is not None]
-    rows = ["| policy | median damping [orbits] | median bound, same suite [orbits] | "
-            "median ratio policy / bound | max ratio | scenarios (both settle) |",
-            "|---|---|---|---|---|---|"]
+    rows = ["| policy | median damping [orbits] | optimality score | mean damping, capped "
+            "[orbits] | median ratio policy / bound | max ratio | scenarios (both settle) |",
+            "|---|---|---|---|---|---|---|"]
     for name, entry in result["policies"].items():
         times = [s["damping_time_orbits"] for s in entry["evaluation"]["scenarios"]]
-        ratios = [t / b for t, b in zip(times, bounds) if t is not None and b is not None]
-        med = entry["evaluation"]["summary"]["median_damping_time_orbits"]
-        rows.append(f"| {name} | {_fmt(med)} | {_fmt(statistics.median(solved))} | "
+        ratios = [t / b for t, b in zip(times, bounds) if t is not None and b]
+        s = entry["evaluation"]["summary"]
+        rows.append(f"| {name} | {_fmt(s['median_damping_time_orbits'])} | "
+                    f"{_fmt(s['optimality_score'])} | "
+                    f"{_fmt(s['mean_damping_time_capped_orbits'])} | "
                     f"{_fmt(statistics.median(ratios) if ratios else None, '.2f')} | "
                     f"{_fmt(max(ratios) if ratios else None, '.1f')} | {len(ratios)} |")
     rows.append("")
-    rows.append(f"Bounds: {len(solved)} of {len(bounds)} standard scenarios solved "
-                f"(`docs/OPTIMAL.md` lists each, and why the others have none).")
-    rows += ["", reach_text(bounds, result)]
+    rows.append(f"Bounds: {len(solved)} of {len(bounds)} {suite} scenarios have one (median "
+                f"{_fmt(statistics.median(solved) if solved else None)} orbits; "
+                f"`docs/OPTIMAL.md` says why the others have none).")
+    if "tuned-pd" in result["policies"]:
+        rows += ["", reach_text(bounds, result)]
     return "\n".join(rows)
 
 
@@ -58,36 +63,39 @@ def reach_text(bounds: list[float | None], result: dict) -> str:
     r = reachability(bounds, times, TARGET_VS_PD * pd)
     return (f"Reachability of the tuned-PD target: per scenario the best time known (the bound "
             f"or any policy above) has median **{_fmt(r['oracle_median'])}** orbits "
-            f"(= {_fmt(r['oracle_median'] / pd, '.3f')} x tuned PD); the target is "
-            f"{TARGET_VS_PD} x {pd:.3f} = {r['target']:.3f}, headroom target / oracle = "
-            f"{_fmt(r['headroom'], '.3f')}; {r['n_above_target']} of {r['n_scenarios']} "
-            f"scenarios have an oracle time above the target.")
+            f"(= {_fmt(r['oracle_median'] / pd if r['oracle_median'] else None, '.3f')} x "
+            f"tuned PD); the target is {TARGET_VS_PD} x {pd:.3f} = {r['target']:.3f}, headroom "
+            f"target / oracle = {_fmt(r['headroom'], '.3f')}; {r['n_above_target']} of "
+            f"{r['n_scenarios']} scenarios have an oracle time above the target.")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--bounds", help="JSON {scenario name: bound or null} instead of the cache")
-    ap.add_argument("--out", default="docs/RESULTS.md")
+    ap.add_argument("--scenarios", default="standard")
+    ap.add_argument("--bounds", help="bounds file {scenario name: bound or null} instead of "
+                                     "the shipped / cached bounds")
+    ap.add_argument("--out", default="docs/RESULTS.md", help="'' to print only")
     ap.add_argument("--agents", default="agents/trained")
+    ap.add_argument("--no-agents", action="store_true", help="classical policies only")
     args = ap.parse_args()
-    scs = load_scenarios("standard")
-    if args.bounds:
-        by_name = json.loads(Path(args.bounds).read_text())
-        bounds = [by_name.get(s.name) for s in scs]
-    else:
-        bounds = optimal_bounds(scs)
-        Path("docs/agents").mkdir(parents=True, exist_ok=True)
-        Path("docs/agents/optimal_bounds.json").write_text(
-            json.dumps({s.name: b for s, b in zip(scs, bounds)}, indent=1) + "\n")
-    result, _ = compare(policies(Path(args.agents)), scs)
+    scs = load_scenarios(args.scenarios)
+    given = read_bounds(args.bounds, scs) if args.bounds else None
+    bounds = bounds_for(scs, given)
+    specs = {"none": "none", **policies(Path(args.agents), not args.no_agents)}
+    result, _ = compare(specs, scs, bounds=given)
+    text = table(bounds, result, args.scenarios)
+    print(text)
+    if not args.out:
+        return
+    suffix = "" if args.scenarios == "standard" else f"-{Path(args.scenarios).stem}"
+    begin, end = BEGIN.format(suffix), END.format(suffix)
     out = Path(args.out)
-    text = out.read_text()
-    if BEGIN not in text:
-        text += f"\n## Against the minimum-time bound\n\n{BEGIN}\n{END}\n"
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    out.write_text(f"{head}{BEGIN}\n{table(bounds, result)}\n{END}{tail}")
-    print(table(bounds, result))
+    doc = out.read_text()
+    if begin not in doc:
+        doc += f"\n## Against the minimum-time bound ({args.scenarios})\n\n{begin}\n{end}\n"
+    head, rest = doc.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    out.write_text(f"{head}{begin}\n{text}\n{end}{tail}")
 
 
 if __name__ == "__main__":
