@@ -53,8 +53,9 @@ class Policy(Protocol):
 
 PolicyFactory = Callable[[str], Policy]
 _FACTORIES: dict[str, PolicyFactory] = {}
-#: Prefixes registered by optional modules, imported on first use (heavy or extra-dependent).
-_PLUGINS = {"optimal": "gym_libration.optimal"}
+#: Prefixes of optional modules, ``"module:factory"``: the module is imported and the factory
+#: registered on first use (heavy or extra-dependent; nothing registers itself at import).
+_PLUGINS = {"optimal": "gym_libration.optimal:policy_factory"}
 
 
 def register_policy(prefix: str, factory: PolicyFactory, overwrite: bool = False) -> None:
@@ -83,7 +84,8 @@ def make_policy(spec: str) -> Policy:
         raise ValueError(f"policy SPEC must be a non-empty string, got {spec!r}")
     prefix, _, arg = spec.strip().partition(":")
     if prefix not in _FACTORIES and prefix in _PLUGINS:
-        importlib.import_module(_PLUGINS[prefix])
+        module, _, name = _PLUGINS[prefix].partition(":")
+        register_policy(prefix, getattr(importlib.import_module(module), name))
     if prefix not in _FACTORIES:
         raise ValueError(f"unknown policy {prefix!r} in SPEC {spec!r}; known: {policy_prefixes()}")
     return _FACTORIES[prefix](arg)

@@ -1105,8 +1105,9 @@ def _scenario_from_observation(o: np.ndarray) -> Scenario:
                     dpsi0=float(o[ob.DPSI]), phi0=float(o[ob.PHI]), dphi0=float(o[ob.DPHI]))
 
 
-def _policy_factory(arg: str) -> OptimalPolicy:
-    """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]``."""
+def policy_factory(arg: str) -> OptimalPolicy:
+    """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]`` (the ``optimal`` prefix of
+    :func:`gym_libration.evaluation.make_policy`, which imports this module on first use)."""
     from .scenarios import load_scenarios
 
     kw: dict[str, str] = {}
@@ -1118,12 +1119,3 @@ def _policy_factory(arg: str) -> OptimalPolicy:
         kw[key.strip()] = val.strip()
     scs = load_scenarios(kw["scenarios"]) if "scenarios" in kw else None
     return OptimalPolicy(scenarios=scs, hold=kw.get("hold", "best"))
-
-
-def _register() -> None:
-    from .evaluation import register_policy
-
-    register_policy("optimal", _policy_factory, overwrite=True)  # idempotent on re-import
-
-
-_register()

@@ -1,6 +1,7 @@
 """Evaluation: policy SPECs, the registry hook, saved SB3 models, the JSON result, and the
 reward's alignment with fast damping."""
 
+import inspect
 import json
 import math
 
@@ -59,6 +60,29 @@ def test_register_policy_adds_a_prefix():
         register_policy("test-const", lambda arg: None)
     with pytest.raises(ValueError, match="prefix"):
         register_policy("a:b", lambda arg: None)
+
+
+def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
+    import gym_libration.evaluation as ev
+    import gym_libration.optimal as opt
+
+    assert "register_policy" not in inspect.getsource(opt)  # importing it registers nothing
+    monkeypatch.delitem(ev._FACTORIES, "optimal", raising=False)
+    assert "optimal" in policy_prefixes()
+    assert isinstance(make_policy("optimal:hold=none"), opt.OptimalPolicy)
+    assert ev._FACTORIES["optimal"] is opt.policy_factory
+
+
+def test_the_tuned_gains_file_has_one_reader(monkeypatch):
+    """optimal and the residual training wrapper read the gains through evaluation.tuned_gains."""
+    import gym_libration.evaluation as ev
+    from gym_libration import optimal
+
+    fake = {"version": 1, "pd": {"kp1": 1.0, "kd1": 2.0, "kp2": 3.0, "kd2": 4.0},
+            "proportional": {"mu1": 0.5, "mu2": 0.25}}
+    monkeypatch.setattr(ev, "tuned_gains", lambda: fake)
+    assert (optimal.default_law().kp1, optimal.default_law().kd2) == (1.0, 4.0)
+    assert make_policy("tuned-pd").law.kd1 == 2.0
 
 
 def test_result_json_and_metrics_match_simulate():
