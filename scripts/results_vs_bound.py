@@ -9,7 +9,7 @@ are the shipped ones of the suite (``gym_libration/data/bounds_<suite>.json``, w
 ``libration bounds``), or ``--bounds FILE``.
 
     python scripts/results_vs_bound.py [--scenarios standard] [--bounds FILE] [--no-agents]
-        [--out docs/RESULTS.md]   (--out '' prints only)
+        [--out docs/RESULTS.md] [--marker bound-table]   (--out '' prints only)
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from gym_libration.cli.demo import policies
 from gym_libration.comparison import TARGET_VS_PD, compare, reachability
 from gym_libration.scenarios import load_scenarios
 
-BEGIN, END = "<!-- bound-table{} -->", "<!-- /bound-table{} -->"
+BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 
 
 def _fmt(v: float | None, spec: str = ".3f") -> str:
@@ -77,6 +77,9 @@ def main() -> None:
     ap.add_argument("--out", default="docs/RESULTS.md", help="'' to print only")
     ap.add_argument("--agents", default="agents/trained")
     ap.add_argument("--no-agents", action="store_true", help="classical policies only")
+    ap.add_argument("--marker", default="bound-table",
+                    help="the table replaced in --out lies between <!-- MARKER --> and "
+                         "<!-- /MARKER --> (appended when missing)")
     args = ap.parse_args()
     scs = load_scenarios(args.scenarios)
     given = read_bounds(args.bounds, scs) if args.bounds else None
@@ -87,8 +90,7 @@ def main() -> None:
     print(text)
     if not args.out:
         return
-    suffix = "" if args.scenarios == "standard" else f"-{Path(args.scenarios).stem}"
-    begin, end = BEGIN.format(suffix), END.format(suffix)
+    begin, end = BEGIN.format(args.marker), END.format(args.marker)
     out = Path(args.out)
     doc = out.read_text()
     if begin not in doc:
