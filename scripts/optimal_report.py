@@ -2,6 +2,7 @@
 a suite next to the tuned baselines, and the ratio of their damping times to it.
 
     python scripts/optimal_report.py [--scenarios standard] [--solve] [--out docs/OPTIMAL.md]
+        [--marker optimal-table]
 
 The bounds are read from the cache of :mod:`gym_libration.optimal` (fill it with
 ``libration evaluate --policy optimal --scenarios standard`` or ``--solve``); the baselines are
@@ -20,7 +21,7 @@ from gym_libration.evaluation import rollout, summarize
 from gym_libration.optimal import cached_result, solve_scenario
 from gym_libration.scenarios import load_scenarios
 
-BEGIN, END = "<!-- optimal-table -->", "<!-- /optimal-table -->"
+BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 BASELINES = ("tuned-pd", "tuned-proportional")
 
 
@@ -59,8 +60,10 @@ def table(suite: str, solve: bool) -> str:
         (times_c if sc.e == 0.0 else times_e).append(wall)
         target = "equilibrium" if sc.e == 0.0 else {"none": "forced periodic",
                                                      "pd": "PD limit cycle"}[res["hold"]]
+        src = res.get("source", "optimizer")
+        status = res["status"] if src == "optimizer" else f"{res['status']} ({src} sequence)"
         rows.append(f"| {sc.name} | {sc.e:g} | {_fmt(b)} | {_fmt(res['damping_time_orbits'])} | "
-                    f"{target} | " + " | ".join(cells) + f" | {res['status']} | "
+                    f"{target} | " + " | ".join(cells) + f" | {status} | "
                     f"{wall:.1f} |")
     def med(xs: list[float]) -> str:
         return _fmt(statistics.median(xs), ".3f") if xs else "—"
@@ -85,14 +88,17 @@ def main() -> None:
     ap.add_argument("--scenarios", default="standard")
     ap.add_argument("--solve", action="store_true", help="solve scenarios missing in the cache")
     ap.add_argument("--out", default="docs/OPTIMAL.md")
+    ap.add_argument("--marker", default="optimal-table",
+                    help="the table lies between <!-- MARKER --> and <!-- /MARKER -->")
     args = ap.parse_args()
     out = Path(args.out)
-    text = out.read_text() if out.is_file() else f"{BEGIN}\n{END}\n"
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"{out} has no {BEGIN} ... {END} markers")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    out.write_text(f"{head}{BEGIN}\n{table(args.scenarios, args.solve)}\n{END}{tail}")
+    begin, end = BEGIN.format(args.marker), END.format(args.marker)
+    text = out.read_text() if out.is_file() else f"{begin}\n{end}\n"
+    if begin not in text or end not in text:
+        raise SystemExit(f"{out} has no {begin} ... {end} markers")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    out.write_text(f"{head}{begin}\n{table(args.scenarios, args.solve)}\n{end}{tail}")
     print(f"wrote {out}")
 
 
