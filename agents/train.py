@@ -35,7 +35,6 @@ from typing import Any
 import numpy as np
 import yaml
 
-from gym_libration.envs import defaults as D
 from gym_libration.residual import base_controller
 
 from .residual import ResidualActionVecEnv, tuned_gains
@@ -86,17 +85,13 @@ def env_seed(seed: int, n_envs: int) -> int:
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]) -> Any:
     """The native vector env of ``env_id`` with ``n_envs`` members as an SB3 ``VecEnv``
-    (member ``i`` seeded with :func:`env_seed` ``+ i``); ``LibrationCircular-v0`` fixes
-    ``e = 0``."""
+    (member ``i`` seeded with :func:`env_seed` ``+ i``): the id's registered vector entry point
+    and defaults (``gym.spec(env_id).kwargs``; ``LibrationCircular-v0`` refuses ``e != 0``),
+    ``env_kwargs`` over them."""
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
     check_env_id(env_id)
-    kw = dict(env_kwargs)
-    if env_id == "LibrationCircular-v0":
-        kw["e"] = 0.0
-        if isinstance(kw.get("randomize"), bool) and kw["randomize"]:
-            kw["randomize"] = {k: v for k, v in D.RANDOMIZE_RANGES.items() if k != "e"}
-    venv = LibrationSB3VecEnv(n_envs, **kw)
+    venv = LibrationSB3VecEnv(n_envs, env_id=env_id, **env_kwargs)
     venv.seed(env_seed(seed, n_envs))
     return venv
 

@@ -129,6 +129,27 @@ def test_invalid_kwargs_raise(kwargs, exc, match):
             gym.make("Libration-v0", **kwargs)
 
 
+def test_env_keywords_are_explicit_and_mirror_the_config():
+    """help() and IDEs show the keywords (no **kwargs), the same as EnvConfig.build's, with the
+    same defaults; the vector envs take them too, plus their own."""
+    import inspect
+
+    from gym_libration.envs.config import EnvConfig
+    from gym_libration.envs.vector import LibrationVectorEnv
+
+    def kw(f):
+        ps = inspect.signature(f).parameters.values()
+        assert all(p.kind is not p.VAR_KEYWORD for p in ps), f
+        return {p.name: p.default for p in ps if p.kind is p.KEYWORD_ONLY}
+
+    build = kw(EnvConfig.build)
+    assert kw(LibrationEnv.__init__) == build
+    own = {"episode_orbits": 5}
+    assert kw(LibrationVectorEnv.__init__) == {**build, **own}
+    doc = LibrationEnv.__doc__.split("## Arguments")[1].split("## Info")[0]
+    assert all(f"{name}=" in doc for name in build)  # the docstring lists every keyword
+
+
 def test_reset_options_set_exact_state_theta_and_params():
     env = gym.make("Libration-v0")
     q = LibrationParams(K=0.6, e=0.08, B_fp=0.3, tau1_max=1.0, tau2_max=1.5)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -15,6 +16,7 @@ from gymnasium.error import DependencyNotInstalled
 from .. import observation as ob
 from ..params import LibrationParams
 from ..propagate import AXIS_NAMES
+from . import defaults as D
 from .config import EnvConfig, observation_space
 from .step import (
     N_OUT,
@@ -145,12 +147,31 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
 
-    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(self, render_mode: str | None = None, *, K: float = D.K, e: float = D.E,
+                 B_fp: float = D.B_FP, n: float = D.N_EXP,
+                 perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
+                 tau1_max: float | None = None, tau2_max: float | None = None,
+                 lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
+                 disturbance: float = D.DISTURBANCE, randomize: bool | str | Mapping = False,
+                 reward: str = "min_time", tumble_penalty: float = 20.0,
+                 action_cost: float | None = None, shaping_weight: float = 0.2,
+                 shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = 0.02,
+                 band_rate_tol: float = 0.02, w_angle: float = 1.0, w_rate: float = 1.0,
+                 huber_delta: float = 0.02) -> None:
+        # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them
+        # (tests/test_env_api.py checks that the two lists agree)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
         self.render_mode = render_mode
-        self.config = EnvConfig.build(**kwargs)
+        self.config = EnvConfig.build(
+            K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km, tau_max=tau_max,
+            tau1_max=tau1_max, tau2_max=tau2_max, lift_curve=lift_curve, step_deg=step_deg,
+            disturbance=disturbance, randomize=randomize, reward=reward,
+            tumble_penalty=tumble_penalty, action_cost=action_cost,
+            shaping_weight=shaping_weight, shaping_gamma=shaping_gamma, shaping_cap=shaping_cap,
+            band_tol=band_tol, band_rate_tol=band_rate_tol, w_angle=w_angle, w_rate=w_rate,
+            huber_delta=huber_delta)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = observation_space()
         self._h = self.config.h

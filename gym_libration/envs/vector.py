@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -15,12 +16,14 @@ from gymnasium.vector.utils import batch_space
 from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..params import N_PARAMS, LibrationParams
+from ..propagate import AXIS_NAMES
 from . import defaults as D
 from .config import RESET_OPTIONS, EnvConfig, observation_space
 from .step import (
     N_OUT,
     O_AXIS,
     O_PSI_E,
+    O_SIGN,
     O_TAU1,
     O_TAU2,
     O_U1,
@@ -28,6 +31,58 @@ from .step import (
     REWARD_COMPONENTS,
     step_batch,
 )
+
+#: ``info["tumble_axis"]`` by the kernel's axis code.
+_AXIS_NAMES = np.array(AXIS_NAMES, dtype=object)
+#: Step info keys that a member reset in this step does not report.
+_STEP_ONLY = ("torques", "tau_max", "tumbled", "tumble_axis", "tumble_sign")
+
+
+def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> int:
+    """Control intervals in ``episode_orbits`` orbits of ``step_deg`` intervals (600 for
+    5 orbits at 3°); ValueError unless it is a whole number >= 1."""
+    if isinstance(episode_orbits, bool) or not isinstance(episode_orbits, numbers.Real) \
+            or not math.isfinite(episode_orbits) or episode_orbits <= 0:
+        raise ValueError(f"episode_orbits must be a number > 0, got {episode_orbits!r}")
+    steps = float(episode_orbits) * 360.0 / float(step_deg)
+    if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
+        raise ValueError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
+                         f"whole number of control intervals ({steps:g})")
+    return int(round(steps))
+
+
+def _masked(info: dict[str, Any]) -> dict[str, Any]:
+    """``info`` with Gymnasium's mask ``"_key"`` (all members) beside every key, recursively."""
+    out: dict[str, Any] = {}
+    for key, v in info.items():
+        n = len(next(iter(v.values()))) if isinstance(v, dict) else len(v)
+        out[key] = _masked(v) if isinstance(v, dict) else v
+        out["_" + key] = np.ones(n, dtype=np.bool_)
+    return out
+
+
+def _only(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+    """A copy of a masked ``info`` whose masks also require ``mask`` (recursively)."""
+    return {key: (_only(v, mask) if isinstance(v, dict) else v & mask if key.startswith("_")
+                  else v.copy()) for key, v in info.items()}
+
+
+def member_info(info: dict[str, Any], i: int) -> dict[str, Any]:
+    """Member ``i``'s entries of a vector info, as the single env's info (plain Python
+    values, tuples for ``torques``/``tau_max``), the masked-off keys left out."""
+    out: dict[str, Any] = {}
+    for key, v in info.items():
+        if key.startswith("_") or not info["_" + key][i]:
+            continue
+        if isinstance(v, dict):
+            out[key] = member_info(v, i)
+        elif v.dtype == object:
+            out[key] = v[i]
+        elif v.ndim == 2:
+            out[key] = tuple(float(x) for x in v[i])
+        else:
+            out[key] = v[i].item()
+    return out
 
 
 def _per_member(key: str, v: Any) -> bool:
@@ -48,7 +103,11 @@ class LibrationVectorEnv(VectorEnv):
     with ``s + i`` (``SyncVectorEnv``'s convention).
 
     :param num_envs: number of satellites N.
-    :param max_episode_steps: truncation after this many control intervals (600 = 5 orbits).
+    :param max_episode_steps: truncation after this many control intervals; by default
+        ``episode_orbits`` orbits of ``step_deg`` intervals (600 at 3°, 1800 at 1°).
+    :param episode_orbits: episode length [orbits] when ``max_episode_steps`` is not given
+        (``gym.make_vec`` passes the registered 600 steps: give ``max_episode_steps`` there
+        when changing ``step_deg``).
     :param params: optional per-member base parameter sets (N :class:`LibrationParams`);
         otherwise every member uses the keywords. Randomization (``randomize``) redraws K, e,
         B_fp of each member at each of its resets.
@@ -56,23 +115,50 @@ class LibrationVectorEnv(VectorEnv):
         termination or truncation resets that member, ignores its action and returns
         reward 0 and no flags) or ``"SameStep"`` (the member is reset in the same step;
         ``info["final_obs"]``/``info["final_info"]`` with masks ``"_final_obs"``).
-    :param kwargs: the keywords of ``Libration-v0`` (K, e, B_fp, …, reward weights).
+    The other keywords are those of ``Libration-v0``
+    (:class:`~gym_libration.envs.libration.LibrationEnv`: K, e, B_fp, …, the reward's).
 
-    ``info`` holds arrays over members: ``torques`` (N, 2), ``tau_max`` (N, 2), ``psi_e``,
-    ``orbit``, ``tumbled`` and ``rewards`` (``state``, ``action``, ``tumble``); members reset
-    in this step (NextStep) read zeros.
+    ``info`` holds the single env's keys batched over members, each with Gymnasium's mask
+    ``"_key"`` (as ``SyncVectorEnv`` builds it): ``torques`` and ``tau_max`` (N, 2),
+    ``psi_e``, ``theta``, ``orbit``, ``tumbled``, ``tumble_axis`` (object), ``tumble_sign``,
+    ``reference`` (object) and ``rewards`` (a dict of the reward form's components, each with
+    its mask). A member reset in this step carries its reset info instead (``theta``,
+    ``orbit``, ``psi_e``, ``reference``, ``params``), the step's keys masked off (values 0 or
+    None); in ``"SameStep"`` mode ``final_obs`` (object array) and ``final_info`` (the last
+    step's info, batched and masked the same way) hold what a finished member ended with.
+    ``reset`` returns the single env's reset info batched the same way.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, max_episode_steps: int = D.EPISODE_ORBITS * 120,
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None,
                  render_mode: str | None = None, params: Sequence[LibrationParams] | None = None,
-                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
-                 **kwargs: Any) -> None:
+                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, *,
+                 episode_orbits: float = D.EPISODE_ORBITS, K: float = D.K, e: float = D.E,
+                 B_fp: float = D.B_FP, n: float = D.N_EXP,
+                 perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
+                 tau1_max: float | None = None, tau2_max: float | None = None,
+                 lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
+                 disturbance: float = D.DISTURBANCE, randomize: bool | str | Mapping = False,
+                 reward: str = "min_time", tumble_penalty: float = 20.0,
+                 action_cost: float | None = None, shaping_weight: float = 0.2,
+                 shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = 0.02,
+                 band_rate_tol: float = 0.02, w_angle: float = 1.0, w_rate: float = 1.0,
+                 huber_delta: float = 0.02) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.config = EnvConfig.build(
+            K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km, tau_max=tau_max,
+            tau1_max=tau1_max, tau2_max=tau2_max, lift_curve=lift_curve, step_deg=step_deg,
+            disturbance=disturbance, randomize=randomize, reward=reward,
+            tumble_penalty=tumble_penalty, action_cost=action_cost,
+            shaping_weight=shaping_weight, shaping_gamma=shaping_gamma, shaping_cap=shaping_cap,
+            band_tol=band_tol, band_rate_tol=band_rate_tol, w_angle=w_angle, w_rate=w_rate,
+            huber_delta=huber_delta)
+        if max_episode_steps is None:
+            max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
         if isinstance(max_episode_steps, bool) or not isinstance(
                 max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
@@ -90,7 +176,6 @@ class LibrationVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
-        self.config = EnvConfig.build(**kwargs)
         n = self.num_envs
         if params is None:
             self._base = [self.config.params] * n
@@ -111,6 +196,7 @@ class LibrationVectorEnv(VectorEnv):
         self._REF = np.zeros((n, nph, 2))
         self._BUF = np.zeros((n, nph, 4))
         self._reference = np.full(n, "equilibrium_circular", dtype=object)
+        self._psi_e0 = np.zeros(n)  # ψ_e(θ0) of each member's episode (its reset info)
         self._components = REWARD_COMPONENTS[self.config.reward]
         self._theta0 = np.zeros(n)
         self._steps = np.zeros(n, dtype=np.int64)
@@ -147,8 +233,8 @@ class LibrationVectorEnv(VectorEnv):
         self._last_action[i] = 0.0
         self._reference[i] = self.config.start_buffers(params, theta0, x0, self._REF[i],
                                                        self._BUF[i])
-        ob.observe(theta0, self._X[i], self._P[i], self._REF[i, 0], self._BUF[i, 0],
-                   self._obs[i])
+        self._psi_e0[i] = ob.observe(theta0, self._X[i], self._P[i], self._REF[i, 0],
+                                     self._BUF[i, 0], self._obs[i])
         self._BUF[i, 0] = self._X[i]
 
     def _member_options(self, options: Mapping[str, Any] | None) -> list[dict[str, Any]]:
@@ -175,8 +261,11 @@ class LibrationVectorEnv(VectorEnv):
         return per
 
     # -- Gymnasium API ------------------------------------------------------------------------
-    def reset(self, *, seed: int | Sequence[int] | None = None,
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every member: ``seed`` an int (member ``i`` seeded with ``seed + i``), N seeds
+        (``None`` entries keep that member's generator) or None; ``options`` as in
+        :meth:`_member_options`."""
         n = self.num_envs
         if seed is None:
             if self._rngs is None:
@@ -186,13 +275,21 @@ class LibrationVectorEnv(VectorEnv):
             seeds = [seed + i for i in range(n)] if isinstance(seed, (int, np.integer)) else list(seed)
             if len(seeds) != n:
                 raise ValueError(f"seed must be an int or {n} ints, got {len(seeds)}")
-            self._rngs = [seeding.np_random(int(s))[0] for s in seeds]
-            super().reset(seed=int(seeds[0]))
+            # a None entry keeps that member's generator (fresh entropy before its first reset)
+            old = self._rngs or [None] * n
+            self._rngs = [seeding.np_random(int(s))[0] if s is not None
+                          else old[i] if old[i] is not None else seeding.np_random(None)[0]
+                          for i, s in enumerate(seeds)]
+            super().reset(seed=None if seeds[0] is None else int(seeds[0]))
         per = self._member_options(options)
         for i in range(n):
             self._reset_member(i, per[i])
         self._prev_done[:] = False
-        return self._obs.copy(), {"reference": self._reference.copy()}
+        info = _masked({"theta": self._theta0.copy(), "orbit": np.zeros(n),
+                        "psi_e": self._psi_e0.copy(),
+                        "params": np.array(self._params + [None], dtype=object)[:n],
+                        "reference": self._reference.copy()})
+        return self._obs.copy(), info
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                                  dict[str, Any]]:
@@ -216,12 +313,15 @@ class LibrationVectorEnv(VectorEnv):
         rewards = np.zeros(self.num_envs)
         for _, slot in self._components:
             rewards = rewards + out[:, slot]
-        info: dict[str, Any] = {
+        axis = out[:, O_AXIS].astype(np.int64)
+        info: dict[str, Any] = _masked({
             "torques": out[:, O_U1:O_U2 + 1].copy(), "tau_max": out[:, O_TAU1:O_TAU2 + 1].copy(),
-            "psi_e": out[:, O_PSI_E].copy(), "orbit": self._steps * (self._h / (2 * math.pi)),
-            "tumbled": terminated.copy(), "reference": self._reference.copy(),
+            "psi_e": out[:, O_PSI_E].copy(), "theta": self._theta0 + self._steps * self._h,
+            "orbit": self._steps * (self._h / (2 * math.pi)), "tumbled": terminated.copy(),
+            "tumble_axis": _AXIS_NAMES[axis], "tumble_sign": out[:, O_SIGN].astype(np.int64),
+            "reference": self._reference.copy(),
             "rewards": {name: out[:, slot].copy() for name, slot in self._components},
-        }
+        })
         if next_step:
             idx = np.flatnonzero(skip)
             for i in idx:
@@ -230,26 +330,44 @@ class LibrationVectorEnv(VectorEnv):
                 rewards[idx] = 0.0
                 terminated[idx] = False
                 truncated[idx] = False
-                for arr in (info["torques"], info["tau_max"], info["psi_e"], info["orbit"],
-                            *info["rewards"].values()):
-                    arr[idx] = 0.0
-                info["tumbled"][idx] = False
+                self._reset_info(info, idx)
             self._prev_done = terminated | truncated
         else:
             done = np.flatnonzero(terminated | truncated)
             if done.size:
-                final_obs = np.empty(self.num_envs, dtype=object)
-                final_info = np.empty(self.num_envs, dtype=object)
-                for i in done:
-                    final_obs[i] = self._obs[i].copy()
-                    final_info[i] = {"orbit": float(info["orbit"][i]),
-                                     "tumbled": bool(terminated[i])}
-                    self._reset_member(int(i), None)
                 mask = np.zeros(self.num_envs, dtype=np.bool_)
                 mask[done] = True
+                final_obs = np.full(self.num_envs, None, dtype=object)
+                final_info = _only(info, mask)
+                for i in done:
+                    final_obs[i] = self._obs[i].copy()
+                    self._reset_member(int(i), None)
+                self._reset_info(info, done)
                 info.update({"final_obs": final_obs, "_final_obs": mask,
                              "final_info": final_info, "_final_info": mask.copy()})
         return self._obs.copy(), rewards, terminated, truncated, info
+
+    def _reset_info(self, info: dict[str, Any], idx: np.ndarray) -> None:
+        """Replace the step info of members ``idx``, reset in this step, by their reset info
+        (as ``SyncVectorEnv`` reports an autoreset member): the step's keys masked off."""
+        for key in _STEP_ONLY:
+            info[key][idx] = None if info[key].dtype == object else 0
+            info["_" + key][idx] = False
+        for name in list(info["rewards"]):
+            if not name.startswith("_"):
+                info["rewards"][name][idx] = 0.0
+                info["rewards"]["_" + name][idx] = False
+        info["_rewards"][idx] = False
+        info["theta"][idx] = self._theta0[idx]
+        info["orbit"][idx] = 0.0
+        info["psi_e"][idx] = self._psi_e0[idx]
+        info["reference"][idx] = self._reference[idx]
+        params = np.full(self.num_envs, None, dtype=object)
+        mask = np.zeros(self.num_envs, dtype=np.bool_)
+        for i in idx:
+            params[i] = self._params[int(i)]
+        mask[idx] = True
+        info["params"], info["_params"] = params, mask
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """One ``rgb_array`` frame per member (see :mod:`gym_libration.render`)."""
