@@ -281,9 +281,9 @@ class Trajectory:
 
     Single trajectory: ``theta`` (M+1,) [rad], ``states`` (M+1, 4) ``[ψ, ψ', φ, φ']``,
     ``torques`` (M, 2) ``(u1, u2)`` applied over each step [-], scalar tumble record.
-    Batch of N: ``states`` (N, M+1, 4) and ``torques`` (N, M, 2) (``None`` when
-    ``store_history=False``), tumble record arrays of length N. After a tumble the history
-    is cut (single) or NaN (batch).
+    Batch of N: ``states`` (N, M+1, 4) and ``torques`` (N, M, 2) with ``store_history=True``
+    (``None`` by default: a batch's history is opt-in), tumble record arrays of length N.
+    After a tumble the history is cut (single) or NaN (batch).
 
     :ivar tumbled: whether the member tumbled (``|ψ|`` or ``|φ|`` passed π/2).
     :ivar tumble_orbit: orbits from ``θ0`` to the end of the step where it tumbled (NaN if not).
@@ -344,7 +344,8 @@ def _check_state(x: np.ndarray) -> np.ndarray:
 def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any,
              orbits: float, controller: ControlLaw | Callable | str | None = None,
              theta0: float | np.ndarray = 0.0, step_deg: float = 3.0, method: str = "rk4",
-             store_history: bool = True, rtol: float = 1e-11, atol: float = 1e-12) -> Trajectory:
+             store_history: bool | None = None, rtol: float = 1e-11, atol: float = 1e-12
+             ) -> Trajectory:
     """Propagate the librations over ``orbits`` orbits of true anomaly.
 
     :param params: one :class:`LibrationParams`, or a list of N (one per batch member).
@@ -358,7 +359,12 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     :param method: ``"rk4"``, ``"abm4"`` (the paper's predictor–corrector; compiled laws only,
         a callable controller with ``"abm4"`` is a ValueError) or ``"dop853"`` (scipy
         reference, adaptive inside each step, not for hot paths).
-    :param store_history: keep the full history (batch runs may skip it).
+    :param store_history: keep the full history (``states``, ``torques``). Default ``None``:
+        yes for a single state, no for a batch, whose history is opt-in
+        (``store_history=True``), since it costs 8·N·(M+1)·6 bytes (about 3 GB for 40 000
+        members over 20 orbits at 3°) and several times the run time; a batch without it
+        keeps the final states, the tumble record and max ``|ψ|``, ``|φ|``. A single
+        trajectory always keeps its history.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -384,7 +390,7 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
         raise ValueError("theta0 must be finite")
     h = math.radians(step_deg)
     nsteps = max(1, round(orbits * 360.0 / step_deg))
-    store = store_history or single
+    store = single or bool(store_history)
     out = _Outputs(n, nsteps, store)
     out.x0 = X0
     laws = (NoControl, Proportional, PD, FixedDeflection)

@@ -5,6 +5,10 @@ Rows (targets from the issues):
 * batched propagation: 40,000 initial conditions (a stability map), 20 orbits at 3°, RK4:
   satellite-steps/s (target ≥ 3e7 on 2 cores) and the ratio against a loop of scipy
   ``solve_ivp(RK45)`` on the same right-hand side (timed on a subset, scaled, target ≥ 100×);
+* the default batch call ``simulate(params, X, 20)`` (no history: a batch's history is opt-in)
+  against the same call with ``store_history=True``, side by side: satellite-steps/s (target
+  ≥ 2e7) and peak memory (``tracemalloc``; the history run on at most 10,000 members, its
+  memory scaling with N);
 * one 20-orbit trajectory through ``simulate`` after warm-up (target < 2 ms), the one-time JIT
   cost with an empty numba cache, and the start-up with the on-disk cache (once per machine);
 * ``gym.make("Libration-v0")`` steps/s against ``Pendulum-v1`` (target ratio ≥ 1) and the native
@@ -57,6 +61,29 @@ def batch_rate(n: int, orbits: float, repeats: int) -> dict:
     steps = int(np.sum(traj.steps))
     return {"members": n, "orbits": orbits, "wall_s": best, "steps": steps,
             "steps_per_s": steps / best, "tumbled": int(traj.tumbled.sum())}
+
+
+def default_batch(n: int, orbits: float, repeats: int) -> dict:
+    """The default batch call against ``store_history=True``: steps/s and peak memory."""
+    import tracemalloc
+
+    X = _initial_conditions(n)
+    simulate(PARAMS, X[:512], 0.05)  # warm-up (compile or load cache)
+    out = {}
+    for key, m, hist in (("default", n, None), ("store_history", min(n, 10000), True)):
+        best, peak = np.inf, 0
+        for _ in range(repeats):
+            tracemalloc.start()
+            t = time.perf_counter()
+            traj = simulate(PARAMS, X[:m], orbits, store_history=hist)
+            best = min(best, time.perf_counter() - t)
+            peak = max(peak, tracemalloc.get_traced_memory()[1])
+            tracemalloc.stop()
+            steps = int(np.sum(traj.steps))
+            del traj
+        out[key] = {"members": m, "wall_s": best, "steps_per_s": steps / best,
+                    "peak_mb": peak / 2**20}
+    return out
 
 
 def solve_ivp_rate(n: int, orbits: float) -> dict:
@@ -118,6 +145,7 @@ def main() -> None:
         rows["jit_cold_start_s"] = startup_s(cold)
         rows["warm_cache_start_s"] = startup_s(None)
     rows["batch"] = batch_rate(n, 20.0, reps)
+    rows["batch_default"] = default_batch(n, 20.0, reps)
     rows["solve_ivp_rk45"] = solve_ivp_rate(sub, 20.0)
     rows["batch_vs_solve_ivp"] = (rows["batch"]["steps_per_s"]
                                   / rows["solve_ivp_rk45"]["equivalent_steps_per_s"])
@@ -149,9 +177,14 @@ def main() -> None:
         print(json.dumps(rows))
         return
     b, s = rows["batch"], rows["solve_ivp_rk45"]
+    d, hist = rows["batch_default"]["default"], rows["batch_default"]["store_history"]
     table = [
         ("batched RK4, %d ICs x 20 orbits" % b["members"], f"{b['steps_per_s']:.3g} steps/s",
          ">= 3e7", f"{b['steps_per_s'] / 3e7:.2f} of target"),
+        (f"default batch call, {d['members']} ICs x 20 orbits",
+         f"{d['steps_per_s']:.3g} steps/s, {d['peak_mb']:.0f} MB peak", ">= 2e7",
+         f"store_history=True ({hist['members']} ICs): {hist['steps_per_s']:.3g} steps/s, "
+         f"{hist['peak_mb']:.0f} MB"),
         (f"solve_ivp RK45 loop ({s['members']} ICs, scaled)",
          f"{s['equivalent_steps_per_s']:.3g} steps/s", "reference",
          f"batch is {rows['batch_vs_solve_ivp']:.0f}x (target >= 100x)"),

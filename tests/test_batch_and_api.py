@@ -14,7 +14,7 @@ def test_batch_equals_single_member_by_member(method, law):
     rng = np.random.default_rng(0)
     X = np.zeros((300, 4))
     X[:, 1], X[:, 3] = rng.uniform(-2, 2, 300), rng.uniform(-2, 2, 300)
-    batch = simulate(params, X, orbits=3, controller=law, method=method)
+    batch = simulate(params, X, orbits=3, controller=law, method=method, store_history=True)
     assert batch.tumbled.any() and not batch.tumbled.all()
     for i in range(0, 300, 29):
         one = simulate(params, X[i], orbits=3, controller=law, method=method)
@@ -37,6 +37,12 @@ def test_batch_of_parameter_sets_and_no_history():
     for i, p in enumerate(plist):
         one = simulate(p, X[i], orbits=2, theta0=[0.0, 0.5, 1.0][i])
         np.testing.assert_array_equal(one.final_state, batch.final_state[i])
+    # the default: history for a single state, none for a batch (opt-in, store_history=True)
+    default = simulate(plist, X, orbits=2, theta0=[0.0, 0.5, 1.0])
+    assert default.states is None and default.torques is None
+    np.testing.assert_array_equal(default.final_state, batch.final_state)
+    assert simulate(plist[0], X[0], orbits=2, store_history=False).states.shape == (241, 4)
+    assert simulate(plist, X, orbits=2, store_history=True).states.shape == (3, 241, 4)
 
 
 def test_proportional_law_torques_saturate_at_tau_max():
