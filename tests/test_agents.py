@@ -79,3 +79,26 @@ def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> N
 def test_demo_missing_agent_is_a_clear_error(tmp_path: Path, capsys) -> None:
     assert cli_main(["demo", "--out", str(tmp_path), "--agents", str(tmp_path)]) == 2
     assert "not found" in capsys.readouterr().err
+
+
+def test_demo_finds_the_agents_outside_an_editable_install(tmp_path: Path, monkeypatch) -> None:
+    """--agents, then $GYM_LIBRATION_AGENTS, then ./agents/trained, then the repository beside
+    the package (what an editable install gives)."""
+    from gym_libration.cli import demo
+
+    monkeypatch.delenv(demo.AGENTS_ENV, raising=False)
+    monkeypatch.chdir(tmp_path)
+    assert demo.agents_dir() == demo.DEFAULT_AGENTS == TRAINED  # this checkout
+    here = tmp_path / "agents" / "trained"
+    (here / "ppo").mkdir(parents=True)
+    (here / "ppo" / "model.zip").write_bytes(b"")
+    assert demo.agents_dir() == here  # a clone's root, whatever the install
+    monkeypatch.setenv(demo.AGENTS_ENV, str(tmp_path / "elsewhere"))
+    assert demo.agents_dir() == tmp_path / "elsewhere"
+    assert demo.agents_dir(tmp_path / "given") == tmp_path / "given"
+    monkeypatch.setattr(demo, "DEFAULT_AGENTS", tmp_path / "site-packages" / "agents")
+    monkeypatch.delenv(demo.AGENTS_ENV)
+    (here / "ppo" / "model.zip").unlink()
+    assert demo.agents_dir() == tmp_path / "site-packages" / "agents"  # named in the error
+    with pytest.raises(FileNotFoundError, match="GYM_LIBRATION_AGENTS"):
+        demo.policies(demo.agents_dir())

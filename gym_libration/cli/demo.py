@@ -4,22 +4,31 @@ damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.b
 optimality score and the mean damping time capped at the horizon.
 
 Every policy runs through :func:`gym_libration.comparison.compare` (the evaluation's batched
-rollout and damping metrics). The agents are read from ``agents/trained/{ppo,sac}/`` of the
-repository (``--agents`` elsewhere); an agent directory that is missing is an error, not a
-silently shorter table.
+rollout and damping metrics). The agents (``ppo/`` and ``sac/`` model directories) are looked
+up, first found wins (:func:`agents_dir`): ``--agents DIR``, the environment variable
+``GYM_LIBRATION_AGENTS``, ``agents/trained`` under the current directory (a clone, whatever
+the install), and ``agents/trained`` beside the package (an editable install). The models are
+not package data: a regular ``pip install .`` runs the demo from the clone's root or with one
+of the first two. An agent directory that is missing is an error, not a silently shorter
+table.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 
 from gym_libration.comparison import compare, plot, table, target_check
 from gym_libration.scenarios import SUITES, load_scenarios
 
-#: Repository folder of the shipped agents (an editable install keeps the package beside it).
-DEFAULT_AGENTS = Path(__file__).resolve().parents[2] / "agents" / "trained"
+#: Environment variable naming the folder of the shipped agents (``ppo/``, ``sac/``).
+AGENTS_ENV = "GYM_LIBRATION_AGENTS"
+#: The shipped agents' folder in the repository, relative to its root.
+REPO_AGENTS = Path("agents") / "trained"
+#: The repository beside the package (an editable install keeps the package in the clone).
+DEFAULT_AGENTS = Path(__file__).resolve().parents[2] / REPO_AGENTS
 #: Baseline rows: name → SPEC of :func:`gym_libration.evaluation.make_policy`.
 BASELINES = {"paper": "paper-proportional", "tuned-proportional": "tuned-proportional",
              "tuned-pd": "tuned-pd"}
@@ -36,11 +45,26 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)} "
                         f"(default standard)")
-    p.add_argument("--agents", type=Path, default=DEFAULT_AGENTS, metavar="DIR",
-                   help="folder holding ppo/ and sac/ model directories "
-                        "(default: the repository's agents/trained)")
+    p.add_argument("--agents", type=Path, default=None, metavar="DIR",
+                   help=f"folder holding ppo/ and sac/ model directories (default: "
+                        f"${AGENTS_ENV}, else ./{REPO_AGENTS}, else the {REPO_AGENTS} of the "
+                        f"repository the package is installed from in editable mode)")
     p.add_argument("--no-agents", action="store_true", help="baselines only")
     return p
+
+
+def agents_dir(given: Path | None = None) -> Path:
+    """The folder of the shipped agents: ``given``, else ``$GYM_LIBRATION_AGENTS``, else the
+    first of ``./agents/trained`` and the repository beside the package that holds a model
+    (else the latter, for the error message)."""
+    if given is not None:
+        return Path(given)
+    if os.environ.get(AGENTS_ENV):
+        return Path(os.environ[AGENTS_ENV])
+    for d in (Path.cwd() / REPO_AGENTS, DEFAULT_AGENTS):
+        if any((d / algo / "model.zip").is_file() for algo in AGENTS):
+            return d
+    return DEFAULT_AGENTS
 
 
 def policies(agents_dir: Path, with_agents: bool = True) -> dict[str, str]:
@@ -50,14 +74,17 @@ def policies(agents_dir: Path, with_agents: bool = True) -> dict[str, str]:
         for algo in AGENTS:
             model = Path(agents_dir) / algo / "model.zip"
             if not model.is_file():
-                raise FileNotFoundError(f"shipped agent {str(model)!r} not found (train one "
-                                        f"with python -m agents.train, or pass --no-agents)")
+                raise FileNotFoundError(f"shipped agent {str(model)!r} not found: run from the "
+                                        f"repository's root, point --agents or ${AGENTS_ENV} "
+                                        f"at a folder of ppo/ and sac/ (the repository's "
+                                        f"{REPO_AGENTS}), train one with python -m "
+                                        f"agents.train, or pass --no-agents")
             out[algo] = f"sb3:{model}"
     return out
 
 
 def run(args: argparse.Namespace) -> int:
-    specs = policies(args.agents, not args.no_agents)
+    specs = policies(agents_dir(args.agents), not args.no_agents)
     scenarios = load_scenarios(args.scenarios)
     result, rollouts = compare(specs, scenarios)
     learned = [a for a in AGENTS if a in specs]
