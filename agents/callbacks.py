@@ -11,9 +11,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
+from gym_libration.bounds import bounds_for
 from gym_libration.evaluation import evaluate
 from gym_libration.scenarios import load_scenarios
 
@@ -65,6 +67,9 @@ class ValidationCallback(BaseCallback):
         self.t0 = t0
         self.select_initial = select_initial
         self.scenarios = load_scenarios(SELECTION_SUITE)
+        # The bounds are fixed for the whole run (the on-disk cache may fill meanwhile), so
+        # that every evaluation of a run is scored on the same scenarios.
+        self.bounds = dict(zip((s.name for s in self.scenarios), bounds_for(self.scenarios)))
         self.best: tuple[float, float, float] = (math.inf, math.inf, math.inf)
         self.last = -eval_freq
         self.history = self.out / "evaluations.csv"
@@ -91,7 +96,8 @@ class ValidationCallback(BaseCallback):
 
     def evaluate(self) -> None:
         norm = self.model.get_vec_normalize_env()
-        s = evaluate(live_policy(self.model, norm, self.config), self.scenarios)["summary"]
+        s = evaluate(live_policy(self.model, norm, self.config), self.scenarios,
+                     bounds=self.bounds)["summary"]
         key = selection_key(s)
         for k in ("optimality_score", "median_damping_time_orbits",
                   "mean_damping_time_capped_orbits", "settled_fraction", "tumbles"):
@@ -148,3 +154,70 @@ class FreezeActor(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         self._on_step()
+
+
+class BCAnchor(BaseCallback):
+    """Pull the policy back toward the behaviour-cloned one after every update: an L2 anchor,
+    ``min ‖μ(s) − μ_BC(s)‖²`` over states of the latest rollout (PPO) or replay samples (SAC),
+    ``steps`` Adam steps of ``lr`` per update on minibatches of the algorithm's batch size. It
+    keeps the fine-tuning in a trust region around the cloned policy, whose quality the
+    validation suite has measured.
+    """
+
+    def __init__(self, steps: int, lr: float = 1e-4) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self.lr = float(lr)
+        self.batch_size = 0
+        self.anchor: Any = None
+        self.opt: Any = None
+        self.updates = 0
+
+    def _on_training_start(self) -> None:
+        import torch
+
+        from .bc import _policy_parameters
+
+        self.batch_size = int(self.model.batch_size)
+        pol = self.model.policy
+        self.anchor = type(pol)(**pol._get_constructor_parameters()).to(self.model.device)
+        self.anchor.load_state_dict(pol.state_dict())
+        self.anchor.eval()
+        for q in self.anchor.parameters():
+            q.requires_grad_(False)
+        self.opt = torch.optim.Adam(_policy_parameters(self.model), lr=self.lr)
+
+    def _observations(self) -> Any:
+        import torch
+
+        m = self.model
+        if hasattr(m, "rollout_buffer"):  # PPO: the rollout the last update used
+            obs = m.rollout_buffer.observations.reshape(-1, m.rollout_buffer.obs_shape[0])
+            idx = np.random.default_rng(self.updates).integers(0, len(obs), self.batch_size)
+            return torch.as_tensor(obs[idx], device=m.device)
+        return m.replay_buffer.sample(self.batch_size, env=m._vec_normalize_env).observations
+
+    def _pull(self) -> None:
+        import torch
+
+        if self.steps <= 0 or self.anchor is None:
+            return
+        if any(not q.requires_grad for q in self.model.policy.parameters()):
+            return  # the actor is frozen (FreezeActor): nothing has moved yet
+        for _ in range(self.steps):
+            obs = self._observations()
+            with torch.no_grad():
+                target = self.anchor._predict(obs, deterministic=True)
+            loss = torch.mean((self.model.policy._predict(obs, deterministic=True) - target) ** 2)
+            self.opt.zero_grad()
+            loss.backward()
+            self.opt.step()
+        self.updates += 1
+        self.logger.record("train/bc_anchor_mse", float(loss.detach()))
+
+    def _on_rollout_start(self) -> None:  # after each PPO update / between SAC rollouts
+        if self.model.num_timesteps > 0:
+            self._pull()
+
+    def _on_step(self) -> bool:
+        return True

@@ -41,8 +41,6 @@ from .residual import ResidualActionVecEnv, tuned_gains
 from .trained_agent import (
     CONFIG_FILE,
     MODEL_FILE,
-    VECNORMALIZE_FILE,
-    live_policy,
     observation_layout,
 )
 from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
@@ -89,8 +87,10 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
     and defaults (``gym.spec(env_id).kwargs``; ``LibrationCircular-v0`` refuses ``e != 0``),
     ``env_kwargs`` over them."""
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
+    from gym_libration.envs.vector import passive_openmp_wait
 
     check_env_id(env_id)
+    passive_openmp_wait()  # before the vector env's first parallel region
     venv = LibrationSB3VecEnv(n_envs, env_id=env_id, **env_kwargs)
     venv.seed(env_seed(seed, n_envs))
     return venv
@@ -125,11 +125,17 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
     import torch
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
-
-    from .bc import BCConfig, behaviour_clone
-    from .callbacks import SELECTION_RULE, FreezeActor, ValidationCallback, write_model_dir
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from .bc import BCConfig, behaviour_clone
+    from .callbacks import (
+        SELECTION_RULE,
+        BCAnchor,
+        FreezeActor,
+        ValidationCallback,
+        write_model_dir,
+    )
 
     t0 = time.perf_counter()
     algo = check_algo(algo)
@@ -166,6 +172,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
         "warm_start": None if bc is None else {
             "method": "DAgger behaviour cloning (agents.bc), training only", **vars(bc)},
         "actor_freeze_steps": int(script["actor_freeze_steps"] or 0),
+        "bc_anchor_steps": int(script["bc_anchor_steps"] or 0),
         "selection": SELECTION_RULE,
     }
     out = Path(out)
@@ -205,11 +212,14 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
         record["wall_s"] = round(time.perf_counter() - t0, 1)
         (out / "bc.json").write_text(json.dumps(record, indent=2) + "\n")
         venv.seed(env_seed(seed, n_envs))
+        if norm:  # keep the statistics the clone was fitted on (the network's input scale)
+            venv.training = False
     callbacks = CallbackList([
         CheckpointCallback(max(checkpoint_freq // n_envs, 1), str(out / "checkpoints"),
                            save_vecnormalize=bool(norm), save_replay_buffer=algo == "sac"),
         ValidationCallback(out, config, meta, eval_freq, t0, select_initial=bc is not None),
         FreezeActor(config["actor_freeze_steps"]),
+        *([BCAnchor(config["bc_anchor_steps"])] if bc is not None else []),
     ])
     remaining = timesteps - model.num_timesteps
     if remaining > 0:

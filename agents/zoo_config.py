@@ -5,7 +5,8 @@ The zoo stores ``policy_kwargs``, ``normalize`` and ``env_kwargs`` as Python-exp
 ``nn`` (``torch.nn``) and literals in scope. The env-id entry holds only keys rl_zoo3 handles
 itself or passes to the SB3 constructor; the keys only :mod:`agents.train` reads
 (``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``, ``eval_freq``, the
-behaviour-cloning warm start ``bc_*`` of :mod:`agents.bc`, ``actor_freeze_steps``) sit in the
+behaviour-cloning warm start ``bc_*`` of :mod:`agents.bc`, ``actor_freeze_steps``,
+``bc_anchor_steps``) sit in the
 top-level section ``agents.train: {<env id>: {...}}``, which the zoo ignores, and are merged
 into the entry by :func:`load_hyperparams`.
 """
@@ -29,7 +30,7 @@ SCRIPT_SECTION = "agents.train"
 SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "residual",
                "residual_scale", "residual_gate", "eval_freq", "bc_teacher", "bc_rounds",
                "bc_steps", "bc_epochs", "bc_batch_size", "bc_learning_rate", "bc_noise",
-               "actor_freeze_steps")
+               "actor_freeze_steps", "bc_anchor_steps")
 
 
 def check_algo(algo: str) -> str:

@@ -1,13 +1,7 @@
 """gym-libration: librations of gravity-oriented satellites in elliptic orbits through
 atmosphere (Modi & Shrivastava) as a physics library and a Gymnasium environment."""
 
-import os
-
-# numba's OpenMP workers spin-wait between parallel regions by default; the vector env enters
-# one region per step, and on a loaded or shared machine (2 cores here) the spinning threads
-# starve the working ones (measured 1.2 ms instead of 19.6 ms per N = 1024 step under load).
-# libgomp reads this when the first parallel region starts; a user's own setting wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+from importlib import metadata as _metadata
 
 from .control import (
     PD,
@@ -16,12 +10,18 @@ from .control import (
     PDController,
     Proportional,
     ProportionalController,
+    TrackingPD,
+    TrackingPDController,
     ZeroController,
 )
 from .params import LibrationParams
 from .propagate import Trajectory, simulate
+from .reference import ReferenceMotion, reference_motion
 
-__version__ = "0.1.0"
+try:  # one place: pyproject.toml's version, as installed
+    __version__ = _metadata.version("gym-libration")
+except _metadata.PackageNotFoundError:  # a source tree on sys.path, not installed
+    __version__ = "0+unknown"
 
 
 def _register_envs() -> None:
@@ -51,8 +51,12 @@ __all__ = [
     "PDController",
     "Proportional",
     "ProportionalController",
+    "ReferenceMotion",
+    "TrackingPD",
+    "TrackingPDController",
     "Trajectory",
     "ZeroController",
     "__version__",
+    "reference_motion",
     "simulate",
 ]

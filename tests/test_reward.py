@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -168,3 +169,38 @@ def test_return_ranks_the_classical_policies_as_the_damping_time_does():
     assert list(np.argsort(-np.array(mean_ret))) == list(np.argsort(np.array(mean_time)))
     rho = spearmanr(np.concatenate(returns), np.concatenate(times)).statistic
     assert rho <= -0.8
+
+
+# -- learnability ----------------------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_pure_ppo_learns_to_damp_a_circular_orbit(tmp_path):
+    """Pure PPO (no classical law in its action, no cloning) on ``LibrationCircular-v0`` with
+    the default reward settles more scenarios of a small circular set than zero control, and
+    ends no worse than its first evaluation."""
+    import yaml
+
+    import agents.train as tr
+    from gym_libration.scenarios import Scenario
+
+    hp = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / "ppo.yml").read_text())
+    entry = {**hp["LibrationCircular-v0"], **hp["agents.train"]["LibrationCircular-v0"],
+             "eval_freq": 10**9}
+    f = tmp_path / "ppo.yml"
+    f.write_text(yaml.safe_dump({"LibrationCircular-v0": entry}))
+    out = tmp_path / "run"
+    assert tr.main(["--algo", "ppo", "--env", "LibrationCircular-v0", "--timesteps", "150000",
+                    "--seed", "0", "--out", str(out), "--hyperparams", str(f),
+                    "--no-progress"]) == 0
+    rng = np.random.default_rng(7)
+    circ = [Scenario(name=f"c{i}", K=float(rng.uniform(0.5, 1)), e=0.0,
+                     B_fp=float(rng.uniform(0.05, 0.5)), dpsi0=float(rng.uniform(-1.2, 1.2)),
+                     dphi0=float(rng.uniform(-1.2, 1.2)), orbits=5) for i in range(8)]
+    from agents.trained_agent import load_agent
+
+    settled = evaluate(load_agent(out / "final"), circ)["summary"]["settled_fraction"]
+    zero = evaluate("none", circ)["summary"]["settled_fraction"]
+    assert settled > zero
+    rows = (out / "evaluations.csv").read_text().splitlines()[1:]
+    first, last = rows[0].split(","), rows[-1].split(",")
+    assert float(last[4]) >= float(first[4])  # settled fraction on validation: not worse

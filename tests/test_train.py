@@ -26,7 +26,7 @@ SMALL = {
             "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]))",
             "env_kwargs": "dict(randomize='suite')", "residual": None,
             "bc_teacher": "tuned-tracking-pd", "bc_rounds": 2, "bc_steps": 512, "bc_epochs": 1,
-            "actor_freeze_steps": 256, "eval_freq": 512},
+            "actor_freeze_steps": 256, "bc_anchor_steps": 1, "eval_freq": 512},
     "sac": {"n_envs": 4, "n_timesteps": 600, "policy": "MlpPolicy",
             "normalize": "{'norm_obs': True, 'norm_reward': False}", "buffer_size": 2000,
             "batch_size": 64, "learning_starts": 200, "gradient_steps": 1,

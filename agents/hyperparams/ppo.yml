@@ -10,10 +10,11 @@
 #   residual     null (pure), or a named tuned baseline ("tuned-pd"): the residual variant
 #   bc_*         the behaviour-cloning warm start of agents.bc (training only)
 #   actor_freeze_steps   env steps during which only the critic learns
+#   bc_anchor_steps      Adam steps per update pulling the policy back toward the cloned one
 #   eval_freq    env steps between validation-suite evaluations (optimality score)
 Libration-v0:
   n_envs: 256
-  n_timesteps: !!float 1.2e7
+  n_timesteps: !!float 1e7
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   n_steps: 64
@@ -56,7 +57,8 @@ agents.train:
     bc_rounds: 4
     bc_steps: 400000
     bc_epochs: 4
-    actor_freeze_steps: 500000
+    actor_freeze_steps: 1000000
+    bc_anchor_steps: 5
     eval_freq: 500000
   LibrationCircular-v0:
     env_kwargs: "dict(randomize=True)"

@@ -48,6 +48,7 @@ agents.train:
     bc_steps: 400000
     bc_epochs: 4
     actor_freeze_steps: 200000
+    bc_anchor_steps: 1
     eval_freq: 100000
   LibrationCircular-v0:
     env_kwargs: "dict(randomize=True)"

@@ -20,8 +20,8 @@ from gymnasium import spaces
 from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..params import LibrationParams
-from . import defaults as D
 from ..reference import KINDS, reference_grid_cached
+from . import defaults as D
 from .step import (
     N_RW,
     RATE_BOUND,

@@ -61,42 +61,63 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Observation Space
 
-    ``Box(12,) float32`` (layout of :mod:`gym_libration.observation`):
+    ``Box(18,) float32`` (layout of :mod:`gym_libration.observation`):
 
-    | idx | observation                              | unit    |
-    |-----|------------------------------------------|---------|
-    | 0   | ψ − ψ_e(θ)                               | rad     |
-    | 1   | ψ'                                       | rad/rad |
-    | 2   | φ                                        | rad     |
-    | 3   | φ'                                       | rad/rad |
-    | 4   | cos θ                                    | -       |
-    | 5   | sin θ                                    | -       |
-    | 6   | τ_max(θ)/τ_max,p = B_fE(θ)/B_fp          | -       |
-    | 7   | (τ_1,max)_p                              | -       |
-    | 8   | (τ_2,max)_p                              | -       |
-    | 9   | K                                        | -       |
-    | 10  | e                                        | -       |
-    | 11  | B_fp                                     | -       |
+    | idx   | observation                                   | unit    |
+    |-------|-----------------------------------------------|---------|
+    | 0     | ψ − ψ_e(θ)                                    | rad     |
+    | 1     | ψ'                                            | rad/rad |
+    | 2     | φ                                             | rad     |
+    | 3     | φ'                                            | rad/rad |
+    | 4     | cos θ                                         | -       |
+    | 5     | sin θ                                         | -       |
+    | 6     | τ_max(θ)/τ_max,p = B_fE(θ)/B_fp               | -       |
+    | 7     | (τ_1,max)_p                                   | -       |
+    | 8     | (τ_2,max)_p                                   | -       |
+    | 9     | K                                             | -       |
+    | 10    | e                                             | -       |
+    | 11    | B_fp                                          | -       |
+    | 12    | ψ − ψ_ref(θ)                                  | rad     |
+    | 13    | ψ' − ψ'_ref(θ)                                | rad/rad |
+    | 14–17 | x(θ) − x(θ − 2π), x = (ψ, ψ', φ, φ')          | rad, rad/rad |
 
     The system is nonautonomous: the phase (4, 5) and the flap authority (6) make the
     observation Markov; the parameters (7–11) are always present (constant within an
-    episode) so one layout serves fixed and randomized parameters. The bounds are finite:
-    angles ±π and ±π/2, rates ±20 (observed rates are clipped there; a satellite that fast
-    is tumbling), τ ratio [0, 2], flap bounds and B_fp [0, 1000], K and e [0, 1].
+    episode) so one layout serves fixed and randomized parameters. The reference motion
+    (12–13) is the forced periodic libration of the uncontrolled satellite
+    (:func:`gym_libration.reference.reference_motion`): the motion it can reach and keep with
+    zero deflection, 0.04–0.30 rad from ψ_e in elliptic orbits (for e = 0 it is ψ_e). The
+    change over the last orbit (14–17; before one orbit has passed, the deviation from the
+    reference) says whether the motion has become 2π-periodic, what the damping metric calls
+    settled. The bounds are finite: angle-type entries ±π, roll ±π/2, rate-type entries ±20
+    (clipped there; a satellite that fast is tumbling), τ ratio [0, 2], flap bounds and B_fp
+    [0, 1000], K and e [0, 1].
 
     ## Rewards
 
-    Per control interval ``[θ, θ+h]`` (components in ``info["rewards"]``)::
+    ``reward="min_time"`` (default), per control interval ``[θ, θ+h]`` (components in
+    ``info["rewards"]``, details in :mod:`gym_libration.envs.step`)::
 
-        state  = −(h/2π)·(√(w_angle(Δψ² + φ²) + w_rate(ψ'² + φ'²) + δ²) − δ)
-        action = −(h/2π)·action_cost·(a_1² + a_2²)
-        tumble = −tumble_penalty on the interval where the satellite tumbles
+        time    = −h/2π unless the end state is settled: within the damping metric's band
+                  (0.02 rad, 0.02 rad/rad) of the reference motion, or (e > 0) of the state
+                  one orbit earlier (a periodic motion, as the metric counts it)
+        shaping = γ_s Φ(s') − Φ(s),  Φ = −0.2 · min(|x − x_ref|₂, 2.5)
+        action  = −(h/2π)·action_cost·(a_1² + a_2²)      (action_cost 0 by default)
+        tumble  = −tumble_penalty on the interval where the satellite tumbles
 
-    with Δψ = ψ − ψ_e at the end of the interval. The state term is a pseudo-Huber penalty
-    integrated over true anomaly (in orbits): linear in the distance from the equilibrium down
-    to the knee δ = 0.02 (the damping metric's band), so that reaching the band fast pays;
-    a quadratic would hardly reward killing small residuals. The tumble penalty (20) exceeds
-    what the state term can cost over an episode, so tumbling never pays.
+    Undiscounted, the time term is minus the time spent unsettled, in orbits, the quantity
+    the benchmark measures; with ``shaping_gamma = 1`` the shaping sums to
+    ``Φ(s_T) − Φ(s_0)``, a bounded correction. It is potential-based (Ng, Harada & Russell
+    1999), so it does not change the optimal policy, and gives a dense pull toward the
+    reference. Every term is bounded whatever the state does: a step costs at most
+    ``1/120 + 0.5`` (at 3°), a tumbling step at most ``tumble_penalty + 0.51``; the tumble
+    penalty (20) exceeds what an episode can cost otherwise, so tumbling never pays.
+
+    ``reward="legacy"`` keeps the earlier reward, ``−(h/2π)(√(w_angle(Δψ² + φ²) +
+    w_rate(ψ'² + φ'²) + δ²) − δ)`` with Δψ = ψ − ψ_e, now on the clipped observation (so it
+    is bounded too), plus the action and tumble terms. It pays for the distance from ψ_e,
+    which in an elliptic orbit no controller can remove, so it is not aligned with the
+    damping time; it is kept for comparison.
 
     ## Starting State
 
@@ -105,7 +126,10 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     ``"state"`` (``[ψ, ψ', φ, φ']``, exact), ``"theta0"`` [rad] and ``"params"`` (a
     :class:`~gym_libration.params.LibrationParams` or a dict of fields to change). With
     ``randomize=True`` K, e and B_fp are drawn at every reset, uniformly over
-    K ∈ [0.5, 1], e ∈ [0, 0.1], B_fp ∈ [0.05, 0.5] (or the ranges given as a dict).
+    K ∈ [0.5, 1], e ∈ [0, 0.1], B_fp ∈ [0.05, 0.5] (or the ranges given as a dict); with
+    ``randomize="suite"`` whole scenarios of the benchmark distribution are drawn (parameters,
+    θ0 and initial state, :func:`gym_libration.scenarios.sample_scenario`), which is what the
+    shipped agents train on.
     ``reset(seed=...)`` makes all of it reproducible.
 
     ## Episode End
@@ -119,17 +143,22 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``gym.make("Libration-v0", K=0.9, e=0.05, B_fp=0.1, n=-6, perigee_alt_km=321.87,
     tau_max=2.0, tau1_max=None, tau2_max=None, lift_curve="linear", step_deg=3.0,
-    disturbance=1.5, randomize=False, w_angle=1.0, w_rate=1.0, huber_delta=0.02,
-    action_cost=0.01, tumble_penalty=20.0, render_mode=None)``. Bad values raise
-    ``ValueError`` naming the field and its allowed range; unknown keywords ``TypeError``.
-    ``LibrationCircular-v0`` is the same with ``e=0``.
+    disturbance=1.5, randomize=False, reward="min_time", tumble_penalty=20.0,
+    action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, band_tol=0.02,
+    band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02, render_mode=None)``
+    (``w_*`` and ``huber_delta`` are the legacy reward's; ``action_cost`` defaults to 0 for
+    min_time and 0.01 for legacy). Bad values raise ``ValueError`` naming the field and its
+    allowed range; unknown keywords ``TypeError``. ``LibrationCircular-v0`` is the same with
+    ``e=0``.
 
     ## Info
 
     ``torques`` (u_1, u_2) applied over the interval, ``tau_max`` (τ_1,max(θ), τ_2,max(θ)) at
     its start, ``psi_e`` ψ_e at its end [rad], ``theta`` [rad] and ``orbit`` (orbits since θ0)
-    at its end, ``tumbled``, ``tumble_axis`` ("pitch"/"roll"/None), ``tumble_sign``, and
-    ``rewards`` (``state``, ``action``, ``tumble``).
+    at its end, ``tumbled``, ``tumble_axis`` ("pitch"/"roll"/None), ``tumble_sign``,
+    ``reference`` (the kind of reference motion: "periodic", "equilibrium_circular" for e = 0,
+    or "equilibrium", the fallback ψ_e where no periodic libration exists, past the fold of
+    its branch) and ``rewards`` (the components of the reward form).
 
     ## Rendering
 
@@ -142,7 +171,10 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Version History
 
-    * v0: initial version.
+    * v0 (0.2.0): min-time reward about the reference motion (the earlier reward is
+      ``reward="legacy"``), observation 12 → 18 entries (agents of the 12-entry layout are
+      refused), ``randomize="suite"``.
+    * v0 (0.1.0): initial version.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
