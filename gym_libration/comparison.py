@@ -32,10 +32,16 @@ import numpy as np
 from .evaluation import Rollout, make_policy, rollout, summarize
 from .scenarios import Scenario
 
-#: Targets of the learned agents (agents issue), checked by :func:`target_check`.
-TARGET_VS_PROPORTIONAL = 0.6
+#: The project's published targets for the learned agents (standard suite, checked by
+#: :func:`target_check`). Tier 1, the user's goal, for each pure agent: a higher optimality
+#: score and a lower median damping time than the paper's law and tuned proportional, and no
+#: more tumbles than the paper's law. Tier 2, the aim, for the best agent: an optimality score
+#: of at least ``score_min`` and ``score_margin`` above the best classical law, no more tumbles
+#: and no longer median than it, and no slower than the paper's law on ``paper_share`` of the
+#: scenarios.
+PUBLISHED_TARGETS = {"score_min": 0.75, "score_margin": 0.05, "paper_share": 0.9}
+#: The 0.1.0 median target (0.9 × tuned PD), kept for ``scripts/results_vs_bound.py``.
 TARGET_VS_PD = 0.9
-TARGET_RESIDUAL_MARGIN = 0.005
 
 
 def _median(values: Sequence[float | None]) -> float | None:
@@ -70,36 +76,55 @@ def _inf(v: float | None) -> float:
     return math.inf if v is None else float(v)
 
 
-def target_check(agg: dict[str, dict[str, Any]], learned: Sequence[str],
-                 proportional: str, pd: str, baselines: Sequence[str]) -> dict[str, Any]:
-    """Each learned policy against the targets (standard suite, 10-orbit horizon):
+def _times(result: dict[str, Any], name: str) -> np.ndarray:
+    return np.array([_inf(r["damping_time_orbits"])
+                     for r in result["policies"][name]["evaluation"]["scenarios"]])
 
-    median damping time ``≤ 0.6 ×`` tuned proportional and ``≤ 0.9 ×`` tuned PD; no more tumbles
-    than the best baseline (the baseline with the lowest median damping time); residual
-    amplitude (the larger of the two medians) no worse than the best baseline's ``+ 0.005`` rad.
+
+def target_check(result: dict[str, Any], learned: Sequence[str], paper: str,
+                 proportional: str, classical: Sequence[str]) -> dict[str, Any]:
+    """Each learned policy of a :func:`compare` result against :data:`PUBLISHED_TARGETS`.
+
+    The best classical law is the one of ``classical`` with the highest optimality score (the
+    lowest median damping time where no scores exist). A null score counts as 0.
     """
-    best = min(baselines, key=lambda b: _inf(agg[b]["median_damping_time_orbits"]))
-    res_best = max(_inf(agg[best]["median_residual_psi"]), _inf(agg[best]["median_residual_phi"]))
-    out: dict[str, Any] = {"best_baseline": best}
+    agg = {k: v["aggregate"] for k, v in result["policies"].items()}
+
+    def score(name: str) -> float:
+        v = agg[name].get("optimality_score")
+        return 0.0 if v is None else float(v)
+
+    best = max(classical, key=lambda b: (score(b), -_inf(agg[b]["median_damping_time_orbits"])))
+    t = PUBLISHED_TARGETS
+    paper_t = _times(result, paper)
+    out: dict[str, Any] = {"best_classical": best, "targets": dict(t)}
     for name in learned:
         a = agg[name]
         med = _inf(a["median_damping_time_orbits"])
-        res = max(_inf(a["median_residual_psi"]), _inf(a["median_residual_phi"]))
-        p = _inf(agg[proportional]["median_damping_time_orbits"])
-        d = _inf(agg[pd]["median_damping_time_orbits"])
-        checks = {
-            "ratio_vs_tuned_proportional": med / p if math.isfinite(p) else None,
-            "ratio_vs_tuned_pd": med / d if math.isfinite(d) else None,
+        tier1 = {
+            "score_above_paper": score(name) > score(paper),
+            "score_above_tuned_proportional": score(name) > score(proportional),
+            "median_below_paper": med < _inf(agg[paper]["median_damping_time_orbits"]),
+            "median_below_tuned_proportional":
+                med < _inf(agg[proportional]["median_damping_time_orbits"]),
+            "tumbles_at_most_paper": a["tumbles"] <= agg[paper]["tumbles"],
         }
-        checks["meets_proportional_target"] = bool(med <= TARGET_VS_PROPORTIONAL * p)
-        checks["meets_pd_target"] = bool(med <= TARGET_VS_PD * d)
-        checks["meets_tumble_target"] = bool(a["tumbles"] <= agg[best]["tumbles"])
-        checks["meets_residual_target"] = bool(res <= res_best + TARGET_RESIDUAL_MARGIN)
-        checks["meets_all"] = all(v for k, v in checks.items() if k.startswith("meets_"))
-        for k in ("ratio_vs_tuned_proportional", "ratio_vs_tuned_pd"):
-            v = checks[k]
-            checks[k] = v if v is not None and math.isfinite(v) else None
-        out[name] = checks
+        share = float(np.mean(_times(result, name) <= paper_t))
+        tier2 = {
+            "score_at_least_min": score(name) >= t["score_min"],
+            "score_margin_over_best_classical": score(name) >= score(best) + t["score_margin"],
+            "tumbles_at_most_best_classical": a["tumbles"] <= agg[best]["tumbles"],
+            "median_at_most_best_classical":
+                med <= _inf(agg[best]["median_damping_time_orbits"]),
+            "no_slower_than_paper_share": share >= t["paper_share"],
+        }
+        out[name] = {"tier1": {k: bool(v) for k, v in tier1.items()},
+                     "tier1_met": all(tier1.values()),
+                     "tier2": {k: bool(v) for k, v in tier2.items()},
+                     "tier2_met": all(tier2.values()),
+                     "optimality_score": a.get("optimality_score"),
+                     "best_classical_score": agg[best].get("optimality_score"),
+                     "share_no_slower_than_paper": share}
     return out
 
 

@@ -1,6 +1,7 @@
 """The shipped agents (agents/trained/{ppo,sac}): they load with their configs, are small, are
-what their config says (residual agents on the tuned PD law), and on a handful of suite
-scenarios settle faster than the tuned proportional controller. The demo runs end to end."""
+what their config says (pure agents: the network's output is the deflection), and on a handful
+of suite scenarios settle faster than the tuned proportional controller. The demo runs end to
+end."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ import yaml
 
 from agents.trained_agent import load_agent
 from gym_libration.cli import main as cli_main
-from gym_libration.evaluation import evaluate
+from gym_libration.evaluation import SB3Policy, evaluate
+from gym_libration.observation import OBS_DIM
 from gym_libration.residual import ResidualPolicy
 from gym_libration.scenarios import load_scenarios
 
@@ -43,16 +45,19 @@ def test_shipped_agent_files_and_config(algo: str) -> None:
     assert (folder / "model.zip").stat().st_size < 5 * 2**20
     cfg = yaml.safe_load((folder / "config.yml").read_text())
     assert cfg["algo"] == algo and isinstance(cfg["seed"], int)
-    assert cfg["env_kwargs"]["randomize"] is True  # one agent for the whole suite
+    assert cfg["env_kwargs"]["randomize"] == "suite"  # one agent for the whole distribution
     assert "validation" in cfg["selection"]
+    assert cfg["pure"] is True and not cfg["residual"]
+    assert cfg["warm_start"]["teacher"] == "tuned-tracking-pd"  # training only
 
 
 @pytest.mark.parametrize("algo", ALGOS)
 def test_shipped_agent_loads_as_its_config_says(algo: str) -> None:
     cfg = yaml.safe_load((TRAINED / algo / "config.yml").read_text())
     pol = load_agent(TRAINED / algo)
-    assert isinstance(pol, ResidualPolicy) == bool(cfg.get("residual"))
-    a, _ = pol.predict(np.zeros((3, 12), np.float32))
+    assert isinstance(pol, SB3Policy) and not isinstance(pol, ResidualPolicy)  # pure
+    assert type(pol.model).__name__.lower() == algo == cfg["algo"]
+    a, _ = pol.predict(np.zeros((3, OBS_DIM), np.float32))
     assert a.shape == (3, 2) and np.all(np.abs(a) <= 1)
 
 
@@ -68,11 +73,17 @@ def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> N
     scen.write_text(json.dumps([s.to_dict() for s in handful[:3]]))
     assert cli_main(["demo", "--out", str(tmp_path / "out"), "--scenarios", str(scen)]) == 0
     out = capsys.readouterr().out
-    for name in ("paper", "tuned-proportional", "tuned-pd", "ppo", "sac"):
+    rows = {"paper", "tuned-proportional", "tuned-pd", "tuned-tracking-pd", "ppo", "sac"}
+    for name in rows:
         assert name in out
+    assert "optimality" in out and "capped mean" in out
     doc = json.loads((tmp_path / "out" / "demo.json").read_text())
-    assert set(doc["policies"]) == {"paper", "tuned-proportional", "tuned-pd", "ppo", "sac"}
-    assert {"ppo", "sac", "best_baseline"} <= set(doc["targets"])
+    assert set(doc["policies"]) == rows
+    assert {"ppo", "sac", "best_classical"} <= set(doc["targets"])
+    for algo in ("ppo", "sac"):
+        assert set(doc["targets"][algo]["tier1"]) == {
+            "score_above_paper", "score_above_tuned_proportional", "median_below_paper",
+            "median_below_tuned_proportional", "tumbles_at_most_paper"}
     assert (tmp_path / "out" / "demo.png").stat().st_size > 10_000
 
 

@@ -1,5 +1,6 @@
-"""``libration demo``: the paper's controller, the tuned baselines and the shipped PPO and SAC
-agents on the standard suite, one table, a JSON file and a figure. The table has the median
+"""``libration demo``: the paper's controller, the tuned baselines (proportional, PD, tracking
+PD) and the shipped pure PPO and SAC agents on the standard suite, one table, a JSON file and a
+figure. The table has the median
 damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.bounds`), the
 optimality score and the mean damping time capped at the horizon.
 
@@ -20,7 +21,7 @@ import json
 import os
 from pathlib import Path
 
-from gym_libration.comparison import compare, plot, table, target_check
+from gym_libration.comparison import PUBLISHED_TARGETS, compare, plot, table, target_check
 from gym_libration.scenarios import SUITES, load_scenarios
 
 #: Environment variable naming the folder of the shipped agents (``ppo/``, ``sac/``).
@@ -31,7 +32,7 @@ REPO_AGENTS = Path("agents") / "trained"
 DEFAULT_AGENTS = Path(__file__).resolve().parents[2] / REPO_AGENTS
 #: Baseline rows: name → SPEC of :func:`gym_libration.evaluation.make_policy`.
 BASELINES = {"paper": "paper-proportional", "tuned-proportional": "tuned-proportional",
-             "tuned-pd": "tuned-pd"}
+             "tuned-pd": "tuned-pd", "tuned-tracking-pd": "tuned-tracking-pd"}
 AGENTS = ("ppo", "sac")
 
 
@@ -89,8 +90,7 @@ def run(args: argparse.Namespace) -> int:
     result, rollouts = compare(specs, scenarios)
     learned = [a for a in AGENTS if a in specs]
     result["scenarios"] = args.scenarios
-    result["targets"] = target_check({k: v["aggregate"] for k, v in result["policies"].items()},
-                                     learned, "tuned-proportional", "tuned-pd",
+    result["targets"] = target_check(result, learned, "paper", "tuned-proportional",
                                      list(BASELINES)) if learned else {}
     args.out.mkdir(parents=True, exist_ok=True)
     fig = args.out / "demo.png"
@@ -104,12 +104,15 @@ def run(args: argparse.Namespace) -> int:
     print(f"optimality: mean of min(1, bound / damping time) over the {nb} scenarios with a "
           f"minimum-time bound (0 if unsettled or tumbled); capped mean: mean damping time, "
           f"unsettled or tumbled counted as the horizon")
+    if learned:
+        print(f"best classical law: {result['targets']['best_classical']}")
     for name in learned:
         t = result["targets"][name]
-        ratio = lambda v: "inf" if v is None else f"{v:.3f}"
-        print(f"{name}: {ratio(t['ratio_vs_tuned_proportional'])} x tuned-proportional "
-              f"(target <= 0.6), {ratio(t['ratio_vs_tuned_pd'])} x tuned-pd (target <= 0.9), "
-              f"tumble target {'met' if t['meets_tumble_target'] else 'missed'}, residual "
-              f"target {'met' if t['meets_residual_target'] else 'missed'}")
+        missed1 = [k for k, v in t["tier1"].items() if not v]
+        missed2 = [k for k, v in t["tier2"].items() if not v]
+        print(f"{name}: tier 1 (beat the paper's law and tuned proportional) "
+              f"{'met' if t['tier1_met'] else 'missed: ' + ', '.join(missed1)}; tier 2 (score "
+              f">= {PUBLISHED_TARGETS['score_min']} and +{PUBLISHED_TARGETS['score_margin']} over "
+              f"the best classical law, ...) {'met' if t['tier2_met'] else 'missed: ' + ', '.join(missed2)}")
     print(f"wrote {args.out / 'demo.json'} and {fig} (responses: {scenarios[hard].name})")
     return 0

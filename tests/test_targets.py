@@ -1,0 +1,50 @@
+"""The published targets of the learned agents (gym_libration.comparison.target_check) on a
+hand-made comparison, where every verdict is known."""
+
+from __future__ import annotations
+
+from gym_libration.comparison import PUBLISHED_TARGETS, target_check
+
+
+def _policy(times, score, tumbles):
+    med = sorted(t if t is not None else float("inf") for t in times)[len(times) // 2]
+    return {"aggregate": {"optimality_score": score, "tumbles": tumbles,
+                          "median_damping_time_orbits": None if med == float("inf") else med},
+            "evaluation": {"scenarios": [{"damping_time_orbits": t} for t in times]}}
+
+
+def test_tiers_on_a_hand_made_comparison():
+    result = {"policies": {
+        "paper": _policy([3.0, 3.0, 3.0, None], 0.20, 1),
+        "tuned-proportional": _policy([2.0, 2.0, 2.0, 2.0], 0.38, 0),
+        "tracking": _policy([1.0, 1.0, 1.0, 1.0], 0.65, 0),
+        "good": _policy([0.5, 0.5, 0.5, 0.5], 0.80, 0),     # beats everything
+        "weak": _policy([2.5, 2.5, 2.5, 2.5], 0.30, 2),     # below tuned proportional
+    }}
+    out = target_check(result, ["good", "weak"], "paper", "tuned-proportional",
+                       ["paper", "tuned-proportional", "tracking"])
+    assert out["best_classical"] == "tracking"
+    assert out["good"]["tier1_met"] and out["good"]["tier2_met"]
+    assert out["good"]["share_no_slower_than_paper"] == 1.0
+    weak = out["weak"]
+    assert not weak["tier1_met"]
+    assert weak["tier1"] == {"score_above_paper": True, "score_above_tuned_proportional": False,
+                             "median_below_paper": True, "median_below_tuned_proportional": False,
+                             "tumbles_at_most_paper": False}
+    assert not weak["tier2"]["score_at_least_min"]
+    assert PUBLISHED_TARGETS["score_min"] == 0.75
+
+
+def test_margin_over_the_best_classical_law_is_required():
+    result = {"policies": {
+        "paper": _policy([3.0, 3.0], 0.20, 1),
+        "tuned-proportional": _policy([2.0, 2.0], 0.38, 0),
+        "tracking": _policy([0.6, 0.6], 0.78, 0),
+        "agent": _policy([0.55, 0.55], 0.80, 0),  # above 0.75 but only +0.02 over tracking
+    }}
+    out = target_check(result, ["agent"], "paper", "tuned-proportional",
+                       ["paper", "tuned-proportional", "tracking"])
+    assert out["agent"]["tier1_met"]
+    assert out["agent"]["tier2"]["score_at_least_min"]
+    assert not out["agent"]["tier2"]["score_margin_over_best_classical"]
+    assert not out["agent"]["tier2_met"]
