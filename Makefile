@@ -1,22 +1,30 @@
 # Two commands for a new user on a fresh machine:
 #   make demo   create .venv, install, evaluate the shipped agents against the baselines, write a figure
 #   make test   create .venv, install, run the test suite
-#   (make test-fast: the same without the slow training, optimizer and sweep tests)
+#   (make test-fast: the same without the slow training, optimizer and sweep tests;
+#    make lint: ruff check, which CI runs before the tests)
 VENV ?= .venv
 PY := $(VENV)/bin/python
 EXTRAS ?= train,plots,dev,optimal,ray
+# Index to install torch from. Empty (default): pip's own index, whose Linux x86_64 torch wheel
+# is the CUDA build (several GB, with the nvidia-* wheels); on macOS and Windows it is CPU-only.
+# For the CPU-only Linux wheel: make TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu
+TORCH_INDEX_URL ?=
 
-.PHONY: install demo test test-fast bench figures
+.PHONY: install lint demo test test-fast bench figures
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	# CPU build of torch first (a bare "torch" requirement would pull a multi-GB CUDA build)
-	$(PY) -m pip install -q torch==2.13.0
+	# the pinned torch first, from TORCH_INDEX_URL when given (see above)
+	$(PY) -m pip install -q torch==2.13.0 $(if $(TORCH_INDEX_URL),--index-url $(TORCH_INDEX_URL))
 	$(PY) -m pip install -q -e ".[$(EXTRAS)]"
 	touch $@
 
 install: $(VENV)/.installed
+
+lint: install
+	$(VENV)/bin/ruff check gym_libration agents tests scripts
 
 demo: install
 	$(VENV)/bin/libration demo --out results

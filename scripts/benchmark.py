@@ -139,6 +139,9 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     ap.add_argument("--stability", action="store_true", help="also time the Fig. 3 set (~1-2 min)")
     a = ap.parse_args()
+    from gym_libration.envs.vector import passive_openmp_wait
+
+    passive_openmp_wait()  # as the CLI and training do (before the first parallel region)
     n, sub, reps = (4000, 8, 1) if a.quick else (40000, 40, 3)
     rows: dict = {"cpus": os.cpu_count(), "load_average_1min_start": os.getloadavg()[0]}
     with tempfile.TemporaryDirectory() as cold:

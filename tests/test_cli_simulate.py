@@ -132,3 +132,33 @@ def test_help_shows_defaults_and_the_difference_from_the_env(capsys):
     assert "--K K inertia parameter, 0 < K <= 1 (default: 1.0)" in text
     assert "(default: 0.0)" in text and "(default: rk4)" in text
     assert "NOT the environment's Libration-v0 (K = 0.9, e = 0.05, B_fp = 0.1" in text
+
+
+def test_only_validation_errors_are_user_errors(monkeypatch, capsys):
+    """A ValueError is a one-line user error (exit 2); a TypeError is a bug and propagates."""
+    from gym_libration.cli import simulate as cmd
+
+    def bug(args):
+        raise TypeError("unsupported operand")
+
+    monkeypatch.setattr(cmd, "run", bug)
+    with pytest.raises(TypeError, match="unsupported operand"):
+        main(["simulate", "--orbits", "1"])
+    monkeypatch.setattr(cmd, "run", lambda args: (_ for _ in ()).throw(ValueError("K bad")))
+    assert main(["simulate", "--orbits", "1"]) == 2
+    assert "error: K bad" in capsys.readouterr().err
+
+
+def test_version_comes_from_the_package_metadata_and_import_leaves_the_environment():
+    import re
+    from pathlib import Path
+
+    import gym_libration
+
+    text = (Path(__file__).parents[1] / "pyproject.toml").read_text()
+    version = re.search(r'(?m)^version = "([^"]+)"', text).group(1)  # tomllib is 3.11+
+    assert gym_libration.__version__ == version
+    code = ("import os; os.environ.pop('OMP_WAIT_POLICY', None); import gym_libration, "
+            "gym_libration.envs.vector; print(os.environ.get('OMP_WAIT_POLICY'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "None"

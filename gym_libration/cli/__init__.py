@@ -155,8 +155,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The errors a command reports as a user error (one line, exit status 2): the project's
+#: validation errors (``ValueError`` naming the field and its allowed range, the file errors).
+#: Anything else, ``TypeError`` included, is a bug and keeps its traceback.
+USER_ERRORS = (CliError, ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError,
+               PermissionError, FileExistsError)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``libration`` console script."""
+    from gym_libration.envs.vector import passive_openmp_wait
+
+    passive_openmp_wait()  # before numba's first parallel region (the vector env's)
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
@@ -164,8 +174,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args._run(args) or 0)
-    except (CliError, ValueError, TypeError, FileNotFoundError, IsADirectoryError,
-            NotADirectoryError, PermissionError, FileExistsError) as exc:
+    except USER_ERRORS as exc:
         print(f"libration {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -36,6 +37,20 @@ from .step import (
 _AXIS_NAMES = np.array(AXIS_NAMES, dtype=object)
 #: Step info keys that a member reset in this step does not report.
 _STEP_ONLY = ("torques", "tau_max", "tumbled", "tumble_axis", "tumble_sign")
+
+
+def passive_openmp_wait() -> None:
+    """Set ``OMP_WAIT_POLICY=PASSIVE`` unless the user has set it (called by the ``libration``
+    CLI and the training script; the library itself leaves the process environment alone).
+
+    numba's OpenMP workers spin-wait between parallel regions by default; the vector env enters
+    one region per step, and on a loaded or shared machine (2 cores) the spinning threads
+    starve the working ones (measured 1.2 ms instead of 19.6 ms per N = 1024 step under load).
+    libgomp reads the variable when the first parallel region starts, so call this before
+    the first step; in your own programs, set it in the shell (``export
+    OMP_WAIT_POLICY=PASSIVE``) or call this first.
+    """
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> int:
