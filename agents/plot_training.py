@@ -1,11 +1,12 @@
 """Training curves of PPO and SAC runs: episode return (the env's reward, from each run's
-``monitor.csv``) and validation median damping time (``evaluations.csv``, the quantity the
-model selection uses) against env steps, one line per seed.
+``monitor.csv``) and the validation optimality score (``evaluations.csv``, the quantity the
+model selection uses; runs of 0.1.0 without a score: the validation median damping time)
+against env steps, one line per seed.
 
 Usage (from the repository root)::
 
     python -m agents.plot_training runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 runs/sac-s0 ... \
-        --out docs/figures/training_curves.png [--reference 1.0625]
+        --out docs/figures/training_curves.png [--reference 0.65]
 """
 
 from __future__ import annotations
@@ -33,14 +34,16 @@ def monitor_curve(run: Path, window: int = 50) -> tuple[np.ndarray, np.ndarray]:
     return steps[k - 1:], smooth
 
 
-def validation_curve(run: Path) -> tuple[np.ndarray, np.ndarray]:
-    """(env steps, validation median damping time [orbits], inf where unsettled)."""
+def validation_curve(run: Path) -> tuple[np.ndarray, np.ndarray, str]:
+    """(env steps, validation values, their name): the optimality score where the run logged
+    one, else the median damping time [orbits] (inf where unsettled)."""
     with (Path(run) / "evaluations.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     t = np.array([int(x["timesteps"]) for x in rows])
-    m = np.array([float(x["median_damping_time_orbits"]) if x["median_damping_time_orbits"]
-                  else np.inf for x in rows])
-    return t, m
+    key = "optimality_score" if rows and rows[0].get("optimality_score") else \
+        "median_damping_time_orbits"
+    m = np.array([float(x[key]) if x[key] else np.inf for x in rows])
+    return t, m, key
 
 
 def plot(runs: list[Path], out: Path, reference: float | None = None) -> None:
@@ -60,17 +63,19 @@ def plot(runs: list[Path], out: Path, reference: float | None = None) -> None:
         for seed, run in sorted(items):
             s, r = monitor_curve(run)
             axes[0, j].plot(s, r, lw=1, label=f"seed {seed}")
-            t, m = validation_curve(run)
+            t, m, key = validation_curve(run)
             top = np.nanmax(np.where(np.isfinite(m), m, np.nan)) if np.isfinite(m).any() else 1
             axes[1, j].plot(t, np.where(np.isfinite(m), m, top * 1.1), marker=".", lw=1,
                             label=f"seed {seed}")
         axes[0, j].set_title(f"{algo.upper()}: episode return (running mean, 50 episodes)")
         axes[0, j].set_ylabel("return")
-        axes[1, j].set_title(f"{algo.upper()}: validation median damping time")
-        axes[1, j].set_ylabel("orbits")
+        score = key == "optimality_score"
+        axes[1, j].set_title(f"{algo.upper()}: validation "
+                             f"{'optimality score' if score else 'median damping time'}")
+        axes[1, j].set_ylabel("score" if score else "orbits")
         axes[1, j].set_xlabel("env steps")
         if reference is not None:
-            axes[1, j].axhline(reference, color="k", ls="--", lw=0.8, label="tuned PD")
+            axes[1, j].axhline(reference, color="k", ls="--", lw=0.8, label="reference law")
         for ax in axes[:, j]:
             ax.legend(fontsize=8)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -84,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("runs", nargs="+", type=Path)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--reference", type=float, default=None,
-                   help="a horizontal reference line on the validation panels [orbits]")
+                   help="a horizontal reference line on the validation panels (a classical "
+                        "law's validation score)")
     args = p.parse_args(argv)
     try:
         plot(args.runs, args.out, args.reference)

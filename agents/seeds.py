@@ -8,8 +8,10 @@ Usage (from the repository root)::
 
 Each run's ``best/`` model (selected during training on the validation suite) is evaluated on
 the standard suite (:func:`gym_libration.evaluation.evaluate`). The model shipped with
-``--ship`` is the run with the lowest *validation* median damping time (``best/evaluation.json``),
-never chosen by its standard-suite result, which stays a held-out benchmark.
+``--ship`` is the run with the highest *validation* optimality score (re-evaluated with the
+validation suite's shipped bounds, so that all runs are compared on the same ones; ties by the
+validation median), never chosen by its standard-suite result, which stays a held-out
+benchmark.
 """
 
 from __future__ import annotations
@@ -48,11 +50,13 @@ def run_summary(run: Path, suite: str = "standard") -> dict[str, Any]:
     final_versions = run / "final" / "versions.yml"
     wall = (yaml.safe_load(final_versions.read_text()) or {}).get("train_wall_s") \
         if final_versions.is_file() else None
-    res = evaluate(load_agent(best), suite)
+    agent = load_agent(best)
+    res = evaluate(agent, suite)
+    val = evaluate(agent, "validation")["summary"]  # today's validation bounds, every run alike
     return {"run": str(run), "algo": cfg["algo"], "seed": cfg["seed"],
             "timesteps": cfg["timesteps"], "selected_at_timesteps": sel["timesteps"],
-            "validation_median_damping_time_orbits":
-                sel["summary"]["median_damping_time_orbits"],
+            "validation_median_damping_time_orbits": val["median_damping_time_orbits"],
+            "validation_optimality_score": val.get("optimality_score"),
             "train_wall_s": wall, "suite": suite, "aggregate": aggregate(res)}
 
 
@@ -61,15 +65,21 @@ def seeds_summary(runs: list[Path], suite: str = "standard") -> dict[str, Any]:
     of the median damping time, tumbles and settled fraction."""
     rows = [run_summary(r, suite) for r in runs]
     med = np.array([_inf(r["aggregate"]["median_damping_time_orbits"]) for r in rows])
+    score = np.array([np.nan if r["aggregate"]["optimality_score"] is None
+                      else r["aggregate"]["optimality_score"] for r in rows])
+    capped = np.array([r["aggregate"]["mean_damping_time_capped_orbits"] for r in rows], float)
     stats = {}
-    for key, values in (("median_damping_time_orbits", med),
+    for key, values in (("optimality_score", score),
+                        ("mean_damping_time_capped_orbits", capped),
+                        ("median_damping_time_orbits", med),
                         ("tumbles", np.array([r["aggregate"]["tumbles"] for r in rows], float)),
                         ("settled_fraction",
                          np.array([r["aggregate"]["settled_fraction"] for r in rows]))):
         m, s = float(np.mean(values)), float(np.std(values))
         stats[key] = {"mean": m if math.isfinite(m) else None,
                       "std": s if math.isfinite(s) else None}
-    best = min(rows, key=lambda r: _inf(r["validation_median_damping_time_orbits"]))
+    best = min(rows, key=lambda r: (-(r["validation_optimality_score"] or 0.0),
+                                    _inf(r["validation_median_damping_time_orbits"])))
     return {"suite": suite, "runs": rows, "over_seeds": stats, "ship": best["run"]}
 
 
@@ -99,13 +109,14 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     for r in out["runs"]:
         a = r["aggregate"]
-        print(f"{r['algo']} seed {r['seed']}: {args.suite} median damping time "
-              f"{a['median_damping_time_orbits']} orbits, tumbles {a['tumbles']}, settled "
-              f"{a['settled_fraction']:.2f}; validation {r['validation_median_damping_time_orbits']}"
-              f" (selected at {r['selected_at_timesteps']} steps); trained in "
-              f"{r['train_wall_s']} s")
-    m = out["over_seeds"]["median_damping_time_orbits"]
-    print(f"over {len(out['runs'])} seeds: median damping time {m['mean']} +- {m['std']} orbits")
+        print(f"{r['algo']} seed {r['seed']}: {args.suite} optimality {a['optimality_score']}, "
+              f"median damping time {a['median_damping_time_orbits']} orbits, capped mean "
+              f"{a['mean_damping_time_capped_orbits']}, tumbles {a['tumbles']}; validation "
+              f"optimality {r['validation_optimality_score']} (selected at "
+              f"{r['selected_at_timesteps']} steps); trained in {r['train_wall_s']} s")
+    for key in ("optimality_score", "median_damping_time_orbits", "tumbles"):
+        m = out["over_seeds"][key]
+        print(f"over {len(out['runs'])} seeds: {key} {m['mean']} +- {m['std']}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=1) + "\n")
