@@ -1073,9 +1073,12 @@ class OptimalPolicy:
 
 def _initial_observation(sc: Scenario) -> np.ndarray:
     from .observation import OBS_DIM, observe
+    from .reference import reference_grid_cached
 
     out = np.empty(OBS_DIM)
-    observe(sc.theta0, sc.initial_state(), sc.params().as_array(), out)
+    ref, _ = reference_grid_cached(sc.params(), sc.theta0, D.STEP_DEG)
+    prev = np.array([ref[0, 0], ref[0, 1], 0.0, 0.0])  # the env's buffer before one orbit
+    observe(sc.theta0, sc.initial_state(), sc.params().as_array(), ref[0], prev, out)
     return out.astype(np.float32)
 
 
