@@ -189,13 +189,13 @@ def test_pure_ppo_learns_to_damp_a_circular_orbit(tmp_path):
     f = tmp_path / "ppo.yml"
     f.write_text(yaml.safe_dump({"LibrationCircular-v0": entry}))
     out = tmp_path / "run"
-    assert tr.main(["--algo", "ppo", "--env", "LibrationCircular-v0", "--timesteps", "150000",
+    assert tr.main(["--algo", "ppo", "--env", "LibrationCircular-v0", "--timesteps", "1500000",
                     "--seed", "0", "--out", str(out), "--hyperparams", str(f),
                     "--no-progress"]) == 0
     rng = np.random.default_rng(7)
     circ = [Scenario(name=f"c{i}", K=float(rng.uniform(0.5, 1)), e=0.0,
                      B_fp=float(rng.uniform(0.05, 0.5)), dpsi0=float(rng.uniform(-1.2, 1.2)),
-                     dphi0=float(rng.uniform(-1.2, 1.2)), orbits=5) for i in range(8)]
+                     dphi0=float(rng.uniform(-1.2, 1.2)), orbits=10) for i in range(8)]
     from agents.trained_agent import load_agent
 
     settled = evaluate(load_agent(out / "final"), circ)["summary"]["settled_fraction"]

@@ -31,12 +31,12 @@ Libration-v0:
   policy_kwargs: "dict(log_std_init=-2.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
 
 LibrationCircular-v0:
-  n_envs: 64
-  n_timesteps: !!float 2e5
+  n_envs: 256
+  n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   n_steps: 64
-  batch_size: 1024
+  batch_size: 4096
   n_epochs: 5
   gamma: 0.99
   gae_lambda: 0.95
@@ -45,7 +45,7 @@ LibrationCircular-v0:
   clip_range: 0.2
   max_grad_norm: 0.5
   vf_coef: 0.5
-  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  policy_kwargs: "dict(log_std_init=-2.5, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 # Read only by agents.train (rl_zoo3 reads only the env-id entries above, whose every key is a
 # zoo key or an SB3 constructor argument): merged into those entries.
@@ -61,6 +61,8 @@ agents.train:
     bc_anchor_steps: 5
     eval_freq: 500000
   LibrationCircular-v0:
-    env_kwargs: "dict(randomize=True)"
+    # from scratch, no cloning: a stronger shaping (weight 1.0) and little exploration noise
+    # (log std -2.5) let the policy reach the 0.02 band, where the time term pays
+    env_kwargs: "dict(randomize=True, shaping_weight=1.0)"
     residual: null
-    eval_freq: 20000
+    eval_freq: 500000
