@@ -1,8 +1,8 @@
 algo: ppo
 env: Libration-v0
-timesteps: 300000
-seed: 0
-out: runs/final-ppo-s0
+timesteps: 10000000
+seed: 1
+out: runs/ppo-s1
 resume: null
 hyperparams: null
 eval_freq: null
