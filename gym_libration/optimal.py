@@ -874,8 +874,11 @@ def solve_scenario(scenario: Scenario, hold: str = "best", law: PD | None = None
         if scenario.e == 0.0 or first.hold == "pd":
             return first  # one reference only (the equilibrium, or the PD limit cycle)
         # a policy's sequence is the same for both holds: refine it once, for the one kept
-        other = solve_scenario(scenario, "pd", law, cache, directory,
-                               **{**kwargs, "refine": False})
+        try:
+            other = solve_scenario(scenario, "pd", law, cache, directory,
+                                   **{**kwargs, "refine": False})
+        except ValueError:  # the PD holds no limit cycle here: the forced periodic one only
+            return first
         t1, t2 = (math.inf if r.replayed_damping_time_orbits is None
                   else r.replayed_damping_time_orbits for r in (first, other))
         if t2 < t1 and other.source != "optimizer" and not other.refined \

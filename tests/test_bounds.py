@@ -121,3 +121,25 @@ def test_demo_table_shows_both_figures():
     assert "optimality" in text and "capped mean" in text
     assert f"{agg['optimality_score']:.3f}" in text
     assert f"{agg['mean_damping_time_capped_orbits']:.3f}" in text
+
+
+def test_cli_bounds_reports_a_failing_scenario_and_goes_on(tmp_path, monkeypatch, capsys):
+    import gym_libration.optimal as opt
+
+    def fake(sc, hold="best", **kw):
+        if sc.name == "tumbles":
+            raise ValueError("the hold law cannot hold this satellite")
+        return opt.OptimalResult(status="solved", message="fake",
+                                 replayed_damping_time_orbits=0.5)
+
+    monkeypatch.setattr(opt, "solve_scenario", fake)
+    sc = tmp_path / "s.json"
+    sc.write_text(json.dumps([s.to_dict() for s in TWO]))
+    out = tmp_path / "b.json"
+    assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--no-progress"]) == 0
+    io = capsys.readouterr()
+    assert "error 1" in io.out and "solved 1" in io.out
+    assert "tumbles: ValueError: the hold law cannot hold" in io.err
+    assert json.loads(out.read_text()) == {"easy": 0.5, "tumbles": None}
+    assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--workers", "0"]) == 2
+    assert "--workers 0 must be at least 1" in capsys.readouterr().err

@@ -50,10 +50,17 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def _solve(index: int, entry: dict[str, Any], hold: str) -> dict[str, Any]:
     """One scenario (run in a worker): its status and bound, without the sequence."""
+    import numpy as np
+
     from gym_libration.optimal import solve_scenario
     from gym_libration.scenarios import scenario_from_dict
 
-    res = solve_scenario(scenario_from_dict(entry), hold=hold)
+    try:
+        res = solve_scenario(scenario_from_dict(entry), hold=hold)
+    except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+        # one scenario the solver cannot set up must not end a long run: reported, no bound
+        return {"index": index, "status": "error", "cached": False, "wall_s": 0.0,
+                "bound": None, "source": "optimizer", "message": f"{type(exc).__name__}: {exc}"}
     return {"index": index, "status": res.status, "cached": res.cached, "wall_s": res.wall_s,
             "bound": res.replayed_damping_time_orbits if res.status == "solved" else None,
             "source": res.source}
@@ -136,6 +143,10 @@ def run(args: argparse.Namespace) -> int:
               "same command again to resume", file=sys.stderr)
         return 130
     bounds = {scenarios[r["index"]].name: r["bound"] for r in recs}
+    for r in recs:
+        if r["status"] == "error":
+            print(f"libration bounds: {scenarios[r['index']].name}: {r['message']}",
+                  file=sys.stderr)
     with open(out, "w") as fh:
         fh.write(bounds_json(bounds))
     counts = Counter(r["status"] for r in recs)
