@@ -4,8 +4,9 @@ Checks out ``--ref`` (default: the 0.1.0 release commit, before the reference mo
 min-time reward) into a temporary git worktree, then runs ``scripts/bench_env.py --json``
 alternately with that tree and with this one on ``PYTHONPATH`` (``--rounds`` times each, best
 of each kept), and prints this tree's figure / the reference's for every row: ``gym.make``
-steps/s and the native vector env's env-steps/s at N = 1024. A ratio of 0.9 or more keeps the
-row within 10 % of the reference.
+steps/s and the native vector env's env-steps/s at N = 1024 (Pendulum-v1, the same code in
+both trees, shows how much the load drifted). A ratio of 0.9 or more keeps the row within
+10 % of the reference.
 
 Usage: ``python scripts/bench_vs_ref.py [--ref COMMIT] [--rounds 3] [--json]``.
 """
@@ -23,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 #: The 0.1.0 release (stop 8's final commit).
 DEFAULT_REF = "f187b64"
-ROWS = ("libration_v0_steps_per_s", "native_env_steps_per_s")
+ROWS = ("libration_v0_steps_per_s", "native_vector_env_steps_per_s", "pendulum_v1_steps_per_s")
 
 
 def _bench(tree: Path, steps: int) -> dict:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 import os
 import sys
 from collections.abc import Mapping
@@ -220,7 +221,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._ref = np.zeros((n, 2))
         self._buf = np.zeros((n, 4))
         self._reference = "equilibrium_circular"
-        self._components = REWARD_COMPONENTS[self.config.reward]
+        components = REWARD_COMPONENTS[self.config.reward]
+        self._reward_names = tuple(name for name, _ in components)
+        self._reward_slots = itemgetter(*(slot for _, slot in components))
         self._last_action: np.ndarray | None = None
         self._window: Any = None
         self._clock: Any = None
@@ -278,20 +281,22 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         step_member(theta, self._k, self._x, self._p, a1, a2, self._h, self._rw, self._ref,
                     self._buf, self._obs, o)
         self._k += 1
-        self._psi_e = o[O_PSI_E]
+        v = o.tolist()  # Python floats: one conversion instead of one per field
+        self._psi_e = v[O_PSI_E]
         self._last_action = a
-        axis = int(o[O_AXIS])
-        rewards = {name: float(o[slot]) for name, slot in self._components}
+        axis = int(v[O_AXIS])
+        comps = self._reward_slots(v)
+        rewards = dict(zip(self._reward_names, comps))
         info = {
-            "torques": (o[O_U1], o[O_U2]), "tau_max": (o[O_TAU1], o[O_TAU2]),
-            "psi_e": o[O_PSI_E], "theta": theta + self._h,
+            "torques": (v[O_U1], v[O_U2]), "tau_max": (v[O_TAU1], v[O_TAU2]),
+            "psi_e": v[O_PSI_E], "theta": theta + self._h,
             "orbit": self._k * self._h / (2.0 * math.pi),
-            "tumbled": axis != 0, "tumble_axis": AXIS_NAMES[axis], "tumble_sign": int(o[O_SIGN]),
+            "tumbled": axis != 0, "tumble_axis": AXIS_NAMES[axis], "tumble_sign": int(v[O_SIGN]),
             "reference": self._reference, "rewards": rewards,
         }
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), float(sum(rewards.values())), axis != 0, False, info
+        return self._obs.copy(), sum(comps), axis != 0, False, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
