@@ -193,7 +193,7 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
             raise FileNotFoundError(f"resume: {vn_file} (the checkpoint's VecNormalize "
                                     f"statistics) not found")
         venv = VecNormalize.load(str(vn_file), venv)
-        venv.training = True
+        venv.training = bc is None  # a cloned policy keeps the statistics it was fitted on
     elif norm:
         venv = VecNormalize(venv, **(norm if isinstance(norm, dict) else {}))
     cls = {"ppo": PPO, "sac": SAC}[algo]
