@@ -113,3 +113,10 @@ def test_demo_finds_the_agents_outside_an_editable_install(tmp_path: Path, monke
     assert demo.agents_dir() == tmp_path / "site-packages" / "agents"  # named in the error
     with pytest.raises(FileNotFoundError, match="GYM_LIBRATION_AGENTS"):
         demo.policies(demo.agents_dir())
+
+
+def test_demo_out_that_is_a_file_is_refused_before_any_work(tmp_path: Path, capsys) -> None:
+    f = tmp_path / "results"
+    f.write_text("not a directory")
+    assert cli_main(["demo", "--out", str(f), "--no-agents"]) == 2
+    assert "--out" in capsys.readouterr().err and f.read_text() == "not a directory"

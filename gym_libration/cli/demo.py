@@ -17,10 +17,10 @@ table.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 from pathlib import Path
 
+from gym_libration.cli import dumps_json, output_dir
 from gym_libration.comparison import PUBLISHED_TARGETS, compare, plot, table, target_check
 from gym_libration.scenarios import SUITES, load_scenarios
 
@@ -85,6 +85,7 @@ def policies(agents_dir: Path, with_agents: bool = True) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    out_dir = Path(output_dir(args.out, "--out"))  # checked before any work
     specs = policies(agents_dir(args.agents), not args.no_agents)
     scenarios = load_scenarios(args.scenarios)
     result, rollouts = compare(specs, scenarios)
@@ -92,11 +93,11 @@ def run(args: argparse.Namespace) -> int:
     result["scenarios"] = args.scenarios
     result["targets"] = target_check(result, learned, "paper", "tuned-proportional",
                                      list(BASELINES)) if learned else {}
-    args.out.mkdir(parents=True, exist_ok=True)
-    fig = args.out / "demo.png"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig = out_dir / "demo.png"
     hard = plot(result, rollouts, str(fig))
     result["overlaid_scenario"] = scenarios[hard].name
-    (args.out / "demo.json").write_text(json.dumps(result, indent=1) + "\n")
+    (out_dir / "demo.json").write_text(dumps_json(result, indent=1) + "\n")
     print(f"{args.scenarios} suite, {len(scenarios)} scenarios, "
           f"{scenarios[0].orbits}-orbit horizon")
     print(table(result))
@@ -114,5 +115,5 @@ def run(args: argparse.Namespace) -> int:
               f"{'met' if t['tier1_met'] else 'missed: ' + ', '.join(missed1)}; tier 2 (score "
               f">= {PUBLISHED_TARGETS['score_min']} and +{PUBLISHED_TARGETS['score_margin']} over "
               f"the best classical law, ...) {'met' if t['tier2_met'] else 'missed: ' + ', '.join(missed2)}")
-    print(f"wrote {args.out / 'demo.json'} and {fig} (responses: {scenarios[hard].name})")
+    print(f"wrote {out_dir / 'demo.json'} and {fig} (responses: {scenarios[hard].name})")
     return 0
