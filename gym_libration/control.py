@@ -142,7 +142,7 @@ class PD:
 
     def __post_init__(self) -> None:
         for k in ("kp1", "kd1", "kp2", "kd2"):
-            _finite(k, getattr(self, k), nonneg=False)
+            _finite(k, getattr(self, k))
 
     def as_array(self) -> np.ndarray:
         return np.array([CTRL_PD, self.kp1, self.kd1, self.kp2, self.kd2])

@@ -48,3 +48,17 @@ def test_margin_over_the_best_classical_law_is_required():
     assert out["agent"]["tier2"]["score_at_least_min"]
     assert not out["agent"]["tier2"]["score_margin_over_best_classical"]
     assert not out["agent"]["tier2_met"]
+
+
+def test_negative_pd_gains_are_refused_by_the_law_itself():
+    """One rule for gains, as for the proportional law's μ: the CLI, the SPECs and the
+    dataclasses all refuse negative gains."""
+    import pytest
+
+    from gym_libration import PD, Proportional, TrackingPD
+
+    for law in (PD, TrackingPD):
+        with pytest.raises(ValueError, match=r"kd2=-1.0 must be a finite number in \[0, inf\)"):
+            law(kd2=-1.0)
+    with pytest.raises(ValueError, match="mu1"):
+        Proportional(mu1=-1.0)
