@@ -62,3 +62,21 @@ def test_negative_pd_gains_are_refused_by_the_law_itself():
             law(kd2=-1.0)
     with pytest.raises(ValueError, match="mu1"):
         Proportional(mu1=-1.0)
+
+
+def test_the_circular_env_stays_circular_through_reset_options_and_suite_draws():
+    import gymnasium as gym
+    import pytest
+
+    import gym_libration  # noqa: F401
+    from gym_libration import LibrationParams
+
+    env = gym.make("LibrationCircular-v0")
+    with pytest.raises(ValueError, match="reset option params e must be 0"):
+        env.reset(options={"params": {"e": 0.1}})
+    with pytest.raises(ValueError, match="reset option params e must be 0"):
+        env.reset(options={"params": LibrationParams(e=0.05)})
+    env.reset(options={"params": {"K": 0.7}})
+    assert env.unwrapped.params.e == 0.0
+    with pytest.raises(ValueError, match="randomize='suite'"):
+        gym.make("LibrationCircular-v0", randomize="suite")

@@ -28,6 +28,9 @@ def circular_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
     r = kw.get("randomize", False)
     if r is True:
         kw["randomize"] = {k: v for k, v in D.RANDOMIZE_RANGES.items() if k != "e"}
+    elif isinstance(r, str) and r == "suite":
+        raise ValueError(f"{ENV_ID} is the circular orbit: randomize='suite' draws elliptic "
+                         f"scenarios too (use Libration-v0, or randomize=True)")
     elif isinstance(r, Mapping) and "e" in r:
         raise ValueError(f"{ENV_ID} is the circular orbit: randomize may not draw 'e' (use "
                          f"Libration-v0 to randomize the eccentricity)")
@@ -39,11 +42,27 @@ def circular_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
     return kw
 
 
+def check_reset_params(options: Any) -> None:
+    """ValueError when ``reset(options={"params": ...})`` would make the orbit elliptic."""
+    if not isinstance(options, Mapping) or options.get("params") is None:
+        return
+    qs = options["params"]
+    for q in (qs if isinstance(qs, (list, tuple)) else [qs]):
+        e = q.get("e", 0.0) if isinstance(q, Mapping) else getattr(q, "e", 0.0)
+        if e != 0.0:
+            raise ValueError(f"{ENV_ID} is the circular orbit: reset option params e must be "
+                             f"0, got e={e!r} (use Libration-v0 for an elliptic orbit)")
+
+
 class LibrationCircularEnv(LibrationEnv):
     """:class:`~gym_libration.envs.libration.LibrationEnv` with ``e = 0`` (see the module)."""
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         super().__init__(render_mode=render_mode, **circular_kwargs(kwargs))
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        check_reset_params(options)
+        return super().reset(seed=seed, options=options)
 
 
 class LibrationCircularVectorEnv(LibrationVectorEnv):
@@ -51,3 +70,7 @@ class LibrationCircularVectorEnv(LibrationVectorEnv):
 
     def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
         super().__init__(num_envs, **circular_kwargs(kwargs))
+
+    def reset(self, *, seed: Any = None, options: dict[str, Any] | None = None):
+        check_reset_params(options)
+        return super().reset(seed=seed, options=options)
