@@ -14,9 +14,12 @@ Rows (targets from the issues):
 * ``gym.make("Libration-v0")`` steps/s against ``Pendulum-v1`` (target ratio ≥ 1) and the native
   vector env at N = 1024 (target ≥ 2e6 env-steps/s) against ``SyncVectorEnv`` (from
   ``bench_env.py``);
-* optionally (``--stability``) the full Fig. 3 set of stability maps (target < 3 min).
+* optionally (``--stability``) the full Fig. 3 set of stability maps (target < 3 min);
+* optionally (``--training``) the training throughput, env-steps/s of PPO's and SAC's whole
+  ``learn`` loop with the shipped configurations against the 16-member ones, and the
+  reference motion's cost per reset (``bench_training.py``).
 
-Usage: ``python scripts/benchmark.py [--json] [--stability] [--quick]``.
+Usage: ``python scripts/benchmark.py [--json] [--stability] [--training] [--quick]``.
 """
 
 from __future__ import annotations
@@ -138,6 +141,10 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     ap.add_argument("--stability", action="store_true", help="also time the Fig. 3 set (~1-2 min)")
+    ap.add_argument("--training", action="store_true",
+                    help="also the training throughput (PPO's and SAC's whole learn loop, the "
+                         "shipped configurations against 16 members) and the reference motion's "
+                         "cost per reset (bench_training.py, ~2 min)")
     a = ap.parse_args()
     from gym_libration.envs.vector import passive_openmp_wait
 
@@ -175,6 +182,10 @@ def main() -> None:
         t = time.perf_counter()
         sweep(sets, backend="process", orbits=20.0, grid=(201, 101))
         rows["fig3_set_s"] = time.perf_counter() - t
+    if a.training:
+        import bench_training
+
+        rows["training"] = bench_training.rows(a.quick)
     rows["load_average_1min_end"] = os.getloadavg()[0]
     if a.json:
         print(json.dumps(rows))
@@ -201,6 +212,10 @@ def main() -> None:
         (f"native vector env N={nv}", f"{native:.3g} env-steps/s", ">= 2e6",
          f"{native / sync:.0f}x SyncVectorEnv ({sync:,.0f})"),
     ]
+    if "training" in rows:
+        import bench_training
+
+        table.extend(bench_training.table(rows["training"]))
     if "fig3_set_s" in rows:
         table.append(("Fig. 3 set, 20 maps 201x101, 20 orbits", f"{rows['fig3_set_s']:.1f} s",
                       "< 180 s", f"{180 / rows['fig3_set_s']:.1f}x under"))
