@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from operator import itemgetter
 import os
 import sys
 from collections.abc import Mapping
@@ -23,14 +22,35 @@ from .step import (
     N_OUT,
     O_AXIS,
     O_PSI_E,
+    O_R_ACTION,
+    O_R_SHAPING,
+    O_R_STATE,
+    O_R_TIME,
+    O_R_TUMBLE,
     O_SIGN,
     O_TAU1,
     O_TAU2,
     O_U1,
     O_U2,
-    REWARD_COMPONENTS,
     step_member,
 )
+
+
+def _min_time_rewards(v: list[float]) -> tuple[dict[str, float], float]:
+    """``(info["rewards"], reward)`` of the min-time form from the step outputs ``v``
+    (layout ``O_*``), summed in the vector env's order (``REWARD_COMPONENTS``)."""
+    return ({"time": v[O_R_TIME], "shaping": v[O_R_SHAPING], "action": v[O_R_ACTION],
+             "tumble": v[O_R_TUMBLE]},
+            v[O_R_TIME] + v[O_R_SHAPING] + v[O_R_ACTION] + v[O_R_TUMBLE])
+
+
+def _legacy_rewards(v: list[float]) -> tuple[dict[str, float], float]:
+    """As :func:`_min_time_rewards`, for ``reward="legacy"``."""
+    return ({"state": v[O_R_STATE], "action": v[O_R_ACTION], "tumble": v[O_R_TUMBLE]},
+            v[O_R_STATE] + v[O_R_ACTION] + v[O_R_TUMBLE])
+
+
+_REWARD_READERS = {"min_time": _min_time_rewards, "legacy": _legacy_rewards}
 
 
 def _has_display() -> bool:
@@ -221,9 +241,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._ref = np.zeros((n, 2))
         self._buf = np.zeros((n, 4))
         self._reference = "equilibrium_circular"
-        components = REWARD_COMPONENTS[self.config.reward]
-        self._reward_names = tuple(name for name, _ in components)
-        self._reward_slots = itemgetter(*(slot for _, slot in components))
+        self._rewards = _REWARD_READERS[self.config.reward]
         self._last_action: np.ndarray | None = None
         self._window: Any = None
         self._clock: Any = None
@@ -285,8 +303,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._psi_e = v[O_PSI_E]
         self._last_action = a
         axis = int(v[O_AXIS])
-        comps = self._reward_slots(v)
-        rewards = dict(zip(self._reward_names, comps))
+        rewards, reward = self._rewards(v)
         info = {
             "torques": (v[O_U1], v[O_U2]), "tau_max": (v[O_TAU1], v[O_TAU2]),
             "psi_e": v[O_PSI_E], "theta": theta + self._h,
@@ -296,7 +313,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), sum(comps), axis != 0, False, info
+        return self._obs.copy(), reward, axis != 0, False, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
