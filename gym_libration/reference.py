@@ -167,20 +167,22 @@ def samples_per_orbit(step_deg: float) -> int:
 
 
 @lru_cache(maxsize=4096)
-def _cached(pkey: tuple, theta0: float, step_deg: float) -> tuple[np.ndarray, int]:
+def _cached(pkey: bytes, theta0: float, step_deg: float) -> tuple[np.ndarray, int]:
     n = samples_per_orbit(step_deg)
     out = np.empty((n, 2))
-    kind = reference_grid(theta0, np.array(pkey), math.radians(step_deg), n, out)
+    kind = reference_grid(theta0, np.frombuffer(pkey), math.radians(step_deg), n, out)
     out.setflags(write=False)
     return out, kind
 
 
 def reference_grid_cached(params: LibrationParams | np.ndarray, theta0: float, step_deg: float
                           ) -> tuple[np.ndarray, int]:
-    """``(ref (n, 2) read-only, kind code)``: :func:`reference_grid`, cached per parameter set,
-    ``θ0 mod 2π`` and step (the env's reset path)."""
-    pa = params.as_array() if isinstance(params, LibrationParams) else np.asarray(params)
-    return _cached(tuple(float(v) for v in pa), float(theta0) % (2.0 * math.pi), float(step_deg))
+    """``(ref (n, 2) read-only, kind code)``: :func:`reference_grid`, cached per parameter set
+    (the packed float64 vector, or a :class:`LibrationParams`), ``θ0 mod 2π`` and step (the
+    env's reset path)."""
+    pa = params.as_array() if isinstance(params, LibrationParams) else params
+    key = np.ascontiguousarray(pa, dtype=np.float64).tobytes()
+    return _cached(key, float(theta0) % (2.0 * math.pi), float(step_deg))
 
 
 def reference_motion(params: LibrationParams, step_deg: float = 3.0, theta0: float = 0.0

@@ -174,12 +174,13 @@ class EnvConfig:
                    randomize=_ranges(randomize), reward_weights=rw, reward=reward,
                    suite=isinstance(randomize, str) and randomize == SUITE)
 
-    def start_buffers(self, params: LibrationParams, theta0: float, x0: np.ndarray,
-                      ref: np.ndarray, buf: np.ndarray) -> str:
+    def start_buffers(self, p: np.ndarray, theta0: float, ref: np.ndarray, buf: np.ndarray
+                      ) -> str:
         """Fill one member's reference ``ref`` (n, 2) and last-orbit buffer ``buf`` (n, 4) for
-        an episode starting at ``(θ0, x0)`` (:mod:`gym_libration.envs.step`); return the
-        reference's kind (:data:`gym_libration.reference.KINDS`)."""
-        r, kind = reference_grid_cached(params, theta0, self.step_deg)
+        an episode of packed parameters ``p`` starting at ``θ0``
+        (:mod:`gym_libration.envs.step`); return the reference's kind
+        (:data:`gym_libration.reference.KINDS`)."""
+        r, kind = reference_grid_cached(p, theta0, self.step_deg)
         ref[:] = r
         buf[:, :2] = r
         buf[:, 2:] = 0.0

@@ -272,7 +272,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._theta0 = theta0
         self._k = 0
         self._x[:] = x0
-        self._reference = self.config.start_buffers(params, theta0, x0, self._ref, self._buf)
+        self._reference = self.config.start_buffers(self._p, theta0, self._ref, self._buf)
         self._psi_e = ob.observe(theta0, self._x, self._p, self._ref[0], self._buf[0], self._obs)
         self._buf[0] = self._x
         self._last_action = None

@@ -246,7 +246,7 @@ class LibrationVectorEnv(VectorEnv):
         self._X[i] = x0
         self._steps[i] = 0
         self._last_action[i] = 0.0
-        self._reference[i] = self.config.start_buffers(params, theta0, x0, self._REF[i],
+        self._reference[i] = self.config.start_buffers(self._P[i], theta0, self._REF[i],
                                                        self._BUF[i])
         self._psi_e0[i] = ob.observe(theta0, self._X[i], self._P[i], self._REF[i, 0],
                                      self._BUF[i, 0], self._obs[i])
