@@ -1,8 +1,8 @@
 algo: sac
 env: Libration-v0
-timesteps: 100000
+timesteps: 600000
 seed: 1
-out: runs/final-sac-s1
+out: runs/sac-s1
 resume: null
 hyperparams: null
 eval_freq: null

@@ -1,36 +1,41 @@
 algo: sac
 env_id: Libration-v0
 seed: 1
-timesteps: 100000
+timesteps: 600000
 env_seed: 1000 * seed + member index
 hyperparams:
-  n_envs: 16
-  n_timesteps: 100000.0
+  n_envs: 64
+  n_timesteps: 600000.0
   policy: MlpPolicy
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
-  learning_rate: 0.0003
-  buffer_size: 300000
+  learning_rate: 3.0e-05
+  buffer_size: 1000000
   batch_size: 512
-  learning_starts: 5000
+  learning_starts: 0
   train_freq: 1
-  gradient_steps: 2
-  gamma: 0.98
-  tau: 0.01
-  ent_coef: auto_0.05
+  gradient_steps: 4
+  gamma: 0.995
+  tau: 0.005
+  ent_coef: auto_0.01
+  target_entropy: -4.0
   use_sde: false
-  policy_kwargs: dict(net_arch=[64, 64])
-  env_kwargs: dict(randomize=True)
-  residual: tuned-pd
-  residual_scale: 0.5
-  residual_gate: 0.1
-  eval_freq: 10000
+  policy_kwargs: dict(net_arch=[128, 128])
+  env_kwargs: dict(randomize='suite')
+  residual: null
+  bc_teacher: tuned-tracking-pd
+  bc_rounds: 4
+  bc_steps: 400000
+  bc_epochs: 4
+  actor_freeze_steps: 300000
+  bc_anchor_steps: 4
+  eval_freq: 50000
 env_kwargs:
-  randomize: true
+  randomize: suite
 normalize:
   norm_obs: true
   norm_reward: false
 observation:
-  dim: 12
+  dim: 18
   names:
   - psi_minus_psi_e
   - dpsi
@@ -44,12 +49,28 @@ observation:
   - K
   - e
   - B_fp
-residual: tuned-pd
-residual_gains:
-  kp1: 9.034906627017262
-  kd1: 7.332208023141199
-  kp2: 3.4940744710395633
-  kd2: 6.6141811651490645
-residual_scale: 0.5
-residual_gate: 0.1
-selection: lowest median damping time on the 'validation' suite
+  - psi_minus_psi_ref
+  - dpsi_minus_dpsi_ref
+  - cycle_dpsi_angle
+  - cycle_dpsi_rate
+  - cycle_phi_angle
+  - cycle_phi_rate
+residual: null
+residual_gains: null
+residual_scale: 1.0
+residual_gate: 0.0
+pure: true
+warm_start:
+  method: DAgger behaviour cloning (agents.bc), training only
+  teacher: tuned-tracking-pd
+  rounds: 4
+  steps: 400000
+  epochs: 4
+  batch_size: 4096
+  learning_rate: 0.001
+  noise: 0.1
+  gamma: 0.995
+actor_freeze_steps: 300000
+bc_anchor_steps: 4
+selection: highest optimality score on the 'validation' suite (its shipped minimum-time
+  bounds), ties and suites without bounds by the lowest median damping time
