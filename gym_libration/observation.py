@@ -64,15 +64,12 @@ def _clip(v: float, b: float) -> float:
     return min(b, max(-b, v))
 
 
-@njit(cache=True)
-def observe(theta: float, x: np.ndarray, p: np.ndarray, ref: np.ndarray, prev: np.ndarray,
-            out: np.ndarray) -> float:
-    """Fill ``out`` (length ``OBS_DIM``) with the observation of state ``x`` at ``θ``; return
-    ``ψ_e(θ)`` [rad].
-
-    :param ref: ``(ψ_ref, ψ'_ref)`` of the reference motion at this phase [rad, rad/rad].
-    :param prev: the state one orbit earlier (or the reference before one orbit has passed).
-    """
+@njit(cache=True, inline="always")
+def observe_scalars(theta: float, x: np.ndarray, p: np.ndarray, r0: float, r1: float, q0: float,
+                    q1: float, q2: float, q3: float, out: np.ndarray) -> float:
+    """:func:`observe` with the reference ``(r0, r1)`` and the earlier state ``(q0 … q3)`` as
+    scalars (the vector env's kernel: no array views of the shared buffers, whose reference
+    counts the threads would otherwise contend for)."""
     psi_e = equilibrium_pitch(theta, p)
     pi = math.pi
     out[DEV_PSI] = _clip(x[0] - psi_e, pi)
@@ -87,10 +84,22 @@ def observe(theta: float, x: np.ndarray, p: np.ndarray, ref: np.ndarray, prev: n
     out[K] = p[P_K]
     out[E] = p[P_E]
     out[BFP] = p[P_BFP]
-    out[REF_PSI] = _clip(x[0] - ref[0], pi)
-    out[REF_DPSI] = _clip(x[1] - ref[1], RATE_BOUND)
-    out[CYC_PSI] = _clip(x[0] - prev[0], pi)
-    out[CYC_DPSI] = _clip(x[1] - prev[1], RATE_BOUND)
-    out[CYC_PHI] = _clip(x[2] - prev[2], pi)
-    out[CYC_DPHI] = _clip(x[3] - prev[3], RATE_BOUND)
+    out[REF_PSI] = _clip(x[0] - r0, pi)
+    out[REF_DPSI] = _clip(x[1] - r1, RATE_BOUND)
+    out[CYC_PSI] = _clip(x[0] - q0, pi)
+    out[CYC_DPSI] = _clip(x[1] - q1, RATE_BOUND)
+    out[CYC_PHI] = _clip(x[2] - q2, pi)
+    out[CYC_DPHI] = _clip(x[3] - q3, RATE_BOUND)
     return psi_e
+
+
+@njit(cache=True)
+def observe(theta: float, x: np.ndarray, p: np.ndarray, ref: np.ndarray, prev: np.ndarray,
+            out: np.ndarray) -> float:
+    """Fill ``out`` (length ``OBS_DIM``) with the observation of state ``x`` at ``θ``; return
+    ``ψ_e(θ)`` [rad].
+
+    :param ref: ``(ψ_ref, ψ'_ref)`` of the reference motion at this phase [rad, rad/rad].
+    :param prev: the state one orbit earlier (or the reference before one orbit has passed).
+    """
+    return observe_scalars(theta, x, p, ref[0], ref[1], prev[0], prev[1], prev[2], prev[3], out)

@@ -57,7 +57,7 @@ from ..observation import (
     RATE_BOUND,
     REF_DPSI,
     REF_PSI,
-    observe,
+    observe_scalars,
 )
 from ..orbit import b_fe_ratio, lift
 from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
@@ -91,13 +91,15 @@ _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True, inline="always")
-def potential(x: np.ndarray, ref: np.ndarray, rw: np.ndarray) -> float:
-    """Φ(x) = −w · min(|x − x_ref|₂, d_cap) (0 for the legacy reward) [-]."""
+def potential(x0: float, x1: float, x2: float, x3: float, r0: float, r1: float,
+              rw: np.ndarray) -> float:
+    """Φ(x) = −w · min(|x − x_ref|₂, d_cap) (0 for the legacy reward) [-], for the state
+    ``(x0 … x3)`` and the reference ``(r0, r1, 0, 0)``."""
     if rw[RW_FORM] != REWARD_MIN_TIME:
         return 0.0
-    d0 = x[0] - ref[0]
-    d1 = x[1] - ref[1]
-    d = math.sqrt(d0 * d0 + d1 * d1 + x[2] * x[2] + x[3] * x[3])
+    d0 = x0 - r0
+    d1 = x1 - r1
+    d = math.sqrt(d0 * d0 + d1 * d1 + x2 * x2 + x3 * x3)
     if not (d < rw[RW_DCAP]):  # also NaN
         d = rw[RW_DCAP]
     return -rw[RW_SHAPING] * d
@@ -121,13 +123,13 @@ def _begin(theta: float, p: np.ndarray, a1: float, a2: float, out: np.ndarray) -
 
 @njit(cache=True, inline="always")
 def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
-            rw: np.ndarray, ref: np.ndarray, prev: np.ndarray, phi0: float, obs: np.ndarray,
-            out: np.ndarray) -> None:
-    """Tumble check, observation and reward of the end state ``x`` at ``θ + h``; ``ref`` and
-    ``prev`` are the reference and the state one orbit earlier at that phase, ``phi0`` the
-    potential of the start state. ``prev`` is then overwritten with ``x``."""
+            rw: np.ndarray, r0: float, r1: float, q0: float, q1: float, q2: float, q3: float,
+            phi0: float, obs: np.ndarray, out: np.ndarray) -> None:
+    """Tumble check, observation and reward of the end state ``x`` at ``θ + h``; ``(r0, r1)``
+    is the reference and ``(q0 … q3)`` the state one orbit earlier at that phase, ``phi0``
+    the potential of the start state. The caller then stores ``x`` in the buffer."""
     axis, sign = tumble_check(x[0], x[2])
-    psi_e = observe(theta_end, x, p, ref, prev, obs)
+    psi_e = observe_scalars(theta_end, x, p, r0, r1, q0, q1, q2, q3, obs)
     frac = h / _TWO_PI
     out[O_R_ACTION] = -frac * rw[RW_ACTION] * (a1 * a1 + a2 * a2)
     out[O_R_TUMBLE] = -rw[RW_TUMBLE] if axis != AXIS_NONE else 0.0
@@ -140,7 +142,8 @@ def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float
                     and abs(obs[CYC_PHI]) <= tol and abs(obs[CYC_DPHI]) <= rtol)
         settled = axis == AXIS_NONE and (on_ref or periodic)
         out[O_R_TIME] = 0.0 if settled else -frac
-        out[O_R_SHAPING] = rw[RW_GAMMA] * potential(x, ref, rw) - phi0
+        out[O_R_SHAPING] = (rw[RW_GAMMA] * potential(x[0], x[1], x[2], x[3], r0, r1, rw)
+                            - phi0)
         out[O_R_STATE] = 0.0
     else:
         dev = obs[DEV_PSI]
@@ -153,7 +156,6 @@ def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float
     out[O_PSI_E] = psi_e
     out[O_AXIS] = axis
     out[O_SIGN] = sign
-    prev[0], prev[1], prev[2], prev[3] = x[0], x[1], x[2], x[3]
 
 
 @njit(cache=True)
@@ -172,11 +174,14 @@ def step_member(theta: float, k: int, x: np.ndarray, p: np.ndarray, a1: float, a
     :param out: step outputs (layout ``O_*``).
     """
     n = ref.shape[0]
-    phi0 = potential(x, ref[k % n], rw)
+    i0 = k % n
+    phi0 = potential(x[0], x[1], x[2], x[3], ref[i0, 0], ref[i0, 1], rw)
     a1, a2, _, _ = _begin(theta, p, a1, a2, out)
     rk4_step(theta, x, h, p, a1, a2, x)
     j = (k + 1) % n
-    _finish(theta + h, x, p, a1, a2, h, rw, ref[j], buf[j], phi0, obs, out)
+    _finish(theta + h, x, p, a1, a2, h, rw, ref[j, 0], ref[j, 1], buf[j, 0], buf[j, 1],
+            buf[j, 2], buf[j, 3], phi0, obs, out)
+    buf[j, 0], buf[j, 1], buf[j, 2], buf[j, 3] = x[0], x[1], x[2], x[3]
 
 
 @njit(cache=True, parallel=True)
@@ -205,7 +210,9 @@ def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, 
             i = lo + k
             p = P[i]
             out = scratch if skip[i] else OUT[i]
-            pk[8, k] = potential(X[i], REF[i, ks[i] % nph], rw)
+            i0 = ks[i] % nph
+            pk[8, k] = potential(X[i, 0], X[i, 1], X[i, 2], X[i, 3], REF[i, i0, 0],
+                                 REF[i, i0, 1], rw)
             pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(theta[i], p, A[i, 0], A[i, 1], out)
             fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta[i], p)
             fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta[i] + 0.5 * h, p)
@@ -222,5 +229,8 @@ def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, 
             if not skip[i]:
                 X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
                 ph = (ks[i] + 1) % nph
-                _finish(theta[i] + h, X[i], P[i], pk[6, k], pk[7, k], h, rw, REF[i, ph],
-                        BUF[i, ph], pk[8, k], OBS[i], OUT[i])
+                _finish(theta[i] + h, X[i], P[i], pk[6, k], pk[7, k], h, rw, REF[i, ph, 0],
+                        REF[i, ph, 1], BUF[i, ph, 0], BUF[i, ph, 1], BUF[i, ph, 2],
+                        BUF[i, ph, 3], pk[8, k], OBS[i], OUT[i])
+                BUF[i, ph, 0], BUF[i, ph, 1] = st[0, k], st[1, k]
+                BUF[i, ph, 2], BUF[i, ph, 3] = st[2, k], st[3, k]

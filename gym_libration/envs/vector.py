@@ -66,14 +66,21 @@ def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> 
     return int(round(steps))
 
 
-def _masked(info: dict[str, Any]) -> dict[str, Any]:
-    """``info`` with Gymnasium's mask ``"_key"`` (all members) beside every key, recursively."""
+def _masked(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+    """``info`` with Gymnasium's mask ``"_key"`` beside every key, recursively: the one
+    read-only ``mask`` array for all of them (a step builds two or three masks, not one per
+    key)."""
     out: dict[str, Any] = {}
     for key, v in info.items():
-        n = len(next(iter(v.values()))) if isinstance(v, dict) else len(v)
-        out[key] = _masked(v) if isinstance(v, dict) else v
-        out["_" + key] = np.ones(n, dtype=np.bool_)
+        out[key] = _masked(v, mask) if isinstance(v, dict) else v
+        out["_" + key] = mask
     return out
+
+
+def _all_true(n: int) -> np.ndarray:
+    m = np.ones(n, dtype=np.bool_)
+    m.flags.writeable = False
+    return m
 
 
 def _only(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
@@ -303,7 +310,7 @@ class LibrationVectorEnv(VectorEnv):
         info = _masked({"theta": self._theta0.copy(), "orbit": np.zeros(n),
                         "psi_e": self._psi_e0.copy(),
                         "params": np.array(self._params + [None], dtype=object)[:n],
-                        "reference": self._reference.copy()})
+                        "reference": self._reference.copy()}, _all_true(n))
         return self._obs.copy(), info
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
@@ -336,7 +343,7 @@ class LibrationVectorEnv(VectorEnv):
             "tumble_axis": _AXIS_NAMES[axis], "tumble_sign": out[:, O_SIGN].astype(np.int64),
             "reference": self._reference.copy(),
             "rewards": {name: out[:, slot].copy() for name, slot in self._components},
-        })
+        }, _all_true(self.num_envs))
         if next_step:
             idx = np.flatnonzero(skip)
             for i in idx:
@@ -365,14 +372,17 @@ class LibrationVectorEnv(VectorEnv):
     def _reset_info(self, info: dict[str, Any], idx: np.ndarray) -> None:
         """Replace the step info of members ``idx``, reset in this step, by their reset info
         (as ``SyncVectorEnv`` reports an autoreset member): the step's keys masked off."""
+        stepped = np.ones(self.num_envs, dtype=np.bool_)  # the members that really stepped
+        stepped[idx] = False
+        stepped.flags.writeable = False
         for key in _STEP_ONLY:
             info[key][idx] = None if info[key].dtype == object else 0
-            info["_" + key][idx] = False
+            info["_" + key] = stepped
         for name in list(info["rewards"]):
             if not name.startswith("_"):
                 info["rewards"][name][idx] = 0.0
-                info["rewards"]["_" + name][idx] = False
-        info["_rewards"][idx] = False
+                info["rewards"]["_" + name] = stepped
+        info["_rewards"] = stepped
         info["theta"][idx] = self._theta0[idx]
         info["orbit"][idx] = 0.0
         info["psi_e"][idx] = self._psi_e0[idx]
