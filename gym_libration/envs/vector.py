@@ -340,7 +340,9 @@ class LibrationVectorEnv(VectorEnv):
             "torques": out[:, O_U1:O_U2 + 1].copy(), "tau_max": out[:, O_TAU1:O_TAU2 + 1].copy(),
             "psi_e": out[:, O_PSI_E].copy(), "theta": self._theta0 + self._steps * self._h,
             "orbit": self._steps * (self._h / (2 * math.pi)), "tumbled": terminated.copy(),
-            "tumble_axis": _AXIS_NAMES[axis], "tumble_sign": out[:, O_SIGN].astype(np.int64),
+            "tumble_axis": (_AXIS_NAMES[axis] if terminated.any()
+                            else np.full(self.num_envs, None, dtype=object)),
+            "tumble_sign": out[:, O_SIGN].astype(np.int64),
             "reference": self._reference.copy(),
             "rewards": {name: out[:, slot].copy() for name, slot in self._components},
         }, _all_true(self.num_envs))
