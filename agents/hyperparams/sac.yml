@@ -6,10 +6,10 @@
 # which keeps the learner, not the env, the bottleneck on 2 cores.
 Libration-v0:
   n_envs: 64
-  n_timesteps: !!float 2e6
+  n_timesteps: !!float 6e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  learning_rate: !!float 1e-4
+  learning_rate: !!float 3e-5
   buffer_size: 1000000
   batch_size: 512
   learning_starts: 0
@@ -47,9 +47,9 @@ agents.train:
     bc_rounds: 4
     bc_steps: 400000
     bc_epochs: 4
-    actor_freeze_steps: 200000
-    bc_anchor_steps: 1
-    eval_freq: 100000
+    actor_freeze_steps: 300000
+    bc_anchor_steps: 4
+    eval_freq: 50000
   LibrationCircular-v0:
     env_kwargs: "dict(randomize=True)"
     residual: null
