@@ -72,11 +72,14 @@ def _deterministic_action(model: Any, obs_t: Any) -> Any:
     return model.policy._predict(obs_t, deterministic=True)
 
 
-def _policy_parameters(model: Any) -> list:
+def policy_parameters(model: Any, log_std: bool = False) -> list:
+    """The actor's parameters (SAC: ``policy.actor``; PPO: the policy MLP and the action
+    head, and its state-independent ``log_std`` when ``log_std``)."""
     if hasattr(model.policy, "actor"):  # SAC
         return list(model.policy.actor.parameters())
     pol = model.policy
-    return (list(pol.mlp_extractor.policy_net.parameters()) + list(pol.action_net.parameters()))
+    return (list(pol.mlp_extractor.policy_net.parameters()) + list(pol.action_net.parameters())
+            + ([pol.log_std] if log_std else []))
 
 
 def _discounted_returns(rewards: np.ndarray, dones: np.ndarray, gamma: float) -> np.ndarray:
@@ -105,7 +108,7 @@ def behaviour_clone(model: Any, raw_venv: Any, normalizer: Any, cfg: BCConfig, s
     rng = np.random.default_rng(seed)
     n = raw_venv.num_envs
     T = max(1, cfg.steps // n)
-    params = _policy_parameters(model)
+    params = policy_parameters(model)
     opt = torch.optim.Adam(params, lr=cfg.learning_rate)
     device = model.device
     obs_data: list[np.ndarray] = []

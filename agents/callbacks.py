@@ -19,6 +19,7 @@ from gym_libration.bounds import bounds_for
 from gym_libration.evaluation import evaluate
 from gym_libration.scenarios import load_scenarios
 
+from .bc import policy_parameters
 from .trained_agent import MODEL_FILE, VECNORMALIZE_FILE, live_policy
 
 #: Scenario suite the evaluation callback selects the best model on (never the standard suite).
@@ -131,15 +132,8 @@ class FreezeActor(BaseCallback):
         self.steps = int(steps)
         self.frozen = False
 
-    def _actor_parameters(self) -> list:
-        pol = self.model.policy
-        if hasattr(pol, "actor"):  # SAC
-            return list(pol.actor.parameters())
-        return (list(pol.mlp_extractor.policy_net.parameters())
-                + list(pol.action_net.parameters()) + [pol.log_std])
-
     def _set(self, frozen: bool) -> None:
-        for q in self._actor_parameters():
+        for q in policy_parameters(self.model, log_std=True):
             q.requires_grad_(not frozen)
         self.frozen = frozen
 
@@ -176,8 +170,6 @@ class BCAnchor(BaseCallback):
     def _on_training_start(self) -> None:
         import torch
 
-        from .bc import _policy_parameters
-
         self.batch_size = int(self.model.batch_size)
         pol = self.model.policy
         self.anchor = type(pol)(**pol._get_constructor_parameters()).to(self.model.device)
@@ -185,7 +177,7 @@ class BCAnchor(BaseCallback):
         self.anchor.eval()
         for q in self.anchor.parameters():
             q.requires_grad_(False)
-        self.opt = torch.optim.Adam(_policy_parameters(self.model), lr=self.lr)
+        self.opt = torch.optim.Adam(policy_parameters(self.model), lr=self.lr)
 
     def _observations(self) -> Any:
         import torch

@@ -69,7 +69,7 @@ from .metrics import RATE_TOL, TOL, damping_metrics
 from .orbit import b_fe_ratio, lift_inverse
 from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
 from .propagate import rk4_step, simulate
-from .reference import reference_motion
+from .reference import reference_motion, samples_per_orbit
 from .scenarios import Scenario
 
 #: Bumped whenever a change makes cached solutions stale.
@@ -238,7 +238,7 @@ def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",
     """
     if hold not in HOLDS:
         raise ValueError(f"hold must be one of {HOLDS}, got {hold!r}")
-    n = _samples_per_orbit(step_deg)
+    n = samples_per_orbit(step_deg)
     pa = params.as_array()
     if params.e == 0.0:
         ref = np.zeros((n, 4))
@@ -260,13 +260,6 @@ def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",
         if np.max(np.abs(last[-1] - last[0])) < 1e-10:
             return last[:n].copy()
     raise ValueError(f"the hold law {hold_law} has no periodic steady state for {params}")
-
-
-def _samples_per_orbit(step_deg: float) -> int:
-    n = 360.0 / step_deg
-    if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < 1e-9):
-        raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of steps")
-    return round(n)
 
 
 # --------------------------------------------------------------------------------------------
@@ -462,7 +455,7 @@ def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: 
     :returns: ``(theta, states, torques, tumbled)`` over ``orbits`` orbits on the control grid
         (the inputs of :func:`gym_libration.metrics.damping_metrics`).
     """
-    n_orb = _samples_per_orbit(step_deg)
+    n_orb = samples_per_orbit(step_deg)
     h = math.radians(step_deg)
     total = int(orbits) * n_orb
     a = np.clip(np.asarray(deflections, dtype=float).reshape(-1, 2), -1.0, 1.0)[:total]
@@ -545,7 +538,7 @@ def policy_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
         wherever a classical policy settles.
     """
     x0 = np.asarray(x0, dtype=float).reshape(4)
-    n_orb = _samples_per_orbit(step_deg)
+    n_orb = samples_per_orbit(step_deg)
     total = int(orbits) * n_orb
     wth = theta0 + math.radians(step_deg) * np.arange(total + 1)
     best = None
@@ -580,7 +573,7 @@ def refine_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
         fastest sequence found, or None when the replay of ``deflections`` does not settle.
     """
     x0 = np.asarray(x0, dtype=float).reshape(4)
-    n_orb = _samples_per_orbit(step_deg)
+    n_orb = samples_per_orbit(step_deg)
     total = int(orbits) * n_orb
     a0 = np.clip(np.asarray(deflections, dtype=float).reshape(-1, 2), -1.0, 1.0)[:total]
     if a0.shape[0] < total:
@@ -656,7 +649,7 @@ def minimum_time(params: LibrationParams, x0: Any, theta0: float = 0.0,
     out = OptimalResult(status="solved", message=f"the {name} sequence replayed open loop "
                         f"settles at {t:.4f} orbits ({was})", damping_time_orbits=t,
                         replayed_damping_time_orbits=t,
-                        entry_step=int(round(t * _samples_per_orbit(step_deg))),
+                        entry_step=int(round(t * samples_per_orbit(step_deg))),
                         deflections=a, hold=res.hold,
                         warm_damping_time_orbits=res.warm_damping_time_orbits, replay=metrics,
                         wall_s=time.perf_counter() - t_start, solves=res.solves, source=name)
@@ -684,7 +677,7 @@ def _refined(res: OptimalResult, params: LibrationParams, x0: Any, theta0: float
         if t0 is None or r[0] < t0:
             out.damping_time_orbits = out.replayed_damping_time_orbits = r[0]
             out.deflections, out.replay = r[1], r[2]
-            out.entry_step = int(round(r[0] * _samples_per_orbit(step_deg)))
+            out.entry_step = int(round(r[0] * samples_per_orbit(step_deg)))
             out.message += f"; refined by the optimizer from it: {r[0]:.4f} orbits"
             out.source = f"{res.source}+optimizer"
             return out
@@ -719,7 +712,7 @@ def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
     x0 = np.asarray(x0, dtype=float).reshape(4)
     if not np.all(np.isfinite(x0)):
         raise ValueError(f"x0 must be finite, got {x0}")
-    n_orb = _samples_per_orbit(step_deg)
+    n_orb = samples_per_orbit(step_deg)
     total = int(orbits) * n_orb
     tail = n_orb  # held in the band for one orbit, then on the reference
 

@@ -44,7 +44,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..metrics import RATE_TOL, TOL
 from ..observation import (
     CYC_DPHI,
     CYC_DPSI,
@@ -84,8 +83,6 @@ REWARD_COMPONENTS = {"min_time": (("time", O_R_TIME), ("shaping", O_R_SHAPING),
                                   ("action", O_R_ACTION), ("tumble", O_R_TUMBLE)),
                      "legacy": (("state", O_R_STATE), ("action", O_R_ACTION),
                                 ("tumble", O_R_TUMBLE))}
-#: Default settling band of the time term (the damping metric's).
-BAND_TOL, BAND_RATE_TOL = TOL, RATE_TOL
 
 _TWO_PI = 2.0 * math.pi
 
