@@ -102,7 +102,7 @@ def behaviour_clone(model: Any, raw_venv: Any, normalizer: Any, cfg: BCConfig, s
     """
     import torch
 
-    from gym_libration.evaluation import make_policy
+    from gym_libration.benchmark.policies import make_policy
 
     teacher = make_policy(cfg.teacher)
     rng = np.random.default_rng(seed)

@@ -15,12 +15,13 @@ import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
-from gym_libration.bounds import bounds_for
-from gym_libration.evaluation import evaluate
-from gym_libration.scenarios import load_scenarios
+from gym_libration.benchmark.bounds import bounds_for
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.policies import SB3Policy
+from gym_libration.benchmark.scenarios import load_scenarios
 
 from .bc import policy_parameters
-from .trained_agent import MODEL_FILE, VECNORMALIZE_FILE, live_policy
+from .trained_agent import MODEL_FILE, VECNORMALIZE_FILE
 
 #: Scenario suite the evaluation callback selects the best model on (never the standard suite).
 SELECTION_SUITE = "validation"
@@ -97,7 +98,7 @@ class ValidationCallback(BaseCallback):
 
     def evaluate(self) -> None:
         norm = self.model.get_vec_normalize_env()
-        s = evaluate(live_policy(self.model, norm, self.config), self.scenarios,
+        s = evaluate(SB3Policy.live(self.model, norm, self.config), self.scenarios,
                      bounds=self.bounds)["summary"]
         key = selection_key(s)
         for k in ("optimality_score", "median_damping_time_orbits",

@@ -7,7 +7,7 @@ Usage (from the repository root)::
         [--ship agents/trained/ppo]
 
 Each run's ``best/`` model (selected during training on the validation suite) is evaluated on
-the standard suite (:func:`gym_libration.evaluation.evaluate`). The model shipped with
+the standard suite (:func:`gym_libration.benchmark.evaluation.evaluate`). The model shipped with
 ``--ship`` is the run with the highest *validation* optimality score (re-evaluated with the
 validation suite's shipped bounds, so that all runs are compared on the same ones; ties by the
 validation median), never chosen by its standard-suite result, which stays a held-out
@@ -27,8 +27,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from gym_libration.comparison import aggregate
-from gym_libration.evaluation import evaluate
+from gym_libration.benchmark.comparison import aggregate
+from gym_libration.benchmark.evaluation import evaluate
 
 from .trained_agent import load_agent
 

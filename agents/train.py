@@ -35,14 +35,14 @@ from typing import Any
 import numpy as np
 import yaml
 
-from gym_libration.residual import base_controller
+from gym_libration.benchmark.policies import base_controller
 
-from .residual import ResidualActionVecEnv, tuned_gains
 from .trained_agent import (
     CONFIG_FILE,
     MODEL_FILE,
     observation_layout,
 )
+from .wrappers import ResidualActionVecEnv, tuned_gains
 from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
 
 ENV_IDS = ("Libration-v0", "LibrationCircular-v0")

@@ -11,7 +11,8 @@ with baselines tuned as well as we can, not strawmen:
   native vector env (:func:`env_damping_times`), the other two through the propagator; both
   apply the law at the control interval with a zero-order hold, the same RK4 step.
 
-Objective (minimised): the median damping time [orbits] of :func:`gym_libration.metrics.damping_time`
+Objective (minimised): the median damping time [orbits] of
+:func:`gym_libration.benchmark.metrics.damping_time`
 over the tuning scenarios, a tumble or a motion that never settles counting as ``inf``; ties are
 broken by ``1e-4 ×`` the mean damping time clipped at the horizon, a term below half a control
 interval (1/240 orbit) so it never outranks the median. Search: a log-spaced grid, then scipy's
@@ -46,12 +47,12 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
+from gym_libration.benchmark.metrics import damping_time
+from gym_libration.benchmark.scenarios import Scenario, load_scenarios
 from gym_libration.control import PD, Proportional, TrackingPD, law_deflection_rows
 from gym_libration.envs import defaults as D
-from gym_libration.metrics import damping_time
 from gym_libration.params import N_PARAMS
 from gym_libration.propagate import propagate_batch
-from gym_libration.scenarios import Scenario, load_scenarios
 
 #: Version of the ``tuned_gains.json`` layout.
 GAINS_VERSION = 1
@@ -196,7 +197,7 @@ def env_damping_times(laws: Sequence[np.ndarray], scenarios: Sequence[Scenario],
                       step_deg: float = D.STEP_DEG) -> tuple[np.ndarray, np.ndarray]:
     """:func:`damping_times` through the native vector env (laws acting on its observation,
     such as :class:`~gym_libration.control.TrackingPD`), in chunks of :data:`CHUNK` members."""
-    from gym_libration.evaluation import rollout
+    from gym_libration.benchmark.evaluation import rollout
 
     if not laws or not scenarios:
         raise ValueError("need at least one law and one scenario")
@@ -303,7 +304,7 @@ def gains_document(results: dict[str, TuneResult], scenarios_spec: str, n_scenar
     objective = dict(prev.get("objective", {}))
     objective.update({
         "name": "median damping time [orbits] over the tuning scenarios, tumbles and "
-                "unsettled motions counted as inf (gym_libration.metrics.damping_time, "
+                "unsettled motions counted as inf (gym_libration.benchmark.metrics.damping_time, "
                 "tol 0.02 rad, rate_tol 0.02)",
         "tie_break": f"{TIE_WEIGHT:g} x mean damping time clipped at the horizon",
         "scenarios": scenarios_spec,

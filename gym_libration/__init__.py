@@ -3,17 +3,9 @@ atmosphere (Modi & Shrivastava) as a physics library and a Gymnasium environment
 
 from importlib import metadata as _metadata
 
-from .control import (
-    PD,
-    FixedDeflection,
-    NoControl,
-    PDController,
-    Proportional,
-    ProportionalController,
-    TrackingPD,
-    TrackingPDController,
-    ZeroController,
-)
+from . import _legacy, analysis, benchmark, envs
+from .benchmark.policies import PDController, ProportionalController, TrackingPDController, ZeroController
+from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
 from .propagate import Trajectory, simulate
 from .reference import ReferenceMotion, reference_motion
@@ -28,13 +20,13 @@ def _register_envs() -> None:
     """Register ``Libration-v0`` and ``LibrationCircular-v0`` with Gymnasium (idempotent)."""
     from gymnasium.envs.registration import register, registry
 
-    from .envs import defaults
+    from . import defaults
 
     steps = defaults.EPISODE_ORBITS * round(360.0 / defaults.STEP_DEG)
-    envs = (("Libration-v0", {}, "libration:LibrationEnv", "vector:LibrationVectorEnv"),
+    ids = (("Libration-v0", {}, "libration:LibrationEnv", "vector:LibrationVectorEnv"),
             ("LibrationCircular-v0", {"e": 0.0}, "circular:LibrationCircularEnv",
              "circular:LibrationCircularVectorEnv"))  # e != 0 is an error there
-    for env_id, kwargs, single, vector in envs:
+    for env_id, kwargs, single, vector in ids:
         if env_id not in registry:
             register(id=env_id, entry_point=f"gym_libration.envs.{single}",
                      vector_entry_point=f"gym_libration.envs.{vector}",
@@ -42,8 +34,12 @@ def _register_envs() -> None:
 
 
 _register_envs()
+_legacy.install()
 
 __all__ = [
+    "analysis",
+    "benchmark",
+    "envs",
     "PD",
     "FixedDeflection",
     "LibrationParams",

@@ -3,7 +3,7 @@
 For one scenario this module finds the open-loop flap-deflection sequence ``a_k ∈ [−1, 1]²``,
 piecewise constant over the environment's control interval (3° of true anomaly, torque
 ``u_i = τ_i,max(θ) L(a_i)``, Eqs. 25–27, exactly as the env applies it), that brings the
-satellite into the damping band of :func:`gym_libration.metrics.damping_time` in the fewest
+satellite into the damping band of :func:`gym_libration.benchmark.metrics.damping_time` in the fewest
 control intervals and keeps it there.
 
 Problem (discrete, direct single shooting over the control grid ``θ_k = θ0 + k h``)::
@@ -37,7 +37,7 @@ gradients are chained backwards (adjoint) in :func:`_residuals`. scipy's bounded
 
 Verify, do not trust: :func:`replay` runs the sequence through :func:`gym_libration.simulate`
 (the project's propagator, same 3° zero-order hold), continues with the hold law to the
-scenario's horizon, and measures :func:`gym_libration.metrics.damping_metrics`. The reported
+scenario's horizon, and measures :func:`gym_libration.benchmark.metrics.damping_metrics`. The reported
 bound is that replayed damping time.
 
 Solved scenarios are cached as JSON in :func:`cache_dir` (``$GYM_LIBRATION_CACHE/optimal`` or
@@ -62,15 +62,15 @@ from numba import njit
 from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix
 
+from . import defaults as D
+from .benchmark.metrics import RATE_TOL, TOL, damping_metrics
+from .benchmark.scenarios import Scenario
 from .control import PD, NoControl, law_deflection
 from .dynamics import equilibrium_pitch
-from .envs import defaults as D
-from .metrics import RATE_TOL, TOL, damping_metrics
 from .orbit import b_fe_ratio, lift_inverse
 from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
 from .propagate import rk4_step, simulate
 from .reference import reference_motion, samples_per_orbit
-from .scenarios import Scenario
 
 #: Bumped whenever a change makes cached solutions stale.
 SOLVER_VERSION = 3
@@ -287,7 +287,7 @@ class OptimalResult:
         was asked but the uncontrolled satellite has no forced periodic libration (for
         ``e > 0``), so the PD limit cycle is the target.
     :ivar warm_damping_time_orbits: damping time of the warm-start PD law [orbits].
-    :ivar replay: :class:`~gym_libration.metrics.DampingMetrics` of the replay, as a dict.
+    :ivar replay: :class:`~gym_libration.benchmark.metrics.DampingMetrics` of the replay, as a dict.
     :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: least-squares solves run.
     :ivar cached: read from the cache (``wall_s`` is then the original solve's).
     :ivar source: ``"optimizer"``, or the classical policy whose own sequence was faster
@@ -453,7 +453,7 @@ def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: 
     """Replay a deflection sequence through :func:`gym_libration.simulate`, then the hold law.
 
     :returns: ``(theta, states, torques, tumbled)`` over ``orbits`` orbits on the control grid
-        (the inputs of :func:`gym_libration.metrics.damping_metrics`).
+        (the inputs of :func:`gym_libration.benchmark.metrics.damping_metrics`).
     """
     n_orb = samples_per_orbit(step_deg)
     h = math.radians(step_deg)
@@ -495,8 +495,8 @@ def fallback_laws() -> list[tuple[str, Any]]:
     """The classical policies whose own sequences bound every solve from above
     (:func:`minimum_time`): tuned PD, tuned proportional and the paper's proportional law
     (``gym_libration/data/tuned_gains.json``); :data:`DEFAULT_PD` without tuned gains."""
+    from .benchmark.policies import tuned_gains
     from .control import Proportional
-    from .evaluation import tuned_gains
 
     try:
         g = tuned_gains()
@@ -566,7 +566,7 @@ def refine_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
     on); for a fixed entry sample ``s`` the constraints are ``|x_k − r_k| ≤ 0.45·band`` for
     ``s ≤ k < N`` (so that the new last orbit stays within the band of the old) over the full
     horizon ``N`` without a terminal constraint, and a candidate counts as feasible when its
-    replay settles by ``s`` (:func:`gym_libration.metrics.damping_metrics`). ``s`` is bisected
+    replay settles by ``s`` (:func:`gym_libration.benchmark.metrics.damping_metrics`). ``s`` is bisected
     below the policy's entry.
 
     :returns: ``(replayed damping time [orbits], deflections, replay metrics, solves)`` of the
@@ -817,7 +817,7 @@ def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
 def default_law() -> PD:
     """The tuned PD law (``gym_libration/data/tuned_gains.json``, key ``pd``): the warm start
     and the ``hold="pd"`` law; :data:`DEFAULT_PD` when no tuned gains are shipped."""
-    from .evaluation import tuned_gains
+    from .benchmark.policies import tuned_gains
 
     try:
         g = tuned_gains()["pd"]
@@ -963,7 +963,7 @@ def optimal_bounds(scenarios: Iterable[Scenario], hold: str = "best",
 
 class OptimalPolicy:
     """Open-loop minimum-time sequences replayed through the environment, as a policy for
-    :func:`gym_libration.evaluation.rollout` (SPEC ``optimal``).
+    :func:`gym_libration.benchmark.evaluation.rollout` (SPEC ``optimal``).
 
     At an episode start each member is identified from its first observation: it is matched
     (to float32 precision) against the initial observations of the candidate scenarios
@@ -993,7 +993,7 @@ class OptimalPolicy:
 
     def _candidate_list(self) -> list[tuple[Scenario, np.ndarray]]:
         if self._candidates is None:
-            from .scenarios import SUITES, load_scenarios, scenario_from_dict
+            from .benchmark.scenarios import SUITES, load_scenarios, scenario_from_dict
 
             scs = list(self._explicit)
             for suite in SUITES:
@@ -1019,7 +1019,7 @@ class OptimalPolicy:
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """Deflections (N, 2) (or (2,) for one observation) and the step counters."""
         from . import observation as ob
-        from .control import PDController
+        from .benchmark.policies import PDController
 
         obs = np.asarray(observation, dtype=np.float64)
         single = obs.ndim == 1
@@ -1106,8 +1106,8 @@ def _scenario_from_observation(o: np.ndarray) -> Scenario:
 
 def policy_factory(arg: str) -> OptimalPolicy:
     """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]`` (the ``optimal`` prefix of
-    :func:`gym_libration.evaluation.make_policy`, which imports this module on first use)."""
-    from .scenarios import load_scenarios
+    :func:`gym_libration.benchmark.policies.make_policy`, which imports this module on first use)."""
+    from .benchmark.scenarios import load_scenarios
 
     kw: dict[str, str] = {}
     for item in filter(None, (s.strip() for s in arg.split(","))):

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from gym_libration.stability import BACKENDS, fig3_param_sets, sweep
+from gym_libration.analysis.stability import BACKENDS, fig3_param_sets, sweep
 
 
 def main() -> None:

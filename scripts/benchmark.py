@@ -175,7 +175,7 @@ def main() -> None:
     rows["vector_env"] = {"num_envs": nv, "native_env_steps_per_s": native,
                           "sync_env_steps_per_s": sync, "ratio": native / sync}
     if a.stability:
-        from gym_libration.stability import fig3_param_sets, sweep
+        from gym_libration.analysis.stability import fig3_param_sets, sweep
 
         sets = fig3_param_sets()
         sweep(sets[:1], backend="serial", orbits=0.1, grid=(5, 3), n_rays=8)

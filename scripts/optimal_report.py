@@ -6,7 +6,7 @@ a suite next to the tuned baselines, and the ratio of their damping times to it.
 
 The bounds are read from the cache of :mod:`gym_libration.optimal` (fill it with
 ``libration evaluate --policy optimal --scenarios standard`` or ``--solve``); the baselines are
-evaluated here through :func:`gym_libration.evaluation.rollout`. Only the text between the
+evaluated here through :func:`gym_libration.benchmark.evaluation.rollout`. Only the text between the
 ``<!-- optimal-table -->`` markers of the output file is replaced.
 """
 
@@ -17,9 +17,9 @@ import math
 import statistics
 from pathlib import Path
 
-from gym_libration.evaluation import rollout, summarize
+from gym_libration.benchmark.evaluation import rollout, summarize
+from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.optimal import cached_result, solve_scenario
-from gym_libration.scenarios import load_scenarios
 
 BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 BASELINES = ("tuned-pd", "tuned-proportional")

@@ -33,9 +33,9 @@ from gym_libration import (
     periodic,
     simulate,
 )
+from gym_libration.analysis.stability import fig3_param_sets, sweep
 from gym_libration.dynamics import equilibrium_pitch_array
 from gym_libration.orbit import b_fe_array
-from gym_libration.stability import fig3_param_sets, sweep
 
 K_SET = (1.0, 0.75, 0.5, 0.25)
 E_SET = (0.0, 0.05, 0.1, 0.15, 0.2)

@@ -3,7 +3,7 @@
 For every policy (no control, paper, tuned proportional, tuned PD, and the shipped PPO and SAC
 agents unless ``--no-agents``) on a suite: the median damping time, the optimality score (mean
 over the scenarios with a bound of ``min(1, bound / damping time)``, 0 when unsettled or
-tumbled, :mod:`gym_libration.bounds`), the mean damping time capped at the horizon, and the
+tumbled, :mod:`gym_libration.benchmark.bounds`), the mean damping time capped at the horizon, and the
 median of the per-scenario ratio (policy damping time / bound) where both settle. The bounds
 are the shipped ones of the suite (``gym_libration/data/bounds_<suite>.json``, written by
 ``libration bounds``), or ``--bounds FILE``.
@@ -19,10 +19,10 @@ import math
 import statistics
 from pathlib import Path
 
-from gym_libration.bounds import bounds_for, read_bounds
+from gym_libration.benchmark.bounds import bounds_for, read_bounds
+from gym_libration.benchmark.comparison import TARGET_VS_PD, compare, reachability
+from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.cli.demo import policies
-from gym_libration.comparison import TARGET_VS_PD, compare, reachability
-from gym_libration.scenarios import load_scenarios
 
 BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 
@@ -56,7 +56,7 @@ def table(bounds: list[float | None], result: dict, suite: str) -> str:
 
 def reach_text(bounds: list[float | None], result: dict) -> str:
     """The oracle (per scenario, the best of the bound and every policy) against the
-    0.9 x tuned-PD target (gym_libration.comparison.reachability)."""
+    0.9 x tuned-PD target (gym_libration.benchmark.comparison.reachability)."""
     times = {name: [s["damping_time_orbits"] for s in entry["evaluation"]["scenarios"]]
              for name, entry in result["policies"].items()}
     pd = result["policies"]["tuned-pd"]["aggregate"]["median_damping_time_orbits"]

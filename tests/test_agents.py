@@ -13,11 +13,11 @@ import pytest
 import yaml
 
 from agents.trained_agent import load_agent
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.policies import ResidualPolicy, SB3Policy
+from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.cli import main as cli_main
-from gym_libration.evaluation import SB3Policy, evaluate
 from gym_libration.observation import OBS_DIM
-from gym_libration.residual import ResidualPolicy
-from gym_libration.scenarios import load_scenarios
 
 TRAINED = Path(__file__).resolve().parents[1] / "agents" / "trained"
 ALGOS = ("ppo", "sac")

@@ -1,11 +1,11 @@
-"""The optimality score and the bounds files (gym_libration.bounds), in the evaluation's JSON
+"""The optimality score and the bounds files (gym_libration.benchmark.bounds), in the evaluation's JSON
 and on the command line."""
 
 import json
 
 import pytest
 
-from gym_libration.bounds import (
+from gym_libration.benchmark.bounds import (
     bounds_json,
     capped_mean_damping_time,
     default_bounds,
@@ -15,9 +15,9 @@ from gym_libration.bounds import (
     scenario_score,
     shipped_bounds,
 )
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.scenarios import SUITES, Scenario, load_scenarios
 from gym_libration.cli import main
-from gym_libration.evaluation import evaluate
-from gym_libration.scenarios import SUITES, Scenario, load_scenarios
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
        Scenario(name="tumbles", K=0.5, e=0.05, dpsi0=2.0, dphi0=2.0, orbits=4)]
@@ -111,7 +111,7 @@ def test_bounds_file_round_trip_and_cli_errors(tmp_path, capsys):
 
 
 def test_demo_table_shows_both_figures():
-    from gym_libration.comparison import compare, table
+    from gym_libration.benchmark.comparison import compare, table
 
     result, _ = compare({"tuned-pd": "tuned-pd", "none": "none"}, TWO, bounds={"easy": 0.1})
     agg = result["policies"]["tuned-pd"]["aggregate"]

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from gym_libration.butenin import (
+from gym_libration.analysis.butenin import (
     compare_with_numerical,
     initial_constants,
     rates_corrected,

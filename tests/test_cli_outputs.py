@@ -6,8 +6,8 @@ import math
 
 import pytest
 
+from gym_libration.benchmark.scenarios import Scenario, dump_scenarios
 from gym_libration.cli import CliError, dumps_json, main, output_dir, output_file
-from gym_libration.scenarios import Scenario, dump_scenarios
 
 ONE = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=2)]
 

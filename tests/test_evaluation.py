@@ -10,19 +10,20 @@ import numpy as np
 import pytest
 
 from gym_libration import Proportional, simulate
-from gym_libration.cli import main
-from gym_libration.control import PDController, ProportionalController, ZeroController
-from gym_libration.evaluation import (
-    evaluate,
+from gym_libration.benchmark.evaluation import evaluate, rollout
+from gym_libration.benchmark.metrics import damping_metrics
+from gym_libration.benchmark.policies import (
+    PDController,
+    ProportionalController,
+    ZeroController,
     make_policy,
     policy_prefixes,
     register_policy,
-    rollout,
     tuned_gains,
 )
-from gym_libration.metrics import damping_metrics
+from gym_libration.benchmark.scenarios import Scenario, load_scenarios
+from gym_libration.cli import main
 from gym_libration.observation import OBS_DIM
-from gym_libration.scenarios import Scenario, load_scenarios
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
        Scenario(name="tumbles", K=0.5, e=0.05, dpsi0=2.0, dphi0=2.0, orbits=4)]
@@ -63,7 +64,7 @@ def test_register_policy_adds_a_prefix():
 
 
 def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
-    import gym_libration.evaluation as ev
+    import gym_libration.benchmark.policies as ev
     import gym_libration.optimal as opt
 
     assert "register_policy" not in inspect.getsource(opt)  # importing it registers nothing
@@ -74,8 +75,8 @@ def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
 
 
 def test_the_tuned_gains_file_has_one_reader(monkeypatch):
-    """optimal and the residual training wrapper read the gains through evaluation.tuned_gains."""
-    import gym_libration.evaluation as ev
+    """optimal and the residual training wrapper read the gains through policies.tuned_gains."""
+    import gym_libration.benchmark.policies as ev
     from gym_libration import optimal
 
     fake = {"version": 1, "pd": {"kp1": 1.0, "kd1": 2.0, "kp2": 3.0, "kd2": 4.0},
@@ -156,7 +157,7 @@ def test_sb3_models_load_with_their_normalization(tmp_path):
 def test_sb3_residual_config_wraps_the_base_law(tmp_path):
     import yaml
 
-    from gym_libration.residual import ResidualPolicy
+    from gym_libration.benchmark.policies import ResidualPolicy
 
     path = _save_model(tmp_path, "Libration-v0", normalize=False)
     gains = tuned_gains()["pd"]
@@ -200,7 +201,7 @@ def test_cli_json_table_and_errors(tmp_path, capsys):
 
 
 def test_reachability_takes_the_best_known_time_per_scenario():
-    from gym_libration.comparison import reachability
+    from gym_libration.benchmark.comparison import reachability
 
     bounds = [0.1, None, 1.0, 2.0]
     times = {"a": [0.5, 0.8, None, 1.5], "b": [0.2, 0.9, 1.2, None]}

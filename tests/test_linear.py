@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gym_libration import PD, LibrationParams, Proportional
-from gym_libration.linear import (
+from gym_libration.analysis.linear import (
     best_damping_gains,
     closed_loop_eigenvalues,
     direct_eigenvalues,

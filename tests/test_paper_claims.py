@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from gym_libration.claims import aerodynamic_reach, damped_responses, instability_examples
+from gym_libration.analysis.claims import aerodynamic_reach, damped_responses, instability_examples
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from gym_libration import LibrationParams, simulate
+from gym_libration.analysis.periodic import continue_in_e, periodic_orbit, periodic_solution
 from gym_libration.cli import main
-from gym_libration.periodic import continue_in_e, periodic_orbit, periodic_solution
 
 
 def test_periodic_solution_closes_after_one_orbit() -> None:

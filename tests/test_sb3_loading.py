@@ -10,9 +10,14 @@ import pytest
 import yaml
 
 from gym_libration import observation as ob
+from gym_libration.benchmark.policies import (
+    ResidualPolicy,
+    SB3Policy,
+    make_policy,
+    sb3_run_files,
+    tuned_gains,
+)
 from gym_libration.cli import main
-from gym_libration.evaluation import SB3Policy, make_policy, sb3_run_files, tuned_gains
-from gym_libration.residual import ResidualPolicy
 
 LAYOUT = {"dim": ob.OBS_DIM, "names": list(ob.NAMES)}
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from gym_libration import LibrationParams
+from gym_libration.analysis.stability import stability_map, stable_disturbances, sweep
 from gym_libration.cli import main
-from gym_libration.stability import stability_map, stable_disturbances, sweep
 
 SMALL = {"orbits": 5, "grid": (21, 11), "n_rays": 40}
 

@@ -1,9 +1,9 @@
-"""The published targets of the learned agents (gym_libration.comparison.target_check) on a
+"""The published targets of the learned agents (gym_libration.benchmark.comparison.target_check) on a
 hand-made comparison, where every verdict is known."""
 
 from __future__ import annotations
 
-from gym_libration.comparison import PUBLISHED_TARGETS, target_check
+from gym_libration.benchmark.comparison import PUBLISHED_TARGETS, target_check
 
 
 def _policy(times, score, tumbles):

@@ -11,13 +11,13 @@ import pytest
 import yaml
 
 from agents import train as tr
-from agents.residual import ResidualActionVecEnv, tuned_gains
 from agents.trained_agent import load_agent
+from agents.wrappers import ResidualActionVecEnv, tuned_gains
 from agents.zoo_config import load_hyperparams, parse_expression, split_hyperparams
-from gym_libration.evaluation import evaluate
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.policies import ResidualPolicy, base_controller
+from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.observation import OBS_DIM
-from gym_libration.residual import ResidualPolicy, base_controller
-from gym_libration.scenarios import load_scenarios
 
 SMALL = {
     "ppo": {"n_envs": 4, "n_timesteps": 1024, "policy": "MlpPolicy",
@@ -192,7 +192,7 @@ def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -
 
 def test_residual_gate_scales_the_correction_near_the_equilibrium() -> None:
     from gym_libration import observation as ob
-    from gym_libration.residual import compose, gate
+    from gym_libration.benchmark.policies import compose, gate
 
     obs = np.zeros((4, ob.OBS_DIM))
     obs[0, [ob.DEV_PSI, ob.DPSI]] = 0.03, 0.04  # |x| = 0.05: half the gate radius
@@ -206,8 +206,8 @@ def test_residual_gate_scales_the_correction_near_the_equilibrium() -> None:
 
 
 def test_residual_wrapper_gates_a_nonzero_correction() -> None:
+    from gym_libration.benchmark.policies import compose, gate
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
-    from gym_libration.residual import compose, gate
 
     gains = tuned_gains("tuned-pd")
     base = base_controller("tuned-pd", gains)

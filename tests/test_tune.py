@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from agents import tune_baselines as tb
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.policies import tuned_gains
+from gym_libration.benchmark.scenarios import Scenario, load_scenarios
 from gym_libration.control import Proportional
-from gym_libration.evaluation import evaluate, tuned_gains
-from gym_libration.scenarios import Scenario, load_scenarios
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ Each scenario is solved by :func:`gym_libration.optimal.solve_scenario` (``hold=
 read from / written to the on-disk cache, so an interrupted run resumes where it stopped.
 Scenarios run in ``--workers N`` processes, or as Ray tasks (``--backend ray``, on the cluster
 of ``RAY_ADDRESS`` or a local one). The file written is a JSON object
-``{scenario name: bound [orbits] or null}`` (:mod:`gym_libration.bounds`), read by
+``{scenario name: bound [orbits] or null}`` (:mod:`gym_libration.benchmark.bounds`), read by
 ``libration evaluate --bounds FILE``.
 """
 
@@ -17,7 +17,7 @@ import time
 from collections import Counter
 from typing import Any
 
-from gym_libration.scenarios import SUITES, Scenario, load_scenarios
+from gym_libration.benchmark.scenarios import SUITES, Scenario, load_scenarios
 
 BACKENDS = ("process", "ray")
 
@@ -52,8 +52,8 @@ def _solve(index: int, entry: dict[str, Any], hold: str) -> dict[str, Any]:
     """One scenario (run in a worker): its status and bound, without the sequence."""
     import numpy as np
 
+    from gym_libration.benchmark.scenarios import scenario_from_dict
     from gym_libration.optimal import solve_scenario
-    from gym_libration.scenarios import scenario_from_dict
 
     try:
         res = solve_scenario(scenario_from_dict(entry), hold=hold)
@@ -130,7 +130,7 @@ def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
 
 
 def run(args: argparse.Namespace) -> int:
-    from gym_libration.bounds import bounds_json
+    from gym_libration.benchmark.bounds import bounds_json
     from gym_libration.cli import output_file
 
     scenarios = load_scenarios(args.scenarios)

@@ -1,10 +1,10 @@
 """``libration demo``: the paper's controller, the tuned baselines (proportional, PD, tracking
 PD) and the shipped pure PPO and SAC agents on the standard suite, one table, a JSON file and a
 figure. The table has the median
-damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.bounds`), the
+damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.benchmark.bounds`), the
 optimality score and the mean damping time capped at the horizon.
 
-Every policy runs through :func:`gym_libration.comparison.compare` (the evaluation's batched
+Every policy runs through :func:`gym_libration.benchmark.comparison.compare` (the evaluation's batched
 rollout and damping metrics). The agents (``ppo/`` and ``sac/`` model directories) are looked
 up, first found wins (:func:`agents_dir`): ``--agents DIR``, the environment variable
 ``GYM_LIBRATION_AGENTS``, ``agents/trained`` under the current directory (a clone, whatever
@@ -20,9 +20,9 @@ import argparse
 import os
 from pathlib import Path
 
+from gym_libration.benchmark.comparison import PUBLISHED_TARGETS, compare, plot, table, target_check
+from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 from gym_libration.cli import dumps_json, output_dir
-from gym_libration.comparison import PUBLISHED_TARGETS, compare, plot, table, target_check
-from gym_libration.scenarios import SUITES, load_scenarios
 
 #: Environment variable naming the folder of the shipped agents (``ppo/``, ``sac/``).
 AGENTS_ENV = "GYM_LIBRATION_AGENTS"
@@ -30,7 +30,7 @@ AGENTS_ENV = "GYM_LIBRATION_AGENTS"
 REPO_AGENTS = Path("agents") / "trained"
 #: The repository beside the package (an editable install keeps the package in the clone).
 DEFAULT_AGENTS = Path(__file__).resolve().parents[2] / REPO_AGENTS
-#: Baseline rows: name → SPEC of :func:`gym_libration.evaluation.make_policy`.
+#: Baseline rows: name → SPEC of :func:`gym_libration.benchmark.policies.make_policy`.
 BASELINES = {"paper": "paper-proportional", "tuned-proportional": "tuned-proportional",
              "tuned-pd": "tuned-pd", "tuned-tracking-pd": "tuned-tracking-pd"}
 AGENTS = ("ppo", "sac")

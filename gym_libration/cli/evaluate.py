@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 import math
 
-from gym_libration.evaluation import Rollout, make_policy, rollout, summarize
-from gym_libration.scenarios import SUITES, load_scenarios
+from gym_libration.benchmark.evaluation import Rollout, rollout, summarize
+from gym_libration.benchmark.policies import make_policy
+from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -118,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     scenarios = load_scenarios(args.scenarios)
     bounds = None
     if args.bounds:
-        from gym_libration.bounds import read_bounds
+        from gym_libration.benchmark.bounds import read_bounds
 
         bounds = read_bounds(args.bounds, scenarios)  # validated before the rollout
     update, close = _progress(not args.json and not args.no_progress)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 from gym_libration.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
-from gym_libration.scenarios import SUITES, load_scenarios
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import argparse
 
+from gym_libration.analysis.periodic import STEP_DEG, continue_in_e
 from gym_libration.cli import dumps_json
 from gym_libration.params import LibrationParams
-from gym_libration.periodic import STEP_DEG, continue_in_e
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:

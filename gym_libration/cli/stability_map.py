@@ -11,9 +11,7 @@ import sys
 
 import numpy as np
 
-from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
-from gym_libration.params import LibrationParams
-from gym_libration.stability import (
+from gym_libration.analysis.stability import (
     BACKENDS,
     DPHI_RANGE,
     DPSI_RANGE,
@@ -23,6 +21,8 @@ from gym_libration.stability import (
     stability_map,
     sweep,
 )
+from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
+from gym_libration.params import LibrationParams
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if npz:
         _save_npz(npz, maps)
     if png:
-        from gym_libration.figures import plot_stability_maps
+        from gym_libration.analysis.figures import plot_stability_maps
 
         plot_stability_maps(maps, png)
     summaries = [m.summary() for m in maps]

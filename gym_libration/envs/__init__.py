@@ -1,13 +1,13 @@
 """Gymnasium environments of the libration problem.
 
-The submodules (``libration``, ``vector``, ``sb3``, ``circular``, ``config``, ``step``,
-``defaults``) load on first attribute access, so ``import gym_libration`` then
+The submodules (``libration``, ``vector``, ``sb3``, ``circular``, ``config``, ``step``)
+load on first attribute access, so ``import gym_libration`` then
 ``gym_libration.envs.libration.LibrationEnv`` works without importing them by hand.
 """
 
 import importlib
 
-_SUBMODULES = ("circular", "config", "defaults", "libration", "sb3", "step", "vector")
+_SUBMODULES = ("circular", "config", "libration", "sb3", "step", "vector")
 
 
 def __getattr__(name: str):

@@ -11,7 +11,7 @@ import numbers
 from collections.abc import Mapping
 from typing import Any
 
-from . import defaults as D
+from .. import defaults as D
 from .libration import LibrationEnv
 from .vector import LibrationVectorEnv
 

@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from .. import defaults as D
 from .. import observation as ob
+from ..benchmark.metrics import RATE_TOL, TOL
 from ..dynamics import equilibrium_pitch
-from ..metrics import RATE_TOL, TOL
 from ..params import LibrationParams
 from ..reference import KINDS, reference_grid_cached
-from . import defaults as D
 from .step import (
     N_RW,
     RATE_BOUND,
@@ -195,7 +195,7 @@ class EnvConfig:
         Randomized parameters first (uniform over ``randomize``, in the order K, e, B_fp),
         then the impulsive disturbance ``ψ0', φ0' ~ U[−d, d]`` from ``ψ0 = ψ_e(θ0)``,
         ``φ0 = 0``. With ``randomize="suite"`` a whole scenario of the benchmark distribution
-        (:func:`gym_libration.scenarios.sample_scenario`: K, e, B_fp, θ0 and the initial
+        (:func:`gym_libration.benchmark.scenarios.sample_scenario`: K, e, B_fp, θ0 and the initial
         state) is drawn instead. ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
         fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
         replaces the configured parameters (a vector env member's own set).
@@ -213,7 +213,7 @@ class EnvConfig:
                                        for k in RANDOMIZABLE if k in self.randomize})
         drawn = None
         if self.suite:
-            from ..scenarios import sample_scenario
+            from ..benchmark.scenarios import sample_scenario
 
             drawn = sample_scenario(rng)
             params = params.replace(K=drawn.K, e=drawn.e, B_fp=drawn.B_fp)

@@ -13,10 +13,10 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import DependencyNotInstalled
 
+from .. import defaults as D
 from .. import observation as ob
 from ..params import LibrationParams
 from ..propagate import AXIS_NAMES
-from . import defaults as D
 from .config import EnvConfig, observation_space
 from .step import (
     N_OUT,
@@ -149,7 +149,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     ``randomize=True`` K, e and B_fp are drawn at every reset, uniformly over
     K ∈ [0.5, 1], e ∈ [0, 0.1], B_fp ∈ [0.05, 0.5] (or the ranges given as a dict); with
     ``randomize="suite"`` whole scenarios of the benchmark distribution are drawn (parameters,
-    θ0 and initial state, :func:`gym_libration.scenarios.sample_scenario`), which is what the
+    θ0 and initial state, :func:`gym_libration.benchmark.scenarios.sample_scenario`), which is what the
     shipped agents train on.
     ``reset(seed=...)`` makes all of it reproducible.
 

@@ -14,11 +14,11 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from .. import defaults as D
 from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..params import N_PARAMS, LibrationParams
 from ..propagate import AXIS_NAMES
-from . import defaults as D
 from .config import RESET_OPTIONS, EnvConfig, observation_space
 from .step import (
     N_OUT,

@@ -34,7 +34,7 @@ def plot_stability_maps(maps: Sequence[Any], path: str, title: str | None = None
     """Allowable impulsive disturbances (Figs. 3, 7): one panel per ``K`` (or per ``(K, e)``
     with ``by_eccentricity``), one boundary per map; a single map also shows its stable cells.
 
-    :param maps: :class:`gym_libration.stability.StabilityMap` objects.
+    :param maps: :class:`gym_libration.analysis.stability.StabilityMap` objects.
     :param dots: per ``K``, ``(ψ0', e)`` of periodic solutions drawn as dots on ``φ0' = 0``.
     """
     plt = _pyplot()

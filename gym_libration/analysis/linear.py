@@ -39,10 +39,10 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import minimize_scalar
 
-from .control import PD, ControlLaw, NoControl, Proportional, law_deflection
-from .dynamics import derivatives, equilibrium_pitch
-from .orbit import lift
-from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
+from ..control import PD, ControlLaw, NoControl, Proportional, law_deflection
+from ..dynamics import derivatives, equilibrium_pitch
+from ..orbit import lift
+from ..params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
 
 #: Central-difference step of the linearisation [rad, rad/rad].
 FD_STEP = 1e-6
@@ -286,10 +286,10 @@ def damping_time_scan(params: LibrationParams, mu_values: Sequence[float],
                       x0: Sequence[float], orbits: float = 6.0, step_deg: float = 3.0
                       ) -> dict[str, Any]:
     """Nonlinear check of the gains: the damping time [orbits]
-    (:func:`gym_libration.metrics.damping_time`) of the saturated law ``Proportional(μ, μ)``
+    (:func:`gym_libration.benchmark.metrics.damping_time`) of the saturated law ``Proportional(μ, μ)``
     for each ``μ`` (one compiled propagation each), from ``x0``; and the ``μ`` it prefers."""
-    from .metrics import damping_time
-    from .propagate import simulate
+    from ..benchmark.metrics import damping_time
+    from ..propagate import simulate
 
     mus = [float(m) for m in mu_values]
     times = []

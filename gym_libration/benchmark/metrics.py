@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from .dynamics import equilibrium_pitch_array
-from .params import LibrationParams
+from ..dynamics import equilibrium_pitch_array
+from ..params import LibrationParams
 
 #: Default angle tolerance [rad] and rate tolerance [rad/rad] of the damping time.
 TOL = 0.02

@@ -1,26 +1,39 @@
-"""One honest evaluation for every controller: policies from a SPEC string, batched rollouts
-through the environment's dynamics, damping metrics (:mod:`gym_libration.metrics`).
+"""Policies with SB3's ``predict`` interface, and the SPEC strings that name them.
 
-Every policy, classical or learned, is run by :func:`rollout` through the native vector env
-(:class:`~gym_libration.envs.vector.LibrationVectorEnv`, one member per scenario, one compiled
-call per control interval): same dynamics (RK4 over the 3° control interval, deflection held),
-same observation, same horizon (the scenario's ``orbits``, default 10). A policy only sees
-observations (layout of :mod:`gym_libration.observation`) and returns flap deflections.
+* the compiled control laws of :mod:`gym_libration.control` as policies on the observation
+  (:class:`ProportionalController`, :class:`PDController`, :class:`TrackingPDController`,
+  :class:`ZeroController`);
+* the tuned baselines, read from ``gym_libration/data/tuned_gains.json`` by
+  :func:`tuned_gains`, the one reader of that file;
+* saved or live Stable-Baselines3 models (:class:`SB3Policy`) and residual agents
+  (:class:`ResidualPolicy`: a tuned law plus a learned correction);
+* the SPEC registry (:func:`make_policy`, :func:`register_policy`).
 
 SPEC strings (:func:`make_policy`):
 
 * ``none``; ``proportional:mu1=..,mu2=..`` (the paper's law, Eq. 24);
-  ``pd:kp1=..,kd1=..,kp2=..,kd2=..``;
-* ``tuned-proportional``, ``tuned-pd``, ``paper-proportional``: gains read from
-  ``gym_libration/data/tuned_gains.json`` (keys ``proportional``, ``pd``, ``paper``);
+  ``pd:kp1=..,kd1=..,kp2=..,kd2=..``; ``tracking-pd:kp1=..,kd1=..,kp2=..,kd2=..``;
+* ``tuned-proportional``, ``tuned-pd``, ``tuned-tracking-pd``, ``paper-proportional``: gains
+  read from ``gym_libration/data/tuned_gains.json`` (keys ``proportional``, ``pd``,
+  ``tracking_pd``, ``paper``);
 * ``sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none][,algo=ppo|sac]``: a saved PPO or SAC
   model (``.zip``, or a directory holding ``model.zip``) with its run's ``config.yml`` and
   ``vecnormalize.pkl``, found beside the model, in its training run (checkpoints) or in
   rl_zoo3's layout (:func:`sb3_run_files`), else refused unless named. The config is checked
   against the observation layout and, for a residual agent, adds its base law
-  (:mod:`gym_libration.residual`). SB3 zips and ``vecnormalize.pkl`` are pickles: loading one
+  (:class:`ResidualPolicy`). SB3 zips and ``vecnormalize.pkl`` are pickles: loading one
   runs its code, so load only files you trust;
-* any prefix added with :func:`register_policy` (e.g. ``optimal``).
+* any prefix added with :func:`register_policy`; ``optimal`` (the minimum-time replay,
+  :mod:`gym_libration.benchmark.optimal`) is registered on first use.
+
+Residual agents act as ``a = clip(a_base(o) + s · g(o) · a_π(o), −1, 1)`` [-], with
+``a_base`` a tuned law evaluated on the raw observation ``o``, ``a_π ∈ [−1, 1]`` the
+network's output, ``s`` the residual scale and the gate ``g(o) = min(1, r/r_0)``,
+``r = √((ψ−ψ_e)² + ψ'² + φ² + φ'²)`` [rad, rad/rad] (``r_0 = 0``: no gate, ``g = 1``). The
+gate makes the correction vanish at the moving equilibrium. A residual agent is *not* a pure
+learned controller; wherever one is reported it is named so. A saved model says it is
+residual in its ``config.yml`` (keys ``residual``: the base name, ``residual_gains``: the
+base gains frozen at training time, ``residual_scale``, ``residual_gate``: ``r_0``).
 """
 
 from __future__ import annotations
@@ -29,19 +42,74 @@ import importlib
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
-from . import observation as ob
-from .control import PDController, ProportionalController, TrackingPDController, ZeroController
-from .envs import defaults as D
-from .envs.vector import LibrationVectorEnv
-from .metrics import damping_metrics
-from .scenarios import Scenario, load_scenarios
+from .. import observation as ob
+from ..control import PD, ControlLaw, NoControl, Proportional, TrackingPD, law_deflection_obs
+from ..params import LIFT_CURVES
+
+
+class _LawPolicy:
+    """SB3-style policy evaluating a compiled law on observations."""
+
+    law: ControlLaw
+
+    def __init__(self, law: ControlLaw, lift_curve: str = "linear") -> None:
+        if lift_curve not in LIFT_CURVES:
+            raise ValueError(f"lift_curve must be one of {LIFT_CURVES}, got {lift_curve!r}")
+        self.law = law
+        self._c = law.as_array()
+        self._lift = float(LIFT_CURVES.index(lift_curve))
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """Action(s) for one observation of shape (D,) or a batch of shape (N, D)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        obs2 = np.atleast_2d(obs)
+        if obs2.shape[1] < ob.OBS_DIM:
+            raise ValueError(f"observation must have {ob.OBS_DIM} columns, got shape {obs.shape}")
+        out = np.empty((obs2.shape[0], 2))
+        law_deflection_obs(self._c, obs2, self._lift, out)
+        act = out.astype(np.float32)
+        return (act[0] if single else act), state
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.law})"
+
+
+class ProportionalController(_LawPolicy):
+    """The paper's velocity-proportional controller (Eqs. 24–25) as a policy."""
+
+    def __init__(self, mu1: float = 1.0, mu2: float = 1.0, lift_curve: str = "linear") -> None:
+        super().__init__(Proportional(mu1, mu2), lift_curve)
+
+
+class PDController(_LawPolicy):
+    """Saturated PD about the moving equilibrium as a policy."""
+
+    def __init__(self, kp1: float = 0.0, kd1: float = 1.0, kp2: float = 0.0, kd2: float = 1.0,
+                 lift_curve: str = "linear") -> None:
+        super().__init__(PD(kp1, kd1, kp2, kd2), lift_curve)
+
+
+class TrackingPDController(_LawPolicy):
+    """Saturated PD about the reference motion as a policy (observation entries 12–13)."""
+
+    def __init__(self, kp1: float = 0.0, kd1: float = 1.0, kp2: float = 0.0, kd2: float = 1.0,
+                 lift_curve: str = "linear") -> None:
+        super().__init__(TrackingPD(kp1, kd1, kp2, kd2), lift_curve)
+
+
+class ZeroController(_LawPolicy):
+    """No control: zero deflection."""
+
+    def __init__(self) -> None:
+        super().__init__(NoControl())
 
 
 class Policy(Protocol):
@@ -338,6 +406,24 @@ class SB3Policy:
         self.normalizer = _load_vecnormalize(vn_file) if vn_file is not None else None
         self.files = {"model": p, "config": cfg_file, "vecnormalize": vn_file}
 
+    @classmethod
+    def live(cls, model: Any, normalizer: Any = None,
+             config: Mapping[str, Any] | None = None) -> Policy:
+        """A model being trained, with the live ``VecNormalize`` statistics, as the policy it
+        will be once saved and loaded (with its residual base when ``config`` names one).
+
+        :param model: the PPO or SAC model. :param normalizer: the training ``VecNormalize``
+            or ``None``. :param config: the run's configuration (``config.yml``'s content).
+        """
+        pol = cls.__new__(cls)
+        pol.model, pol.normalizer, pol.path = model, normalizer, None
+        pol.config = dict(config or {})
+        pol.algo = type(model).__name__.lower()
+        pol.files = {}
+        if pol.config.get("residual"):
+            return ResidualPolicy.from_config(pol, pol.config)
+        return pol
+
     def _algo(self, p: Path, algo: str | None, args_file: Path | None) -> str:
         recorded = algo or self.config.get("algo")
         if recorded is None and args_file is not None:  # rl_zoo3 keeps it in args.yml
@@ -363,7 +449,8 @@ class SB3Policy:
         return np.asarray(action, dtype=np.float32), state
 
     def __repr__(self) -> str:
-        return f"SB3Policy({type(self.model).__name__}, {str(self.path)!r})"
+        where = "live" if self.path is None else repr(str(self.path))
+        return f"SB3Policy({type(self.model).__name__}, {where})"
 
 
 def _first_line(exc: BaseException) -> str:
@@ -431,8 +518,6 @@ def _sb3(arg: str) -> Policy:
     path, opts = _sb3_spec(arg)
     pol = SB3Policy(path, **opts)
     if pol.config.get("residual"):  # a residual agent: tuned law + learned correction
-        from .residual import ResidualPolicy
-
         return ResidualPolicy.from_config(pol, pol.config)
     return pol
 
@@ -458,164 +543,81 @@ register_policy("paper-proportional", _tuned("paper", ProportionalController, ("
 register_policy("sb3", _sb3)
 
 
-@dataclass
-class Rollout:
-    """Trajectories of a suite, sampled at the control interval.
-
-    ``theta`` (N, M+1) [rad], ``states`` (N, M+1, 4), ``torques`` (N, M, 2), ``rewards``
-    (N, M); a member's samples past its own horizon ``steps[i]`` or past its tumble are NaN.
-    """
-
-    scenarios: list[Scenario]
-    theta: np.ndarray
-    states: np.ndarray
-    torques: np.ndarray
-    rewards: np.ndarray
-    steps: np.ndarray
-    tumbled: np.ndarray
-    step_deg: float
-
-    def member(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(theta, states, torques)`` of member ``i`` cut to its horizon (or its tumble)."""
-        m = int(self.steps[i])
-        return self.theta[i, :m + 1], self.states[i, :m + 1], self.torques[i, :m]
+#: Residual bases: name → the law's class.
+BASES = {"tuned-pd": PDController, "tuned-proportional": ProportionalController}
 
 
-def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
-            horizon_orbits: float | None = None,
-            progress: Callable[[int, int], None] | None = None, **env_kwargs: Any) -> Rollout:
-    """Run ``policy`` on every scenario in one batched vector env.
+def base_controller(name: str, gains: Mapping[str, float]) -> Any:
+    """The base law ``name`` (``"tuned-pd"`` or ``"tuned-proportional"``) with ``gains``."""
+    if name not in BASES:
+        raise ValueError(f"residual base {name!r} must be one of {list(BASES)}")
+    try:
+        return BASES[name](**{k: float(v) for k, v in dict(gains).items()})
+    except TypeError as exc:
+        raise ValueError(f"residual gains {dict(gains)} do not fit {name!r}: {exc}") from None
 
-    :param policy: a policy (``predict``) or a SPEC string.
-    :param scenarios: scenarios, or a suite name / JSON path for :func:`load_scenarios`.
-    :param horizon_orbits: horizon [orbits] for all scenarios; default each scenario's ``orbits``.
-    :param progress: called as ``progress(step, total)`` after every control interval.
-    :param env_kwargs: environment keywords (reward weights, ``step_deg``); the parameters and
-        initial states come from the scenarios.
-    """
-    pol = make_policy(policy) if isinstance(policy, str) else policy
-    scs = load_scenarios(scenarios) if isinstance(scenarios, str) else list(scenarios)
-    if not scs:
-        raise ValueError("no scenarios to evaluate")
-    n = len(scs)
-    fixed = sorted({"randomize", "params", "autoreset_mode", "max_episode_steps"} & set(env_kwargs))
-    if fixed:
-        raise ValueError(f"rollout: {fixed} are set by the scenarios, not by keywords")
-    step_deg = float(env_kwargs.get("step_deg", D.STEP_DEG))
-    per_orbit = int(round(360.0 / step_deg))
-    if horizon_orbits is not None:
-        h = float(horizon_orbits)
-        # the scenario files' rule for 'orbits': the metrics compare the last orbit with the
-        # one before, so fewer than 2 orbits cannot settle
-        if not (math.isfinite(h) and 2 <= h <= 1000 and h == int(h)):
-            raise ValueError(f"horizon_orbits={horizon_orbits!r} must be a whole number in "
-                             f"[2, 1000] (the scenario files' rule for 'orbits')")
-        horizons = np.full(n, int(round(h * per_orbit)))
+
+def gate(observation: np.ndarray, r0: float) -> np.ndarray:
+    """``g = min(1, r/r_0)`` per row of observations (N, OBS_DIM) or one (OBS_DIM,); 1 when
+    ``r_0 = 0``. Shape (N, 1) or (1,)."""
+    o = np.atleast_2d(np.asarray(observation, dtype=np.float64))
+    if r0 <= 0:
+        g = np.ones((o.shape[0], 1))
     else:
-        horizons = np.array([s.orbits * per_orbit for s in scs])
-    total = int(horizons.max())
-    env = LibrationVectorEnv(n, max_episode_steps=total, params=[s.params() for s in scs],
-                             **env_kwargs)
-    obs, _ = env.reset(seed=0, options={"theta0": [s.theta0 for s in scs],
-                                        "state": [s.initial_state() for s in scs]})
-    theta = np.full((n, total + 1), np.nan)
-    states = np.full((n, total + 1, 4), np.nan)
-    torques = np.full((n, total, 2), np.nan)
-    rewards = np.full((n, total), np.nan)
-    theta[:, 0] = env.theta
-    states[:, 0] = env.states
-    live = np.ones(n, dtype=bool)
-    tumbled = np.zeros(n, dtype=bool)
-    steps = horizons.copy()
-    pstate = None
-    episode_start = np.ones(n, dtype=bool)
-    for k in range(total):
-        action, pstate = pol.predict(obs, state=pstate, episode_start=episode_start,
-                                     deterministic=True)
-        episode_start[:] = False
-        obs, r, term, _, info = env.step(np.asarray(action, dtype=np.float64).reshape(n, 2))
-        live &= k < horizons
-        theta[live, k + 1] = env.theta[live]
-        states[live, k + 1] = env.states[live]
-        torques[live, k] = info["torques"][live]
-        rewards[live, k] = r[live]
-        hit = live & term
-        tumbled |= hit
-        steps[hit] = k + 1
-        live &= ~term
-        if progress is not None:
-            progress(k + 1, total)
-        if not live.any():
-            break
-    return Rollout(scenarios=scs, theta=theta, states=states, torques=torques, rewards=rewards,
-                   steps=steps, tumbled=tumbled, step_deg=step_deg)
+        x = o[:, [ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI]]
+        g = np.minimum(1.0, np.sqrt(np.sum(x * x, axis=1, keepdims=True)) / r0)
+    return g if np.ndim(observation) > 1 else g[0]
 
 
-def _finite_or_none(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
+def compose(base_action: np.ndarray, correction: np.ndarray, scale: float,
+            weight: np.ndarray | float = 1.0) -> np.ndarray:
+    """``clip(base + scale · weight · clip(correction, −1, 1), −1, 1)`` as float32 [-]
+    (``weight``: the gate, broadcast over the two actions)."""
+    corr = np.clip(np.asarray(correction, dtype=np.float64), -1.0, 1.0)
+    return np.clip(np.asarray(base_action, dtype=np.float64) + scale * weight * corr,
+                   -1.0, 1.0).astype(np.float32)
 
 
-def evaluate(policy: Policy | str, scenarios: Sequence[Scenario] | str,
-             horizon_orbits: float | None = None,
-             progress: Callable[[int, int], None] | None = None,
-             bounds: Mapping[str, float | None] | None = None,
-             **env_kwargs: Any) -> dict[str, Any]:
-    """Evaluate ``policy`` on ``scenarios`` (:func:`rollout`, then :func:`summarize`; ``bounds``
-    as there)."""
-    ro = rollout(policy, scenarios, horizon_orbits, progress, **env_kwargs)
-    return summarize(ro, policy if isinstance(policy, str) else repr(policy), horizon_orbits,
-                     bounds=bounds)
+def check_scale(scale: Any, name: str = "residual_scale", positive: bool = True) -> float:
+    """``scale`` as a float in ``(0, inf)`` (``[0, inf)`` when not ``positive``)."""
+    s = float(scale)
+    if not np.isfinite(s) or s < 0 or (positive and s == 0):
+        raise ValueError(f"{name}={scale!r} must be a finite number in "
+                         f"{'(0' if positive else '[0'}, inf)")
+    return s
 
 
-def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None,
-              bounds: Mapping[str, float | None] | None = None) -> dict[str, Any]:
-    """The JSON-ready result of a rollout.
+class ResidualPolicy:
+    """``clip(base(o) + s · g(o) · learned(o), −1, 1)`` with SB3's ``predict`` interface.
 
-    ``{"policy", "horizon_orbits", "step_deg", "scenarios": [{"name", "damping_time_orbits"
-    (null if infinite), "tumbled", "residual_psi", "residual_phi", "control_effort",
-    "return", "bound_orbits"}], "summary": {"median_damping_time_orbits" (inf counted as inf,
-    null if the median is infinite), "settled_fraction", "tumbles", "n_scenarios",
-    "optimality_score", "mean_damping_time_capped_orbits", "n_bounds"}}``.
-
-    ``bound_orbits`` is the scenario's minimum-time bound (null: none known), from ``bounds``
-    (scenario name → bound or None, validated: names outside the suite, negative or
-    non-numeric values are a ValueError) or, without it, :func:`gym_libration.bounds.
-    default_bounds` (shipped suites: their shipped bounds; other scenarios: the cache).
-    ``optimality_score`` (:func:`gym_libration.bounds.optimality_score`) is null when no
-    scenario has a bound; ``mean_damping_time_capped_orbits`` counts an unsettled or tumbled
-    scenario as its horizon.
+    :param learned: the learned policy (``predict`` on raw observations, its own normalisation
+        inside). :param base: the base law (``predict``). :param scale: ``s`` [-].
+    :param gate: ``r_0`` of the gate [-] (0: none).
     """
-    from .bounds import bounds_for, capped_mean_damping_time, optimality_score
 
-    bound_list = bounds_for(ro.scenarios, bounds)
-    rows = []
-    damp = []
-    for i, sc in enumerate(ro.scenarios):
-        th, xs, us = ro.member(i)
-        m = damping_metrics(th, xs, us, sc.params(), bool(ro.tumbled[i]))
-        damp.append(m.damping_time_orbits)
-        d = m.to_dict()
-        rows.append({"name": sc.name, "damping_time_orbits": d["damping_time_orbits"],
-                     "tumbled": m.tumbled, "residual_psi": d["residual_psi"],
-                     "residual_phi": d["residual_phi"], "control_effort": m.control_effort,
-                     "return": float(np.nansum(ro.rewards[i])), "bound_orbits": bound_list[i]})
-    damp_a = np.array(damp)
-    horizons = [horizon_orbits if horizon_orbits is not None else s.orbits for s in ro.scenarios]
-    times = [r["damping_time_orbits"] for r in rows]
-    tumbled = [bool(k) for k in ro.tumbled]
-    orbits = sorted({s.orbits for s in ro.scenarios})
-    return {
-        "policy": policy_name,
-        "horizon_orbits": (horizon_orbits if horizon_orbits is not None
-                           else orbits[0] if len(orbits) == 1 else orbits),
-        "step_deg": ro.step_deg,
-        "scenarios": rows,
-        "summary": {"median_damping_time_orbits": _finite_or_none(float(np.median(damp_a))),
-                    "settled_fraction": float(np.mean(np.isfinite(damp_a))),
-                    "tumbles": int(ro.tumbled.sum()),
-                    "n_scenarios": len(rows),
-                    "optimality_score": optimality_score(times, bound_list, tumbled),
-                    "mean_damping_time_capped_orbits": capped_mean_damping_time(times, horizons,
-                                                                                tumbled),
-                    "n_bounds": sum(b is not None for b in bound_list)},
-    }
+    def __init__(self, learned: Any, base: Any, scale: float, gate: float = 0.0) -> None:
+        self.learned = learned
+        self.base = base
+        self.scale = check_scale(scale)
+        self.gate = check_scale(gate, "residual_gate", positive=False)
+
+    @classmethod
+    def from_config(cls, learned: Any, config: Mapping[str, Any]) -> ResidualPolicy:
+        """Build from a model's ``config.yml`` content (keys of the module docstring)."""
+        gains = config.get("residual_gains")
+        if not isinstance(gains, Mapping):
+            raise ValueError("config.yml: a residual model needs 'residual_gains'")
+        return cls(learned, base_controller(config["residual"], gains),
+                   config.get("residual_scale") or 1.0, config.get("residual_gate") or 0.0)
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        corr, state = self.learned.predict(observation, state=state,
+                                           episode_start=episode_start,
+                                           deterministic=deterministic)
+        base, _ = self.base.predict(observation)
+        return compose(base, corr, self.scale, gate(observation, self.gate)), state
+
+    def __repr__(self) -> str:
+        return (f"ResidualPolicy({self.base!r} + {self.scale:g} x gate({self.gate:g}) x "
+                f"{self.learned!r})")

@@ -1,7 +1,7 @@
 """Evaluation scenarios: a validated JSON format and the shipped suites.
 
 A scenario file is a JSON list of objects. Every key but ``name`` may be omitted and then
-takes the environment default (:mod:`gym_libration.envs.defaults`):
+takes the environment default (:mod:`gym_libration.defaults`):
 
 ================  ============================================  ==========================
 key               meaning [unit]                                allowed / default
@@ -38,9 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from .dynamics import equilibrium_pitch
-from .envs import defaults as D
-from .params import LibrationParams
+from .. import defaults as D
+from ..dynamics import equilibrium_pitch
+from ..params import LibrationParams
 
 #: Names of the shipped suites (files ``gym_libration/data/<name>.json``).
 SUITES = ("standard", "validation")

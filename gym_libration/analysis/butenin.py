@@ -47,8 +47,8 @@ from typing import Any
 
 import numpy as np
 
-from .params import LibrationParams
-from .propagate import simulate
+from ..params import LibrationParams
+from ..propagate import simulate
 
 FORMS = ("printed", "corrected", "numerical")
 

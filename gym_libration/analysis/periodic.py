@@ -33,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from .params import LibrationParams
-from .propagate import simulate
+from ..params import LibrationParams
+from ..propagate import simulate
 
 #: Internal integration step [deg] (the solution is periodic for this discretisation).
 STEP_DEG = 0.5

@@ -17,7 +17,7 @@ Why these values (the README's "Environment" section repeats them):
 
 from __future__ import annotations
 
-from ..params import PAPER_PERIGEE_ALT_KM
+from .params import PAPER_PERIGEE_ALT_KM
 
 #: Physical parameters of ``Libration-v0`` (keyword names of the env).
 K = 0.9

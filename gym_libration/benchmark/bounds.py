@@ -133,7 +133,7 @@ def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
             out.append(None)
             missing.append(i)
     if cache and missing:
-        from .optimal import cache_dir, cached_result
+        from ..optimal import cache_dir, cached_result
 
         if cache_dir().is_dir():
             for i in missing:

@@ -1,8 +1,8 @@
 """Side-by-side comparison of several policies on one suite (``libration demo``).
 
-Every policy goes through :func:`gym_libration.evaluation.rollout` (the same vector env,
-dynamics, control interval and horizon) and :func:`~gym_libration.evaluation.summarize` (the
-damping metrics of :mod:`gym_libration.metrics`). :func:`compare` adds per-policy aggregates
+Every policy goes through :func:`gym_libration.benchmark.evaluation.rollout` (the same vector env,
+dynamics, control interval and horizon) and :func:`~gym_libration.benchmark.evaluation.summarize` (the
+damping metrics of :mod:`gym_libration.benchmark.metrics`). :func:`compare` adds per-policy aggregates
 and the check of the learned agents against the targets of the agents issue; :func:`plot`
 draws damping time per scenario per policy and the responses of one hard scenario overlaid.
 
@@ -15,7 +15,7 @@ Aggregates of one policy over the suite:
   over the scenarios the policy did not tumble in;
 * ``median_control_effort`` [-]: median of ``∫(|u1| + |u2|) dθ`` over all scenarios;
 * ``optimality_score``: mean over the scenarios with a minimum-time bound of
-  ``min(1, bound / damping time)``, 0 when unsettled or tumbled (:mod:`gym_libration.bounds`;
+  ``min(1, bound / damping time)``, 0 when unsettled or tumbled (:mod:`gym_libration.benchmark.bounds`;
   null without bounds), with ``n_bounds``;
 * ``mean_damping_time_capped_orbits``: mean damping time, unsettled or tumbled counting as the
   horizon.
@@ -54,7 +54,7 @@ def _median(values: Sequence[float | None]) -> float | None:
 
 
 def aggregate(result: dict[str, Any]) -> dict[str, Any]:
-    """The module's aggregates of one :func:`~gym_libration.evaluation.summarize` result."""
+    """The module's aggregates of one :func:`~gym_libration.benchmark.evaluation.summarize` result."""
     rows = result["scenarios"]
     alive = [r for r in rows if not r["tumbled"]]
     s = result["summary"]
@@ -168,7 +168,7 @@ def compare(policies: dict[str, Any], scenarios: Sequence[Scenario],
             ) -> tuple[dict[str, Any], dict[str, Rollout]]:
     """Evaluate every policy (name → SPEC string or policy object) on ``scenarios``
     (``bounds``: scenario name → minimum-time bound, default the shipped / cached ones, see
-    :func:`~gym_libration.evaluation.summarize`).
+    :func:`~gym_libration.benchmark.evaluation.summarize`).
 
     :returns: ``(result, rollouts)``: ``result = {"policies": {name: {"spec", "aggregate",
         "evaluation"}}}`` (``evaluation`` is the JSON of :func:`summarize`) and the rollouts by
@@ -239,7 +239,7 @@ def plot(result: dict[str, Any], rollouts: dict[str, Rollout], path: str,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .dynamics import equilibrium_pitch_array
+    from ..dynamics import equilibrium_pitch_array
 
     names = list(result["policies"])
     scs = rollouts[names[0]].scenarios

@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from .params import LibrationParams
-from .propagate import simulate
+from ..params import LibrationParams
+from ..propagate import simulate
 
 #: Default disturbance ranges [rad/rad] and grid (ψ0' points, φ0' points) of a map.
 DPSI_RANGE = (-2.5, 2.5)

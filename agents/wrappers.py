@@ -1,5 +1,6 @@
-"""Training side of residual agents (:mod:`gym_libration.residual`): the VecEnv wrapper that
-turns the network's output into a correction of a tuned law, and the frozen base gains.
+"""Training wrappers of residual agents (:class:`gym_libration.benchmark.policies.ResidualPolicy`):
+the VecEnv wrapper that turns the network's output into a correction of a tuned law, and the
+frozen base gains.
 
 The base gains are copied from ``gym_libration/data/tuned_gains.json`` into the model's
 ``config.yml`` at training time, so re-tuning the baselines later never changes a trained agent.
@@ -12,8 +13,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from gym_libration.evaluation import tuned_gains as tuned_gains_file
-from gym_libration.residual import BASES, check_scale, compose, gate
+from gym_libration.benchmark.policies import BASES, check_scale, compose, gate
+from gym_libration.benchmark.policies import tuned_gains as tuned_gains_file
 
 #: Residual base name → entry of ``tuned_gains.json``.
 BASE_ENTRIES = {"tuned-pd": "pd", "tuned-proportional": "proportional"}
@@ -29,7 +30,8 @@ def tuned_gains(name: str) -> dict[str, float]:
 
 class ResidualActionVecEnv(VecEnvWrapper):
     """VecEnv whose actions are corrections to a base law:
-    ``a_env = clip(base(o) + s · g(o) · clip(a, −1, 1), −1, 1)`` (:mod:`gym_libration.residual`).
+    ``a_env = clip(base(o) + s · g(o) · clip(a, −1, 1), −1, 1)``
+    (:class:`gym_libration.benchmark.policies.ResidualPolicy`).
 
     Sits directly on the environment (below ``VecNormalize``), so the base law sees the raw
     observation the env returned last (after an autoreset, the first observation of the new
