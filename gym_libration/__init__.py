@@ -7,7 +7,7 @@ from . import _legacy, analysis, benchmark, envs
 from .benchmark.policies import PDController, ProportionalController, TrackingPDController, ZeroController
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
-from .propagate import Trajectory, simulate
+from .propagate import BatchTrajectory, Trajectory, simulate
 from .reference import ReferenceMotion, reference_motion
 
 try:  # one place: pyproject.toml's version, as installed
@@ -37,6 +37,7 @@ _register_envs()
 _legacy.install()
 
 __all__ = [
+    "BatchTrajectory",
     "analysis",
     "benchmark",
     "envs",

@@ -30,7 +30,7 @@ Why scipy single shooting and not CasADi + IPOPT: the equations of motion exist 
 compiled :func:`gym_libration.dynamics.rhs`. A CasADi model would be a second, symbolic copy,
 and a ``casadi.Callback`` around the propagator would still need the Jacobian from us. With four
 states and two controls the Jacobian is cheap to build exactly for the discrete map: the
-compiled :func:`_shoot` takes the project's :func:`gym_libration.propagate.rk4_step` for each
+compiled :func:`_shoot` takes the project's :func:`gym_libration.integrators.rk4_step` for each
 interval and its 4×6 step Jacobian by central differences of that same step; the residual
 gradients are chained backwards (adjoint) in :func:`_residuals`. scipy's bounded
 ``least_squares`` (trust-region reflective) handles ``|a| ≤ 1`` directly. No casadi needed.
@@ -67,9 +67,10 @@ from .benchmark.metrics import RATE_TOL, TOL, damping_metrics
 from .benchmark.scenarios import Scenario
 from .control import PD, NoControl, law_deflection
 from .dynamics import equilibrium_pitch
+from .integrators import rk4_step
 from .orbit import b_fe_ratio, lift_inverse
 from .params import P_LIFT, P_TAU1, P_TAU2, LibrationParams
-from .propagate import rk4_step, simulate
+from .propagate import simulate
 from .reference import reference_motion, samples_per_orbit
 
 #: Bumped whenever a change makes cached solutions stale.

@@ -10,7 +10,7 @@ should bring the satellite to. For ``e = 0`` it is the equilibrium ``(ψ_e, 0, 0
 (Eq. 23, exact).
 
 :func:`reference_motion` computes it on the control grid ``θ_k = θ0 + k h`` exactly for the
-discrete map the environment steps (one :func:`gym_libration.propagate.rk4_step` of ``h`` per
+discrete map the environment steps (one :func:`gym_libration.integrators.rk4_step` of ``h`` per
 interval, zero deflection): Newton shooting on the planar one-orbit map
 ``(ψ0, ψ0') → (ψ(2π), ψ'(2π))`` in compiled code, with the 2×2 Jacobian by central
 differences, started from ``(ψ_e(θ0), 0)``; if that fails, by continuation in ``e`` from the
@@ -32,8 +32,8 @@ import numpy as np
 from numba import njit
 
 from .dynamics import equilibrium_pitch
+from .integrators import rk4_step
 from .params import P_E, LibrationParams
-from .propagate import rk4_step
 
 #: Newton tolerance on the periodicity residual ``|x(2π) − x(0)|_∞`` [rad, rad/rad].
 NEWTON_TOL = 1e-12

@@ -1,13 +1,19 @@
-"""Drawing of the paper's figures (matplotlib, Agg backend, imported lazily).
+"""Drawing of the paper's figures and of the demo's comparison (matplotlib, Agg backend,
+imported lazily).
 
-Each function takes computed results (no physics here) and writes one PNG. They are used by
-``scripts/reproduce_figures.py`` and by the CLI's ``--png`` options.
+Each function takes computed results and writes one PNG. They are used by
+``scripts/reproduce_figures.py``, the CLI's ``--png`` options and ``libration demo``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
+
+from ..dynamics import equilibrium_pitch_array
 
 #: Figure resolution [dots per inch]; small enough for PNGs under 200 KB.
 DPI = 72
@@ -97,3 +103,58 @@ def plot_lines(path: str, panels: Sequence[dict], title: str | None = None,
     if title:
         fig.suptitle(title)
     _save(fig, path)
+
+
+def plot_comparison(result: dict[str, Any], rollouts: dict[str, Any], path: str,
+                    hard: int) -> None:
+    """The demo's figure: (top) the damping time [orbits] of every scenario for every policy,
+    unsettled ones on the 'not settled' line, and (bottom) ``ψ − ψ_e`` and ``φ`` [rad] of
+    scenario ``hard`` for every policy overlaid.
+
+    :param result: :func:`gym_libration.benchmark.comparison.compare`'s result.
+    :param rollouts: policy name → its :class:`~gym_libration.benchmark.evaluation.Rollout`.
+    :param hard: index of the overlaid scenario
+        (:func:`~gym_libration.benchmark.comparison.hard_scenario`).
+    """
+    plt = _pyplot()
+    names = list(result["policies"])
+    scs = rollouts[names[0]].scenarios
+    horizon = max(s.orbits for s in scs)
+    top = horizon + 0.6
+    fig = plt.figure(figsize=(12, 9), layout="constrained")
+    gs = fig.add_gridspec(3, 1, height_ratios=[1.3, 1, 1])
+    ax0 = fig.add_subplot(gs[0])
+    x = np.arange(len(scs))
+    width = 0.8 / len(names)
+    for k, name in enumerate(names):
+        rows = result["policies"][name]["evaluation"]["scenarios"]
+        y = np.array([top if r["damping_time_orbits"] is None else r["damping_time_orbits"]
+                      for r in rows])
+        med = result["policies"][name]["aggregate"]["median_damping_time_orbits"]
+        label = f"{name} (median {'inf' if med is None else f'{med:.2f}'})"
+        ax0.bar(x + (k - (len(names) - 1) / 2) * width, y, width, label=label)
+    ax0.axhline(top, color="k", lw=0.5, ls=":")
+    ax0.text(len(scs) - 0.5, top, "not settled / tumbled", ha="right", va="bottom", fontsize=8)
+    ax0.set_xticks(x, [s.name for s in scs], rotation=90, fontsize=6)
+    ax0.set_ylabel("damping time [orbits]")
+    ax0.set_ylim(0, top + 0.6)
+    ax0.legend(fontsize=8, ncol=min(len(names), 3), loc="upper left")
+    ax0.set_title("Damping time per scenario (standard metric: tol 0.02 rad, rate tol 0.02)")
+    ax1 = fig.add_subplot(gs[1])
+    ax2 = fig.add_subplot(gs[2], sharex=ax1)
+    sc = scs[hard]
+    for name in names:
+        th, xs, _ = rollouts[name].member(hard)
+        orb = (th - th[0]) / (2 * math.pi)
+        psi_e = equilibrium_pitch_array(th, sc.params().as_array())
+        ax1.plot(orb, xs[:, 0] - psi_e, lw=1, label=name)
+        ax2.plot(orb, xs[:, 2], lw=1, label=name)
+    for ax, lab in ((ax1, r"$\psi - \psi_e$ [rad]"), (ax2, r"$\phi$ [rad]")):
+        ax.axhspan(-0.02, 0.02, color="0.88", zorder=0)
+        ax.set_ylabel(lab)
+    ax1.set_title(f"Responses on {sc.name} (K={sc.K:g}, e={sc.e:g}, B_fp={sc.B_fp:g}, "
+                  f"psi0'={sc.dpsi0:g}, phi0'={sc.dphi0:g})")
+    ax1.legend(fontsize=8, ncol=3)
+    ax2.set_xlabel("orbits from the disturbance")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

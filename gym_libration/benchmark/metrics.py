@@ -26,12 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from ..defaults import RATE_TOL, TOL
 from ..dynamics import equilibrium_pitch_array
 from ..params import LibrationParams
-
-#: Default angle tolerance [rad] and rate tolerance [rad/rad] of the damping time.
-TOL = 0.02
-RATE_TOL = 0.02
 
 
 def _samples_per_orbit(theta: np.ndarray) -> int:

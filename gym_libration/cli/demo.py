@@ -20,7 +20,14 @@ import argparse
 import os
 from pathlib import Path
 
-from gym_libration.benchmark.comparison import PUBLISHED_TARGETS, compare, plot, table, target_check
+from gym_libration.analysis.figures import plot_comparison
+from gym_libration.benchmark.comparison import (
+    PUBLISHED_TARGETS,
+    compare,
+    hard_scenario,
+    table,
+    target_check,
+)
 from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 from gym_libration.cli import dumps_json, output_dir
 
@@ -95,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
                                      list(BASELINES)) if learned else {}
     out_dir.mkdir(parents=True, exist_ok=True)
     fig = out_dir / "demo.png"
-    hard = plot(result, rollouts, str(fig))
+    hard = hard_scenario(result, scenarios)
+    plot_comparison(result, rollouts, str(fig), hard)
     result["overlaid_scenario"] = scenarios[hard].name
     (out_dir / "demo.json").write_text(dumps_json(result, indent=1) + "\n")
     print(f"{args.scenarios} suite, {len(scenarios)} scenarios, "

@@ -19,7 +19,6 @@ from gymnasium import spaces
 
 from .. import defaults as D
 from .. import observation as ob
-from ..benchmark.metrics import RATE_TOL, TOL
 from ..dynamics import equilibrium_pitch
 from ..params import LibrationParams
 from ..reference import KINDS, reference_grid_cached
@@ -137,8 +136,8 @@ class EnvConfig:
               reward: str = "min_time", w_angle: float = 1.0, w_rate: float = 1.0,
               huber_delta: float = 0.02, action_cost: float | None = None,
               tumble_penalty: float = 20.0, shaping_weight: float = 0.2,
-              shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = TOL,
-              band_rate_tol: float = RATE_TOL) -> EnvConfig:
+              shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = D.TOL,
+              band_rate_tol: float = D.RATE_TOL) -> EnvConfig:
         """Validate the environment keywords (ValueError naming the field and its range).
 
         ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;

@@ -15,8 +15,8 @@ from gymnasium.error import DependencyNotInstalled
 
 from .. import defaults as D
 from .. import observation as ob
+from ..integrators import AXIS_NAMES
 from ..params import LibrationParams
-from ..propagate import AXIS_NAMES
 from .config import EnvConfig, observation_space
 from .step import (
     N_OUT,

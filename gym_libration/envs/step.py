@@ -1,7 +1,7 @@
 """The environment's transition, compiled: integrate one control interval, observe, reward.
 
 One call of :func:`step_member` advances one satellite by one control interval ``h`` with the
-flap deflections held (RK4, :func:`gym_libration.propagate.rk4_step`, the same step
+flap deflections held (RK4, :func:`gym_libration.integrators.rk4_step`, the same step
 ``simulate`` takes), checks for tumbling (the propagator's criterion), fills the observation
 (:func:`gym_libration.observation.observe`) and the reward components. :func:`step_batch` does
 it for N satellites in one parallel call (the native vector env). Nothing here restates the
@@ -44,6 +44,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..integrators import AXIS_NONE, CHUNK, orbit_factors, rk4_scalar, rk4_step, tumble_check
 from ..observation import (
     CYC_DPHI,
     CYC_DPSI,
@@ -60,7 +61,6 @@ from ..observation import (
 )
 from ..orbit import b_fe_ratio, lift
 from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
-from ..propagate import AXIS_NONE, CHUNK, _rk4, orbit_factors, rk4_step, tumble_check
 
 __all__ = ["RATE_BOUND", "REWARDS", "step_batch", "step_member"]
 
@@ -190,7 +190,7 @@ def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, 
     ``theta`` (N,), ``ks`` (N,) steps since each episode start, ``X`` (N, 4) updated in place,
     ``P`` (N, N_PARAMS), ``A`` (N, 2), ``REF`` (N, n, 2), ``BUF`` (N, n, 4) updated, ``OBS``
     (N, OBS_DIM) and ``OUT`` (N, N_OUT) written. Within a chunk the RK4 step runs as one
-    branch-free loop over members (:func:`gym_libration.propagate._rk4`, SIMD), between a
+    branch-free loop over members (:func:`gym_libration.integrators.rk4_scalar`, SIMD), between a
     scalar pass for the torques and one for the observation and reward; the result equals
     :func:`step_member` bit for bit.
     """
@@ -217,7 +217,7 @@ def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, 
             pk[0, k], pk[1, k], pk[2, k], pk[3, k] = p[P_K], p[P_E], p[P_C1], p[P_BFP]
             st[0, k], st[1, k], st[2, k], st[3, k] = X[i, 0], X[i, 1], X[i, 2], X[i, 3]
         for k in range(m):  # vectorised RK4
-            st[0, k], st[1, k], st[2, k], st[3, k] = _rk4(
+            st[0, k], st[1, k], st[2, k], st[3, k] = rk4_scalar(
                 fac[0, k], fac[1, k], fac[2, k], fac[3, k], fac[4, k], fac[5, k], fac[6, k],
                 fac[7, k], fac[8, k], st[0, k], st[1, k], st[2, k], st[3, k], h, pk[0, k],
                 pk[1, k], pk[2, k], pk[3, k], pk[4, k], pk[5, k])

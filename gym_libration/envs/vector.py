@@ -17,8 +17,8 @@ from gymnasium.vector.utils import batch_space
 from .. import defaults as D
 from .. import observation as ob
 from ..dynamics import equilibrium_pitch
+from ..integrators import AXIS_NAMES
 from ..params import N_PARAMS, LibrationParams
-from ..propagate import AXIS_NAMES
 from .config import RESET_OPTIONS, EnvConfig, observation_space
 from .step import (
     N_OUT,
