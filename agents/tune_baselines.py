@@ -47,10 +47,10 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
+from gym_libration import defaults as D
 from gym_libration.benchmark.metrics import damping_time
 from gym_libration.benchmark.scenarios import Scenario, load_scenarios
 from gym_libration.control import PD, Proportional, TrackingPD, law_deflection_rows
-from gym_libration import defaults as D
 from gym_libration.integrators import propagate_batch
 from gym_libration.params import N_PARAMS
 

@@ -69,6 +69,37 @@ def equilibrium_pitch_printed(theta: float, p: np.ndarray) -> float:
     return math.atan(num / (3.0 * p[P_K] + bf * p[P_C1]))
 
 
+#: Newton iterations of :func:`equilibrium_pitch` at most, and its step tolerance [rad].
+EQ_MAX_ITER = 20
+EQ_STEP_TOL = 1e-14
+
+
+@njit(cache=True, inline="always")
+def equilibrium_start(theta: float, p: np.ndarray) -> tuple[float, float, float]:
+    """``(ψ, B_fE(1+e cθ), 2e sθ)``: the printed Eq. 23 at ``θ`` [rad] (Newton's start in
+    :func:`equilibrium_pitch`, the exact root when ``e = 0``) and the two θ-terms of the
+    equilibrium condition [-]."""
+    e = p[P_E]
+    st, ct = sincos(theta)
+    q = 1.0 + e * ct
+    bf = p[P_BFP] * b_fe_ratio_cos(ct, p)
+    bq = bf * q
+    f0 = 2.0 * e * st
+    return math.atan((f0 - bq) / (3.0 * p[P_K] + bf * p[P_C1])), bq, f0
+
+
+@njit(cache=True, inline="always")
+def equilibrium_newton_step(psi: float, K: float, C1: float, bq: float, f0: float) -> float:
+    """Newton step [rad] on ``3K sψ cψ + bq cψ(cψ + C1 sψ) − f0 = 0`` at ``ψ`` (subtract it);
+    ``bq``, ``f0`` from :func:`equilibrium_start`. Branch-free (a batch loop vectorises)."""
+    s, c = sincos(psi)
+    s2 = 2.0 * s * c
+    c2 = c * c - s * s
+    f = 1.5 * K * s2 + bq * c * (c + C1 * s) - f0
+    df = 3.0 * K * c2 + bq * (C1 * c2 - s2)
+    return f / df
+
+
 @njit(cache=True)
 def equilibrium_pitch(theta: float, p: np.ndarray) -> float:
     """Exact quasi-static equilibrium pitch ``ψ_e(θ)`` [rad], the one the package uses.
@@ -79,26 +110,13 @@ def equilibrium_pitch(theta: float, p: np.ndarray) -> float:
 
     solved by Newton's method started from the printed Eq. 23 (equal to it when ``e = 0``).
     """
-    K = p[P_K]
-    e = p[P_E]
-    C1 = p[P_C1]
-    st, ct = sincos(theta)
-    q = 1.0 + e * ct
-    bf = p[P_BFP] * b_fe_ratio_cos(ct, p)
-    bq = bf * q
-    f0 = 2.0 * e * st
-    psi = math.atan((f0 - bq) / (3.0 * K + bf * C1))  # Eq. 23, the exact root when e = 0
-    if e == 0.0:
+    psi, bq, f0 = equilibrium_start(theta, p)
+    if p[P_E] == 0.0:
         return psi
-    for _ in range(20):
-        s, c = sincos(psi)
-        s2 = 2.0 * s * c
-        c2 = c * c - s * s
-        f = 1.5 * K * s2 + bq * c * (c + C1 * s) - f0
-        df = 3.0 * K * c2 + bq * (C1 * c2 - s2)
-        step = f / df
+    for _ in range(EQ_MAX_ITER):
+        step = equilibrium_newton_step(psi, p[P_K], p[P_C1], bq, f0)
         psi -= step
-        if abs(step) < 1e-14:
+        if abs(step) < EQ_STEP_TOL:
             break
     return psi
 

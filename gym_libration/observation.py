@@ -71,14 +71,25 @@ def observe_scalars(theta: float, x: np.ndarray, p: np.ndarray, r0: float, r1: f
     scalars (the vector env's kernel: no array views of the shared buffers, whose reference
     counts the threads would otherwise contend for)."""
     psi_e = equilibrium_pitch(theta, p)
+    observe_terms(psi_e, math.cos(theta), math.sin(theta), b_fe_ratio(theta, p), x, p, r0, r1,
+                  q0, q1, q2, q3, out)
+    return psi_e
+
+
+@njit(cache=True, inline="always")
+def observe_terms(psi_e: float, cos_th: float, sin_th: float, ratio: float, x: np.ndarray,
+                  p: np.ndarray, r0: float, r1: float, q0: float, q1: float, q2: float,
+                  q3: float, out: np.ndarray) -> None:
+    """:func:`observe_scalars` given the θ-terms: ``ψ_e(θ)`` [rad], ``cos θ``, ``sin θ`` and
+    ``B_fE(θ)/B_fp`` [-] (the vector env's kernel has them from the step)."""
     pi = math.pi
     out[DEV_PSI] = _clip(x[0] - psi_e, pi)
     out[DPSI] = _clip(x[1], RATE_BOUND)
     out[PHI] = _clip(x[2], 0.5 * pi)
     out[DPHI] = _clip(x[3], RATE_BOUND)
-    out[COS_TH] = math.cos(theta)
-    out[SIN_TH] = math.sin(theta)
-    out[TAU_RATIO] = b_fe_ratio(theta, p)
+    out[COS_TH] = cos_th
+    out[SIN_TH] = sin_th
+    out[TAU_RATIO] = ratio
     out[TAU1_P] = p[P_TAU1]
     out[TAU2_P] = p[P_TAU2]
     out[K] = p[P_K]
@@ -90,7 +101,6 @@ def observe_scalars(theta: float, x: np.ndarray, p: np.ndarray, r0: float, r1: f
     out[CYC_DPSI] = _clip(x[1] - q1, RATE_BOUND)
     out[CYC_PHI] = _clip(x[2] - q2, pi)
     out[CYC_DPHI] = _clip(x[3] - q3, RATE_BOUND)
-    return psi_e
 
 
 @njit(cache=True)

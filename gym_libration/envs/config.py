@@ -174,16 +174,13 @@ class EnvConfig:
                    randomize=_ranges(randomize), reward_weights=rw, reward=reward,
                    suite=isinstance(randomize, str) and randomize == SUITE)
 
-    def start_buffers(self, p: np.ndarray, theta0: float, ref: np.ndarray, buf: np.ndarray
-                      ) -> str:
-        """Fill one member's reference ``ref`` (n, 2) and last-orbit buffer ``buf`` (n, 4) for
-        an episode of packed parameters ``p`` starting at ``θ0``
-        (:mod:`gym_libration.envs.step`); return the reference's kind
+    def start_reference(self, p: np.ndarray, theta0: float, ref: np.ndarray) -> str:
+        """Fill one member's reference ``ref`` (n, 2) for an episode of packed parameters
+        ``p`` starting at ``θ0`` [rad] (then :func:`gym_libration.envs.step.start_member`
+        starts its last-orbit buffer); return the reference's kind
         (:data:`gym_libration.reference.KINDS`)."""
         r, kind = reference_grid_cached(p, theta0, self.step_deg)
         ref[:] = r
-        buf[:, :2] = r
-        buf[:, 2:] = 0.0
         return KINDS[kind]
 
     def draw_start(self, rng: np.random.Generator, options: Mapping[str, Any] | None = None,

@@ -32,6 +32,7 @@ from .step import (
     O_TAU2,
     O_U1,
     O_U2,
+    start_member,
     step_member,
 )
 
@@ -272,9 +273,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._theta0 = theta0
         self._k = 0
         self._x[:] = x0
-        self._reference = self.config.start_buffers(self._p, theta0, self._ref, self._buf)
-        self._psi_e = ob.observe(theta0, self._x, self._p, self._ref[0], self._buf[0], self._obs)
-        self._buf[0] = self._x
+        self._reference = self.config.start_reference(self._p, theta0, self._ref)
+        self._psi_e = start_member(theta0, self._x, self._p, self._ref, self._buf, self._obs)
         self._last_action = None
         if self.render_mode == "human":
             self.render()

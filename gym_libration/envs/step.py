@@ -44,6 +44,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..dynamics import (
+    EQ_MAX_ITER,
+    EQ_STEP_TOL,
+    equilibrium_newton_step,
+    equilibrium_pitch,
+    equilibrium_start,
+)
 from ..integrators import AXIS_NONE, CHUNK, orbit_factors, rk4_scalar, rk4_step, tumble_check
 from ..observation import (
     CYC_DPHI,
@@ -58,11 +65,12 @@ from ..observation import (
     REF_DPSI,
     REF_PSI,
     observe_scalars,
+    observe_terms,
 )
 from ..orbit import b_fe_ratio, lift
 from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
 
-__all__ = ["RATE_BOUND", "REWARDS", "step_batch", "step_member"]
+__all__ = ["RATE_BOUND", "REWARDS", "start_batch", "start_member", "step_batch", "step_member"]
 
 #: Reward forms (``reward=`` keyword of the envs).
 REWARDS = ("min_time", "legacy")
@@ -74,10 +82,12 @@ REWARD_MIN_TIME, REWARD_LEGACY = range(2)
  RW_GAMMA, RW_DCAP) = range(11)
 N_RW = 11
 #: Output layout of one step: reward components, torques applied over the interval,
-#: τ_max at the start of the interval, ψ_e at its end, tumble axis and sign.
+#: τ_max at the start of the interval, ψ_e at its end, tumble axis and sign, the reward (the
+#: sum of the form's components in the order of ``REWARD_COMPONENTS``), and, written by
+#: :func:`step_batch` only, θ [rad] and the orbits since the episode start at the end.
 (O_R_TIME, O_R_SHAPING, O_R_STATE, O_R_ACTION, O_R_TUMBLE, O_U1, O_U2, O_TAU1, O_TAU2, O_PSI_E,
- O_AXIS, O_SIGN) = range(12)
-N_OUT = 12
+ O_AXIS, O_SIGN, O_REWARD, O_THETA, O_ORBIT) = range(15)
+N_OUT = 15
 #: The components of ``info["rewards"]`` of each form, with their output slots.
 REWARD_COMPONENTS = {"min_time": (("time", O_R_TIME), ("shaping", O_R_SHAPING),
                                   ("action", O_R_ACTION), ("tumble", O_R_TUMBLE)),
@@ -103,12 +113,11 @@ def potential(x0: float, x1: float, x2: float, x3: float, r0: float, r1: float,
 
 
 @njit(cache=True, inline="always")
-def _begin(theta: float, p: np.ndarray, a1: float, a2: float, out: np.ndarray) -> tuple:
-    """Torques held over the interval (Eq. 25–27) into ``out``; return the clipped deflections
-    and ``t_i = (τ_i,max)_p L(a_i)``."""
+def _begin(r: float, p: np.ndarray, a1: float, a2: float, out: np.ndarray) -> tuple:
+    """Torques held over the interval (Eq. 25–27) into ``out``, ``r = B_fE(θ)/B_fp`` at its
+    start; return the clipped deflections and ``t_i = (τ_i,max)_p L(a_i)``."""
     a1 = min(1.0, max(-1.0, a1))
     a2 = min(1.0, max(-1.0, a2))
-    r = b_fe_ratio(theta, p)
     t1 = p[P_TAU1] * lift(a1, p[P_LIFT])
     t2 = p[P_TAU2] * lift(a2, p[P_LIFT])
     out[O_TAU1] = p[P_TAU1] * r
@@ -121,13 +130,27 @@ def _begin(theta: float, p: np.ndarray, a1: float, a2: float, out: np.ndarray) -
 @njit(cache=True, inline="always")
 def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float, h: float,
             rw: np.ndarray, r0: float, r1: float, q0: float, q1: float, q2: float, q3: float,
-            phi0: float, obs: np.ndarray, out: np.ndarray) -> None:
+            phi0: float, obs: np.ndarray, out: np.ndarray) -> float:
     """Tumble check, observation and reward of the end state ``x`` at ``θ + h``; ``(r0, r1)``
     is the reference and ``(q0 … q3)`` the state one orbit earlier at that phase, ``phi0``
-    the potential of the start state. The caller then stores ``x`` in the buffer."""
+    the potential of the start state. The caller then stores ``x`` in the buffer. Returns
+    the potential of the end state."""
+    return _finish_terms(equilibrium_pitch(theta_end, p), math.cos(theta_end),
+                         math.sin(theta_end), b_fe_ratio(theta_end, p), x, p, a1, a2, h, rw,
+                         r0, r1, q0, q1, q2, q3, phi0, obs, out)
+
+
+@njit(cache=True, inline="always")
+def _finish_terms(psi_e: float, cos_th: float, sin_th: float, ratio: float, x: np.ndarray,
+                  p: np.ndarray, a1: float, a2: float, h: float, rw: np.ndarray, r0: float,
+                  r1: float, q0: float, q1: float, q2: float, q3: float, phi0: float,
+                  obs: np.ndarray, out: np.ndarray) -> float:
+    """:func:`_finish` given the θ-terms at the end: ``ψ_e`` [rad], ``cos θ``, ``sin θ`` and
+    ``B_fE(θ)/B_fp`` [-] (:func:`gym_libration.observation.observe_terms`)."""
     axis, sign = tumble_check(x[0], x[2])
-    psi_e = observe_scalars(theta_end, x, p, r0, r1, q0, q1, q2, q3, obs)
+    observe_terms(psi_e, cos_th, sin_th, ratio, x, p, r0, r1, q0, q1, q2, q3, obs)
     frac = h / _TWO_PI
+    phi = 0.0
     out[O_R_ACTION] = -frac * rw[RW_ACTION] * (a1 * a1 + a2 * a2)
     out[O_R_TUMBLE] = -rw[RW_TUMBLE] if axis != AXIS_NONE else 0.0
     if rw[RW_FORM] == REWARD_MIN_TIME:
@@ -139,9 +162,11 @@ def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float
                     and abs(obs[CYC_PHI]) <= tol and abs(obs[CYC_DPHI]) <= rtol)
         settled = axis == AXIS_NONE and (on_ref or periodic)
         out[O_R_TIME] = 0.0 if settled else -frac
-        out[O_R_SHAPING] = (rw[RW_GAMMA] * potential(x[0], x[1], x[2], x[3], r0, r1, rw)
-                            - phi0)
+        phi = potential(x[0], x[1], x[2], x[3], r0, r1, rw)
+        out[O_R_SHAPING] = rw[RW_GAMMA] * phi - phi0
         out[O_R_STATE] = 0.0
+        out[O_REWARD] = 0.0 + out[O_R_TIME] + out[O_R_SHAPING] + out[O_R_ACTION] \
+            + out[O_R_TUMBLE]
     else:
         dev = obs[DEV_PSI]
         q = (rw[RW_ANGLE] * (dev * dev + obs[PHI] * obs[PHI])
@@ -150,9 +175,11 @@ def _finish(theta_end: float, x: np.ndarray, p: np.ndarray, a1: float, a2: float
         out[O_R_STATE] = -frac * (math.sqrt(q + d * d) - d)
         out[O_R_TIME] = 0.0
         out[O_R_SHAPING] = 0.0
+        out[O_REWARD] = 0.0 + out[O_R_STATE] + out[O_R_ACTION] + out[O_R_TUMBLE]
     out[O_PSI_E] = psi_e
     out[O_AXIS] = axis
     out[O_SIGN] = sign
+    return phi
 
 
 @njit(cache=True)
@@ -173,7 +200,7 @@ def step_member(theta: float, k: int, x: np.ndarray, p: np.ndarray, a1: float, a
     n = ref.shape[0]
     i0 = k % n
     phi0 = potential(x[0], x[1], x[2], x[3], ref[i0, 0], ref[i0, 1], rw)
-    a1, a2, _, _ = _begin(theta, p, a1, a2, out)
+    a1, a2, _, _ = _begin(b_fe_ratio(theta, p), p, a1, a2, out)
     rk4_step(theta, x, h, p, a1, a2, x)
     j = (k + 1) % n
     _finish(theta + h, x, p, a1, a2, h, rw, ref[j, 0], ref[j, 1], buf[j, 0], buf[j, 1],
@@ -181,17 +208,52 @@ def step_member(theta: float, k: int, x: np.ndarray, p: np.ndarray, a1: float, a
     buf[j, 0], buf[j, 1], buf[j, 2], buf[j, 3] = x[0], x[1], x[2], x[3]
 
 
+@njit(cache=True)
+def start_member(theta0: float, x: np.ndarray, p: np.ndarray, ref: np.ndarray, buf: np.ndarray,
+                 obs: np.ndarray) -> float:
+    """Start an episode at ``θ0`` [rad] from state ``x``: fill the last-orbit buffer ``buf``
+    (n, 4) with the reference ``ref`` (n, 2) (φ = φ' = 0), observe ``x`` into ``obs`` (the
+    change over the last orbit is then ``x − x_ref``), store ``x`` at phase 0; return
+    ``ψ_e(θ0)`` [rad]."""
+    for k in range(ref.shape[0]):
+        buf[k, 0], buf[k, 1], buf[k, 2], buf[k, 3] = ref[k, 0], ref[k, 1], 0.0, 0.0
+    psi_e = observe_scalars(theta0, x, p, ref[0, 0], ref[0, 1], ref[0, 0], ref[0, 1], 0.0, 0.0,
+                            obs)
+    buf[0, 0], buf[0, 1], buf[0, 2], buf[0, 3] = x[0], x[1], x[2], x[3]
+    return psi_e
+
+
+@njit(cache=True)
+def start_batch(idx: np.ndarray, theta0: np.ndarray, X: np.ndarray, P: np.ndarray,
+                rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray, PHI: np.ndarray,
+                OBS: np.ndarray, PSI_E0: np.ndarray) -> None:
+    """:func:`start_member` for the rows ``idx`` of :func:`step_batch`'s arrays (their
+    ``theta0``, ``X``, ``P`` and ``REF`` set); ``PSI_E0`` (N,) gets ``ψ_e(θ0)`` [rad] and
+    ``PHI`` (N,) the potential of the start state."""
+    for i in idx:
+        PSI_E0[i] = start_member(theta0[i], X[i], P[i], REF[i], BUF[i], OBS[i])
+        PHI[i] = potential(X[i, 0], X[i, 1], X[i, 2], X[i, 3], REF[i, 0, 0], REF[i, 0, 1], rw)
+
+
 @njit(cache=True, parallel=True)
-def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray,
-               h: float, rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray, skip: np.ndarray,
-               OBS: np.ndarray, OUT: np.ndarray) -> None:
+def step_batch(theta0: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray,
+               h: float, rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray, PHI: np.ndarray,
+               skip: np.ndarray, OBS: np.ndarray, OUT: np.ndarray) -> None:
     """:func:`step_member` for every row ``i`` with ``skip[i]`` false, in parallel chunks.
 
-    ``theta`` (N,), ``ks`` (N,) steps since each episode start, ``X`` (N, 4) updated in place,
-    ``P`` (N, N_PARAMS), ``A`` (N, 2), ``REF`` (N, n, 2), ``BUF`` (N, n, 4) updated, ``OBS``
-    (N, OBS_DIM) and ``OUT`` (N, N_OUT) written. Within a chunk the RK4 step runs as one
-    branch-free loop over members (:func:`gym_libration.integrators.rk4_scalar`, SIMD), between a
-    scalar pass for the torques and one for the observation and reward; the result equals
+    ``theta0`` (N,) episode starts [rad] and ``ks`` (N,) steps since them (member ``i`` steps
+    from ``θ = θ0 + k h``), ``X`` (N, 4) updated in place, ``P`` (N, N_PARAMS), ``A`` (N, 2),
+    ``REF`` (N, n, 2), ``BUF`` (N, n, 4) and ``PHI`` (N,) (the potential of each state, from
+    :func:`start_batch` and the previous step) updated, ``OBS`` (N, OBS_DIM) and ``OUT``
+    (N, N_OUT) written; a skipped row of ``OUT`` is all zeros.
+
+    Within a chunk: one pass gathers each member's reference and last-orbit state at the
+    phase it reaches (independent loads, so the cache misses overlap), a scalar pass
+    computes the torques and the orbit factors, then the RK4 step
+    (:func:`gym_libration.integrators.rk4_scalar`) and the Newton iteration of ψ_e at the
+    end (:func:`gym_libration.dynamics.equilibrium_newton_step`, stopped per member as
+    :func:`~gym_libration.dynamics.equilibrium_pitch` stops) run as branch-free loops over
+    members (SIMD), before a scalar pass for the observation and reward; the result equals
     :func:`step_member` bit for bit.
     """
     n = X.shape[0]
@@ -201,33 +263,58 @@ def step_batch(theta: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, 
         m = min(n, lo + CHUNK) - lo
         fac = np.empty((9, m))  # sin θ, q, r at θ, θ + h/2, θ + h
         st = np.empty((4, m))
-        pk = np.empty((9, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2, potential
-        scratch = np.empty(N_OUT)
+        pk = np.empty((8, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2
+        mem = np.empty((6, m))  # reference and state one orbit earlier at the next phase
+        eq = np.empty((3, m))  # ψ_e iterate, B_fE(1 + e cos θ), 2e sin θ at θ + h
+        newton = np.empty(m, dtype=np.bool_)  # ψ_e's Newton iteration still running
+        for k in range(m):
+            i = lo + k
+            ph = (ks[i] + 1) % nph
+            mem[0, k], mem[1, k] = REF[i, ph, 0], REF[i, ph, 1]
+            mem[2, k], mem[3, k] = BUF[i, ph, 0], BUF[i, ph, 1]
+            mem[4, k], mem[5, k] = BUF[i, ph, 2], BUF[i, ph, 3]
         for k in range(m):
             i = lo + k
             p = P[i]
-            out = scratch if skip[i] else OUT[i]
-            i0 = ks[i] % nph
-            pk[8, k] = potential(X[i, 0], X[i, 1], X[i, 2], X[i, 3], REF[i, i0, 0],
-                                 REF[i, i0, 1], rw)
-            pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(theta[i], p, A[i, 0], A[i, 1], out)
-            fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta[i], p)
-            fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta[i] + 0.5 * h, p)
-            fac[6, k], fac[7, k], fac[8, k] = orbit_factors(theta[i] + h, p)
+            theta = theta0[i] + ks[i] * h
+            fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta, p)
+            fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta + 0.5 * h, p)
+            fac[6, k], fac[7, k], fac[8, k] = orbit_factors(theta + h, p)
+            pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(fac[2, k], p, A[i, 0], A[i, 1],
+                                                            OUT[i])
             pk[0, k], pk[1, k], pk[2, k], pk[3, k] = p[P_K], p[P_E], p[P_C1], p[P_BFP]
             st[0, k], st[1, k], st[2, k], st[3, k] = X[i, 0], X[i, 1], X[i, 2], X[i, 3]
+            eq[0, k], eq[1, k], eq[2, k] = equilibrium_start(theta + h, p)
+            newton[k] = p[P_E] != 0.0 and not skip[i]
         for k in range(m):  # vectorised RK4
             st[0, k], st[1, k], st[2, k], st[3, k] = rk4_scalar(
                 fac[0, k], fac[1, k], fac[2, k], fac[3, k], fac[4, k], fac[5, k], fac[6, k],
                 fac[7, k], fac[8, k], st[0, k], st[1, k], st[2, k], st[3, k], h, pk[0, k],
                 pk[1, k], pk[2, k], pk[3, k], pk[4, k], pk[5, k])
+        for _ in range(EQ_MAX_ITER):  # vectorised Newton for ψ_e(θ + h)
+            running = 0
+            for k in range(m):
+                step = equilibrium_newton_step(eq[0, k], pk[0, k], pk[2, k], eq[1, k], eq[2, k])
+                go = newton[k]
+                eq[0, k] = eq[0, k] - step if go else eq[0, k]
+                go = go and not abs(step) < EQ_STEP_TOL
+                newton[k] = go
+                running += go
+            if running == 0:
+                break
         for k in range(m):
             i = lo + k
-            if not skip[i]:
-                X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
-                ph = (ks[i] + 1) % nph
-                _finish(theta[i] + h, X[i], P[i], pk[6, k], pk[7, k], h, rw, REF[i, ph, 0],
-                        REF[i, ph, 1], BUF[i, ph, 0], BUF[i, ph, 1], BUF[i, ph, 2],
-                        BUF[i, ph, 3], pk[8, k], OBS[i], OUT[i])
-                BUF[i, ph, 0], BUF[i, ph, 1] = st[0, k], st[1, k]
-                BUF[i, ph, 2], BUF[i, ph, 3] = st[2, k], st[3, k]
+            if skip[i]:
+                OUT[i, :] = 0.0
+                continue
+            X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
+            out = OUT[i]
+            PHI[i] = _finish_terms(eq[0, k], math.cos(theta0[i] + ks[i] * h + h), fac[6, k],
+                                   fac[8, k], X[i], P[i], pk[6, k], pk[7, k], h, rw, mem[0, k],
+                                   mem[1, k], mem[2, k], mem[3, k], mem[4, k], mem[5, k],
+                                   PHI[i], OBS[i], out)
+            out[O_THETA] = theta0[i] + (ks[i] + 1) * h  # the env's θ0 + k h (k counted after)
+            out[O_ORBIT] = (ks[i] + 1) * (h / _TWO_PI)
+            ph = (ks[i] + 1) % nph
+            BUF[i, ph, 0], BUF[i, ph, 1] = st[0, k], st[1, k]
+            BUF[i, ph, 2], BUF[i, ph, 3] = st[2, k], st[3, k]

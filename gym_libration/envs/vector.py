@@ -23,13 +23,17 @@ from .config import RESET_OPTIONS, EnvConfig, observation_space
 from .step import (
     N_OUT,
     O_AXIS,
+    O_ORBIT,
     O_PSI_E,
+    O_REWARD,
     O_SIGN,
     O_TAU1,
     O_TAU2,
+    O_THETA,
     O_U1,
     O_U2,
     REWARD_COMPONENTS,
+    start_batch,
     step_batch,
 )
 
@@ -78,9 +82,11 @@ def _masked(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
 
 
 def _all_true(n: int) -> np.ndarray:
+    """A read-only all-true mask of ``n`` members, shared by every info (a view of a read-only
+    array, so that its flag cannot be set back)."""
     m = np.ones(n, dtype=np.bool_)
     m.flags.writeable = False
-    return m
+    return m[:]
 
 
 def _only(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
@@ -148,7 +154,9 @@ class LibrationVectorEnv(VectorEnv):
     ``orbit``, ``psi_e``, ``reference``, ``params``), the step's keys masked off (values 0 or
     None); in ``"SameStep"`` mode ``final_obs`` (object array) and ``final_info`` (the last
     step's info, batched and masked the same way) hold what a finished member ended with.
-    ``reset`` returns the single env's reset info batched the same way.
+    ``reset`` returns the single env's reset info batched the same way. A step's float
+    entries (``torques`` … ``rewards``) are column views of one array that this step alone
+    writes (read-only masks are shared).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30,
@@ -223,7 +231,8 @@ class LibrationVectorEnv(VectorEnv):
         self._theta0 = np.zeros(n)
         self._steps = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, ob.OBS_DIM), dtype=np.float32)
-        self._out = np.zeros((n, N_OUT))
+        self._phi = np.zeros(n)  # potential of each member's state (the shaping term's)
+        self._true = _all_true(n)  # the mask of an info key every member reports
         self._prev_done = np.zeros(n, dtype=np.bool_)
         self._no_skip = np.zeros(n, dtype=np.bool_)
         self._last_action = np.zeros((n, 2))
@@ -245,19 +254,29 @@ class LibrationVectorEnv(VectorEnv):
         """Current states (N, 4) ``[ψ, ψ', φ, φ']`` (a copy)."""
         return self._X.copy()
 
-    def _reset_member(self, i: int, options: Mapping[str, Any] | None) -> None:
-        params, theta0, x0 = self.config.draw_start(self._rngs[i], options, self._base[i])
-        self._params[i] = params
-        self._P[i] = params.as_array()
-        self._theta0[i] = theta0
-        self._X[i] = x0
-        self._steps[i] = 0
-        self._last_action[i] = 0.0
-        self._reference[i] = self.config.start_buffers(self._P[i], theta0, self._REF[i],
-                                                       self._BUF[i])
-        self._psi_e0[i] = ob.observe(theta0, self._X[i], self._P[i], self._REF[i, 0],
-                                     self._BUF[i, 0], self._obs[i])
-        self._BUF[i, 0] = self._X[i]
+    def _reset_members(self, idx: np.ndarray, options: list[dict[str, Any]] | None) -> None:
+        """Start a new episode of each member in ``idx`` (int array) from its own generator,
+        ``options[i]`` the reset options of member ``i`` (None: none). The draws and the
+        reference run per member; the buffers and the observation of the start states are
+        set in one compiled call (also for the members started before a draw that raised)."""
+        started = 0
+        try:
+            for i in idx.tolist():
+                params, theta0, x0 = self.config.draw_start(
+                    self._rngs[i], None if options is None else options[i], self._base[i])
+                self._params[i] = params
+                self._P[i] = params.as_array()
+                self._theta0[i] = theta0
+                self._X[i] = x0
+                self._reference[i] = self.config.start_reference(self._P[i], theta0,
+                                                                 self._REF[i])
+                started += 1
+        finally:
+            done = idx[:started]
+            self._steps[done] = 0
+            self._last_action[done] = 0.0
+            start_batch(done, self._theta0, self._X, self._P, self._rw, self._REF, self._BUF,
+                        self._phi, self._obs, self._psi_e0)
 
     def _member_options(self, options: Mapping[str, Any] | None) -> list[dict[str, Any]]:
         """Split vector reset options into per-member ones: each key holds one value for all
@@ -303,14 +322,12 @@ class LibrationVectorEnv(VectorEnv):
                           else old[i] if old[i] is not None else seeding.np_random(None)[0]
                           for i, s in enumerate(seeds)]
             super().reset(seed=None if seeds[0] is None else int(seeds[0]))
-        per = self._member_options(options)
-        for i in range(n):
-            self._reset_member(i, per[i])
+        self._reset_members(np.arange(n), self._member_options(options))
         self._prev_done[:] = False
         info = _masked({"theta": self._theta0.copy(), "orbit": np.zeros(n),
                         "psi_e": self._psi_e0.copy(),
                         "params": np.array(self._params + [None], dtype=object)[:n],
-                        "reference": self._reference.copy()}, _all_true(n))
+                        "reference": self._reference.copy()}, self._true)
         return self._obs.copy(), info
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
@@ -324,75 +341,74 @@ class LibrationVectorEnv(VectorEnv):
             raise ValueError("actions must be finite (no NaN or inf)")
         next_step = self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
         skip = self._prev_done if next_step else self._no_skip
-        step_batch(self._theta0 + self._steps * self._h, self._steps, self._X, self._P, A,
-                   self._h, self._rw, self._REF, self._BUF, skip, self._obs, self._out)
+        out = np.empty((self.num_envs, N_OUT))  # this step's: the info's arrays are views
+        step_batch(self._theta0, self._steps, self._X, self._P, A, self._h, self._rw, self._REF,
+                   self._BUF, self._phi, skip, self._obs, out)
         self._steps += 1
         if self.render_mode is not None:
             self._last_action[:] = np.clip(A, -1.0, 1.0)
-        out = self._out
         terminated = out[:, O_AXIS] != 0.0
         truncated = self._steps >= self.max_episode_steps
-        rewards = np.zeros(self.num_envs)
-        for _, slot in self._components:
-            rewards = rewards + out[:, slot]
-        axis = out[:, O_AXIS].astype(np.int64)
+        rewards = out[:, O_REWARD].copy()
         info: dict[str, Any] = _masked({
-            "torques": out[:, O_U1:O_U2 + 1].copy(), "tau_max": out[:, O_TAU1:O_TAU2 + 1].copy(),
-            "psi_e": out[:, O_PSI_E].copy(), "theta": self._theta0 + self._steps * self._h,
-            "orbit": self._steps * (self._h / (2 * math.pi)), "tumbled": terminated.copy(),
-            "tumble_axis": (_AXIS_NAMES[axis] if terminated.any()
-                            else np.full(self.num_envs, None, dtype=object)),
+            "torques": out[:, O_U1:O_U2 + 1], "tau_max": out[:, O_TAU1:O_TAU2 + 1],
+            "psi_e": out[:, O_PSI_E], "theta": out[:, O_THETA], "orbit": out[:, O_ORBIT],
+            "tumbled": terminated.copy(),
+            "tumble_axis": (_AXIS_NAMES[out[:, O_AXIS].astype(np.int64)] if terminated.any()
+                            else np.empty(self.num_envs, dtype=object)),
             "tumble_sign": out[:, O_SIGN].astype(np.int64),
             "reference": self._reference.copy(),
-            "rewards": {name: out[:, slot].copy() for name, slot in self._components},
-        }, _all_true(self.num_envs))
+            "rewards": {name: out[:, slot] for name, slot in self._components},
+        }, self._true)
         if next_step:
-            idx = np.flatnonzero(skip)
-            for i in idx:
-                self._reset_member(int(i), None)
+            idx = np.flatnonzero(skip)  # their rows of ``out`` are zeros, their flags False
             if idx.size:
-                rewards[idx] = 0.0
-                terminated[idx] = False
+                self._reset_members(idx, None)
                 truncated[idx] = False
-                self._reset_info(info, idx)
+                self._reset_info(info, idx, stepped=False)
             self._prev_done = terminated | truncated
         else:
             done = np.flatnonzero(terminated | truncated)
             if done.size:
                 mask = np.zeros(self.num_envs, dtype=np.bool_)
                 mask[done] = True
-                final_obs = np.full(self.num_envs, None, dtype=object)
+                final_obs = np.empty(self.num_envs, dtype=object)
                 final_info = _only(info, mask)
                 for i in done:
                     final_obs[i] = self._obs[i].copy()
-                    self._reset_member(int(i), None)
-                self._reset_info(info, done)
+                self._reset_members(done, None)
+                self._reset_info(info, done, stepped=True)
                 info.update({"final_obs": final_obs, "_final_obs": mask,
                              "final_info": final_info, "_final_info": mask.copy()})
         return self._obs.copy(), rewards, terminated, truncated, info
 
-    def _reset_info(self, info: dict[str, Any], idx: np.ndarray) -> None:
+    def _reset_info(self, info: dict[str, Any], idx: np.ndarray, stepped: bool) -> None:
         """Replace the step info of members ``idx``, reset in this step, by their reset info
-        (as ``SyncVectorEnv`` reports an autoreset member): the step's keys masked off."""
-        stepped = np.ones(self.num_envs, dtype=np.bool_)  # the members that really stepped
-        stepped[idx] = False
-        stepped.flags.writeable = False
+        (as ``SyncVectorEnv`` reports an autoreset member): the step's keys masked off, and
+        their values cleared where the members did step (``stepped``, ``"SameStep"``; a
+        skipped member's are zeros already)."""
+        keep = np.ones(self.num_envs, dtype=np.bool_)  # the members that report a step
+        keep[idx] = False
+        keep.flags.writeable = False
         for key in _STEP_ONLY:
-            info[key][idx] = None if info[key].dtype == object else 0
-            info["_" + key] = stepped
+            if stepped:
+                info[key][idx] = None if info[key].dtype == object else 0
+            info["_" + key] = keep
         for name in list(info["rewards"]):
             if not name.startswith("_"):
-                info["rewards"][name][idx] = 0.0
-                info["rewards"]["_" + name] = stepped
-        info["_rewards"] = stepped
+                if stepped:
+                    info["rewards"][name][idx] = 0.0
+                info["rewards"]["_" + name] = keep
+        info["_rewards"] = keep
         info["theta"][idx] = self._theta0[idx]
-        info["orbit"][idx] = 0.0
+        if stepped:
+            info["orbit"][idx] = 0.0
         info["psi_e"][idx] = self._psi_e0[idx]
         info["reference"][idx] = self._reference[idx]
-        params = np.full(self.num_envs, None, dtype=object)
+        params = np.empty(self.num_envs, dtype=object)
         mask = np.zeros(self.num_envs, dtype=np.bool_)
-        for i in idx:
-            params[i] = self._params[int(i)]
+        for i in idx.tolist():
+            params[i] = self._params[i]
         mask[idx] = True
         info["params"], info["_params"] = params, mask
 
