@@ -26,14 +26,20 @@ damping time, warm-started from the PD's own deflections and from the last feasi
 compressed in time. The local solver can miss a feasible ``s``: the result is an *achievable*
 time (an upper bound on the true minimum), never an optimistic one.
 
-Why scipy single shooting and not CasADi + IPOPT: the equations of motion exist once, in the
-compiled :func:`gym_libration.dynamics.rhs`. A CasADi model would be a second, symbolic copy,
-and a ``casadi.Callback`` around the propagator would still need the Jacobian from us. With four
-states and two controls the Jacobian is cheap to build exactly for the discrete map: the
-compiled :func:`_shoot` takes the project's :func:`gym_libration.integrators.rk4_step` for each
-interval and its 4×6 step Jacobian by central differences of that same step; the residual
-gradients are chained backwards (adjoint) in :func:`_residuals`. scipy's bounded
-``least_squares`` (trust-region reflective) handles ``|a| ≤ 1`` directly. No casadi needed.
+Why compiled single shooting and not CasADi + IPOPT: the equations of motion exist once, in
+the compiled :func:`gym_libration.dynamics.rhs`. A CasADi model would be a second, symbolic
+copy, and a ``casadi.Callback`` around the propagator would still need the Jacobian from us.
+With four states and two controls the Jacobian is cheap to build exactly for the discrete map:
+the compiled :func:`_shoot` takes the project's :func:`gym_libration.integrators.rk4_step`
+for each interval and its 4×6 step Jacobian by central differences of that same step; the
+residual gradients are chained through the map (adjoint and forward sweeps, :func:`_adjoint`,
+:func:`_forward`, :func:`_gram`), never forming the Jacobian. The local solver
+:func:`_lm` is a projected Levenberg–Marquardt method, compiled as a whole: only the few
+nonzero residual rows (the terminal offset and the samples outside the band) enter its small
+dense minimum-norm system, deflections are kept in ``|a| ≤ 1`` by fixing those a step takes
+past a bound, and it stops as soon as the iterate is feasible. No Python runs per iteration
+(scipy's trust-region ``least_squares``, used before, spent ~90 % of a solve in its Python
+loop and LSMR), and no casadi is needed.
 
 Verify, do not trust: :func:`replay` runs the sequence through :func:`gym_libration.simulate`
 (the project's propagator, same 3° zero-order hold), continues with the hold law to the
@@ -59,8 +65,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy.optimize import least_squares
-from scipy.sparse import csr_matrix
 
 from . import defaults as D
 from .benchmark.metrics import RATE_TOL, TOL, damping_metrics
@@ -74,7 +78,7 @@ from .propagate import simulate
 from .reference import reference_motion, samples_per_orbit
 
 #: Bumped whenever a change makes cached solutions stale.
-SOLVER_VERSION = 3
+SOLVER_VERSION = 4
 #: Hold laws that may run after the optimal sequence (see the module docstring).
 HOLDS = ("none", "pd")
 #: Holds a scenario may ask for: ``"best"`` solves both (for ``e > 0``) and keeps the faster.
@@ -89,14 +93,24 @@ TERMINAL_TOL = 1e-3
 GUARD = 0.1
 #: Default warm-start / hold PD gains until tuned gains are shipped.
 DEFAULT_PD = PD(kp1=1.0, kd1=1.5, kp2=1.0, kd2=1.5)
-#: Iterations per least-squares solve when refining a policy's sequence (full horizon: costly).
+#: Initial Levenberg–Marquardt damping of :func:`_lm`, relative to ``tr(J Jᵀ)/m`` [-].
+LM_LAMBDA0 = 1e-3
+#: Rounds of :func:`_lm`'s step in which the deflections it takes past a bound are fixed there.
+LM_BOX_ROUNDS = 8
+#: :func:`_lm` stalls when the merit is above ``LM_STALL_RATIO`` of its value
+#: ``LM_STALL_TRIALS`` trial points before (an infeasible probe ends early), or ``λ`` passes
+#: ``LM_LAMBDA_MAX``.
+LM_STALL_TRIALS = 20
+LM_STALL_RATIO = 0.9
+LM_LAMBDA_MAX = 1e10
+#: Trial points per local solve (:func:`_lm`) when refining a policy's sequence (full horizon).
 REFINE_NFEV = 50
 #: Further PD laws whose trajectories warm-start the local solver (several homotopy classes).
 EXTRA_WARM = (DEFAULT_PD, PD(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0))
 
 
 # --------------------------------------------------------------------------------------------
-# Compiled shooting and residuals
+# Compiled shooting
 # --------------------------------------------------------------------------------------------
 
 @njit(cache=True)
@@ -141,64 +155,6 @@ def _shoot(theta0: float, x0: np.ndarray, p: np.ndarray, a: np.ndarray, h: float
 
 
 @njit(cache=True)
-def _backprop(g: np.ndarray, k: int, A: np.ndarray, B: np.ndarray, row: np.ndarray) -> None:
-    """``row[2j:2j+2] = gᵀ ∂x_k/∂a_j`` for ``j < k`` (adjoint of the discrete map)."""
-    lam = g.copy()
-    tmp = np.empty(4)
-    for j in range(k - 1, -1, -1):
-        row[2 * j] = lam[0] * B[j, 0, 0] + lam[1] * B[j, 1, 0] + lam[2] * B[j, 2, 0] \
-            + lam[3] * B[j, 3, 0]
-        row[2 * j + 1] = lam[0] * B[j, 0, 1] + lam[1] * B[j, 1, 1] + lam[2] * B[j, 2, 1] \
-            + lam[3] * B[j, 3, 1]
-        for c in range(4):
-            tmp[c] = lam[0] * A[j, 0, c] + lam[1] * A[j, 1, c] + lam[2] * A[j, 2, c] \
-                + lam[3] * A[j, 3, c]
-        lam[:] = tmp
-
-
-@njit(cache=True)
-def _residuals(X: np.ndarray, A: np.ndarray, B: np.ndarray, ref: np.ndarray, band: np.ndarray,
-               s: int, margin: float, term_scale: float, guard: float, jac: bool,
-               r: np.ndarray, J: np.ndarray) -> None:
-    """Feasibility residuals (all zero iff feasible) and, with ``jac``, their Jacobian.
-
-    ``r[0:4]``: terminal offset ``(x_N − r_N)/(band · term_scale)``; ``r[4 + k]`` for
-    ``k = 1 … N``: sum of squared hinges ``max(0, |x_k − r_k|/band − margin)²`` over the four
-    components when ``s ≤ k < N``, plus ``max(0, (|ψ_k| − guard)/band_ψ)²`` and the same
-    for ``φ`` (tumble guard). ``ref`` (N+1, 4) is the reference at the same samples.
-    """
-    n = X.shape[0] - 1
-    g = np.zeros(4)
-    if jac:
-        J[:, :] = 0.0
-    for i in range(4):
-        w = 1.0 / (band[i] * term_scale)
-        r[i] = (X[n, i] - ref[n, i]) * w
-        if jac:
-            g[:] = 0.0
-            g[i] = w
-            _backprop(g, n, A, B, J[i])
-    for k in range(1, n + 1):
-        val = 0.0
-        g[:] = 0.0
-        if s <= k < n:
-            for i in range(4):
-                d = (X[k, i] - ref[k, i]) / band[i]
-                hng = abs(d) - margin
-                if hng > 0.0:
-                    val += hng * hng
-                    g[i] += 2.0 * hng * (1.0 if d > 0 else -1.0) / band[i]
-        for i in (0, 2):
-            hng = (abs(X[k, i]) - guard) / band[i]
-            if hng > 0.0:
-                val += hng * hng
-                g[i] += 2.0 * hng * (1.0 if X[k, i] > 0 else -1.0) / band[i]
-        r[3 + k] = val
-        if jac and val > 0.0:
-            _backprop(g, k, A, B, J[3 + k])
-
-
-@njit(cache=True)
 def _track(theta0: float, x0: np.ndarray, p: np.ndarray, c: np.ndarray, ref: np.ndarray,
            h: float, a: np.ndarray, X: np.ndarray) -> None:
     """Warm start: the saturated PD law ``c`` (:func:`law_deflection`) applied to the offset
@@ -217,6 +173,358 @@ def _track(theta0: float, x0: np.ndarray, p: np.ndarray, c: np.ndarray, ref: np.
         a[k, 0] = a1
         a[k, 1] = a2
         rk4_step(th, x, h, p, a1, a2, X[k + 1])
+
+
+# --------------------------------------------------------------------------------------------
+# Compiled local solver: projected Levenberg–Marquardt on the active residual rows
+# --------------------------------------------------------------------------------------------
+
+@njit(cache=True)
+def _rows(X: np.ndarray, ref: np.ndarray, band: np.ndarray, s: int, margin: float,
+          term_scale: float, guard: float, c: np.ndarray, gx: np.ndarray) -> float:
+    """Feasibility residuals (all zero iff feasible) and their gradients in the state.
+
+    ``c[0:4]``: terminal offset ``(x_N − r_N)/(band · term_scale)`` (R1). ``c[3 + k]`` for
+    ``k = 1 … N``: the Euclidean norm of the hinge vector (R2) with components
+    ``max(0, |x_k,i − r_k,i|/band_i − margin)`` for the four states when ``s ≤ k < N``, and
+    ``max(0, (|ψ_k| − guard)/band_ψ)``, the same for ``φ`` (tumble guard). ``gx[j]`` (4,) is
+    ``∂c_j/∂x_k`` of row ``j`` (zero where ``c_j = 0``). ``ref`` (N+1, 4) is the reference at
+    the same samples. Returns the merit ``Σ c_j²``.
+    """
+    n = X.shape[0] - 1
+    phi = 0.0
+    for i in range(4):
+        w = 1.0 / (band[i] * term_scale)
+        c[i] = (X[n, i] - ref[n, i]) * w
+        gx[i, :] = 0.0
+        gx[i, i] = w
+        phi += c[i] * c[i]
+    for k in range(1, n + 1):
+        j = 3 + k
+        val = 0.0
+        gx[j, :] = 0.0
+        if s <= k < n:
+            for i in range(4):
+                d = (X[k, i] - ref[k, i]) / band[i]
+                hng = abs(d) - margin
+                if hng > 0.0:
+                    val += hng * hng
+                    gx[j, i] += hng * (1.0 if d > 0 else -1.0) / band[i]
+        for i in (0, 2):
+            hng = (abs(X[k, i]) - guard) / band[i]
+            if hng > 0.0:
+                val += hng * hng
+                gx[j, i] += hng * (1.0 if X[k, i] > 0 else -1.0) / band[i]
+        c[j] = math.sqrt(val)
+        if val > 0.0:
+            for i in range(4):
+                gx[j, i] /= c[j]  # ∂‖h‖/∂x = Σ h_i ∂h_i/∂x / ‖h‖
+        phi += val
+    return phi
+
+
+@njit(cache=True)
+def _feasible(X: np.ndarray, ref: np.ndarray, band: np.ndarray, s: int, band_tol: float,
+              term_tol: float, angle_max: float) -> bool:
+    """Whether the states ``X`` (N+1, 4) meet every constraint for entry sample ``s``: finite,
+    ``|x_N − r_N| ≤ term_tol · band``, ``|x_k − r_k| ≤ band_tol · band`` for ``s ≤ k < N`` and
+    ``|ψ_k|, |φ_k| ≤ angle_max`` [rad] for ``k ≥ 1``."""
+    n = X.shape[0] - 1
+    for k in range(n + 1):
+        for i in range(4):
+            v = X[k, i]
+            if not math.isfinite(v):
+                return False
+            dev = abs(v - ref[k, i]) / band[i]
+            if (k == n and dev > term_tol) or (s <= k < n and dev > band_tol):
+                return False
+        if k >= 1 and (abs(X[k, 0]) > angle_max or abs(X[k, 2]) > angle_max):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _chol_solve(G: np.ndarray, b: np.ndarray, m: int) -> bool:
+    """Solve ``G[:m, :m] y = b[:m]`` in place (``y`` into ``b``) by Cholesky, ``G`` symmetric
+    positive definite (its lower triangle is overwritten); False when a pivot is not positive."""
+    for j in range(m):
+        sjj = G[j, j]
+        for k in range(j):
+            sjj -= G[j, k] * G[j, k]
+        if not sjj > 0.0:
+            return False
+        G[j, j] = math.sqrt(sjj)
+        for i in range(j + 1, m):
+            sij = G[i, j]
+            for k in range(j):
+                sij -= G[i, k] * G[j, k]
+            G[i, j] = sij / G[j, j]
+    for i in range(m):
+        for k in range(i):
+            b[i] -= G[i, k] * b[k]
+        b[i] /= G[i, i]
+    for i in range(m - 1, -1, -1):
+        for k in range(i + 1, m):
+            b[i] -= G[k, i] * b[k]
+        b[i] /= G[i, i]
+    return True
+
+
+@njit(cache=True)
+def _adjoint(A: np.ndarray, B: np.ndarray, gx: np.ndarray, rows: np.ndarray, kr: np.ndarray,
+             m: int, y: np.ndarray, free: np.ndarray, out: np.ndarray) -> None:
+    """``out = J_fᵀ y`` (2N,) without forming ``J``: one backward (adjoint) sweep of the
+    discrete map, ``λ_k = A_kᵀ λ_{k+1} + Σ_{rows i at k} y_i ∂c_i/∂x_k``,
+    ``out[2k:2k+2] = B_kᵀ λ_{k+1}`` on the ``free`` deflections (zero on the others).
+    ``rows[:m]`` are the active rows (sorted by sample ``kr``)."""
+    n = A.shape[0]
+    lam = np.zeros(4)
+    tmp = np.empty(4)
+    i = m - 1
+    for k in range(n, 0, -1):
+        while i >= 0 and kr[i] == k:
+            for r in range(4):
+                lam[r] += y[i] * gx[rows[i], r]
+            i -= 1
+        for col in range(2):
+            v = 2 * (k - 1) + col
+            acc = 0.0
+            if free[v]:
+                for r in range(4):
+                    acc += lam[r] * B[k - 1, r, col]
+            out[v] = acc
+        for col in range(4):
+            tmp[col] = lam[0] * A[k - 1, 0, col] + lam[1] * A[k - 1, 1, col] \
+                + lam[2] * A[k - 1, 2, col] + lam[3] * A[k - 1, 3, col]
+        lam[:] = tmp
+
+
+@njit(cache=True)
+def _forward(A: np.ndarray, B: np.ndarray, gx: np.ndarray, rows: np.ndarray, kr: np.ndarray,
+             m: int, dz: np.ndarray, out: np.ndarray) -> None:
+    """``out = J dz`` (m,) by the linearised map ``δx_{k+1} = A_k δx_k + B_k δa_k``,
+    ``out_i = ∂c_i/∂x_k · δx_k`` for row ``i`` at sample ``k = kr[i]``."""
+    n = A.shape[0]
+    dx = np.zeros(4)
+    tmp = np.empty(4)
+    i = 0
+    for k in range(1, n + 1):
+        for r in range(4):
+            tmp[r] = A[k - 1, r, 0] * dx[0] + A[k - 1, r, 1] * dx[1] + A[k - 1, r, 2] * dx[2] \
+                + A[k - 1, r, 3] * dx[3] + B[k - 1, r, 0] * dz[2 * k - 2] \
+                + B[k - 1, r, 1] * dz[2 * k - 1]
+        dx[:] = tmp
+        while i < m and kr[i] == k:
+            out[i] = gx[rows[i], 0] * dx[0] + gx[rows[i], 1] * dx[1] \
+                + gx[rows[i], 2] * dx[2] + gx[rows[i], 3] * dx[3]
+            i += 1
+
+
+@njit(cache=True)
+def _gram(A: np.ndarray, B: np.ndarray, gx: np.ndarray, rows: np.ndarray, kr: np.ndarray,
+          m: int, free: np.ndarray, G: np.ndarray) -> None:
+    """Lower triangle of ``G = J_f J_fᵀ`` (m, m) without forming ``J``.
+
+    With ``S_k = ∂x_k/∂a`` on the free deflections, ``P_k = S_k S_kᵀ`` obeys
+    ``P_{k+1} = A_k P_k A_kᵀ + B_k,f B_k,fᵀ`` and ``S_i S_qᵀ = Φ(i, q) P_q`` for ``i ≥ q``
+    (``Φ`` the product of the ``A_k`` from sample ``q`` to ``i``), so
+    ``G_iq = ∂c_i/∂x_i · Φ(i, q) P_q ∂c_q/∂x_qᵀ``: one forward sweep per row, O(m N).
+    """
+    n = A.shape[0]
+    P = np.zeros((n + 1, 4, 4))
+    AP = np.empty((4, 4))
+    for k in range(n):
+        for r in range(4):
+            for c in range(4):
+                AP[r, c] = A[k, r, 0] * P[k, 0, c] + A[k, r, 1] * P[k, 1, c] \
+                    + A[k, r, 2] * P[k, 2, c] + A[k, r, 3] * P[k, 3, c]
+        for r in range(4):
+            for c in range(4):
+                acc = AP[r, 0] * A[k, c, 0] + AP[r, 1] * A[k, c, 1] + AP[r, 2] * A[k, c, 2] \
+                    + AP[r, 3] * A[k, c, 3]
+                for col in range(2):
+                    if free[2 * k + col]:
+                        acc += B[k, r, col] * B[k, c, col]
+                P[k + 1, r, c] = acc
+    w = np.empty(4)
+    tmp = np.empty(4)
+    for q in range(m):
+        k = kr[q]
+        gq = gx[rows[q]]
+        for r in range(4):
+            w[r] = P[k, r, 0] * gq[0] + P[k, r, 1] * gq[1] + P[k, r, 2] * gq[2] \
+                + P[k, r, 3] * gq[3]
+        for i in range(q, m):
+            while k < kr[i]:
+                for r in range(4):
+                    tmp[r] = A[k, r, 0] * w[0] + A[k, r, 1] * w[1] + A[k, r, 2] * w[2] \
+                        + A[k, r, 3] * w[3]
+                w[:] = tmp
+                k += 1
+            gi = gx[rows[i]]
+            G[i, q] = gi[0] * w[0] + gi[1] * w[1] + gi[2] * w[2] + gi[3] * w[3]
+
+
+@njit(cache=True)
+def _lm_step(A: np.ndarray, B: np.ndarray, gx: np.ndarray, rows: np.ndarray, kr: np.ndarray,
+             m: int, ca: np.ndarray, z: np.ndarray, lam: float, d: np.ndarray) -> float:
+    """The box-projected minimum-norm step (LM1) of :func:`_lm` into ``d`` (2N,).
+
+    ``rows[:m]`` are the active rows (sorted by their sample ``kr``), ``ca`` their residuals,
+    ``z`` the deflections (2N,). The free deflections are those not on a bound the gradient
+    ``Jᵀc`` pushes outward; a deflection the step takes past a bound is fixed on it (its
+    move joins the right-hand side, ``c + J δ_fixed``) and the system is solved again, at most
+    :data:`LM_BOX_ROUNDS` times. Returns the predicted merit decrease ``‖c‖² − ‖c + J δ‖²``
+    (−1 when the factorisation failed).
+    """
+    nv = z.shape[0]
+    free = np.ones(nv, np.bool_)
+    g = np.empty(nv)
+    _adjoint(A, B, gx, rows, kr, m, ca, free, g)
+    for v in range(nv):
+        free[v] = not ((z[v] <= -1.0 and g[v] > 0.0) or (z[v] >= 1.0 and g[v] < 0.0))
+    G = np.empty((m, m))
+    y = np.empty(m)
+    lin = np.empty(m)
+    df = np.empty(nv)
+    d[:] = 0.0
+    mu = -1.0
+    for _ in range(LM_BOX_ROUNDS):
+        _gram(A, B, gx, rows, kr, m, free, G)
+        if mu < 0.0:
+            mu = 0.0
+            for i in range(m):
+                mu += G[i, i]
+            mu = max(mu / m, 1e-300)
+        for i in range(m):
+            G[i, i] += lam * mu
+        _forward(A, B, gx, rows, kr, m, d, lin)  # the fixed deflections' moves
+        for i in range(m):
+            y[i] = ca[i] + lin[i]
+        if not _chol_solve(G, y, m):
+            return -1.0
+        _adjoint(A, B, gx, rows, kr, m, y, free, df)
+        hit = 0
+        for v in range(nv):
+            if free[v] and abs(z[v] - df[v]) > 1.0:
+                d[v] = (1.0 if z[v] - df[v] > 0.0 else -1.0) - z[v]
+                free[v] = False
+                hit += 1
+        if hit == 0:
+            break
+    for v in range(nv):
+        if free[v]:
+            d[v] = -df[v]
+        d[v] = min(1.0, max(-1.0, z[v] + d[v])) - z[v]
+    _forward(A, B, gx, rows, kr, m, d, lin)
+    pred = 0.0
+    for i in range(m):
+        pred += ca[i] * ca[i] - (ca[i] + lin[i]) ** 2
+    return pred
+
+
+@njit(cache=True)
+def _lm(theta0: float, x0: np.ndarray, p: np.ndarray, h: float, ref: np.ndarray,
+        band: np.ndarray, s: int, margin: float, term_scale: float, guard: float,
+        band_tol: float, term_tol: float, angle_max: float, a: np.ndarray, lam: float,
+        max_iter: int, stop_on_accept: bool) -> tuple[int, int, float]:
+    """Projected Levenberg–Marquardt on the residuals of :func:`_rows`, in place on ``a`` (N, 2).
+
+    Only the ``m`` nonzero rows (the terminal ones and the violated samples, few) enter a
+    step: with ``J`` (m, 2N) their Jacobian restricted to the free deflections (those not on
+    a bound ``|a| = 1`` that the gradient ``Jᵀc`` pushes outward), the minimum-norm step (LM1)
+
+        (J Jᵀ + λ μ I) y = c,   δ = −Jᵀ y,   μ = tr(J Jᵀ)/m
+
+    (:func:`_lm_step`; ``J Jᵀ`` by :func:`_gram`, an m×m Cholesky factorisation), kept in
+    the box ``[−1, 1]``; accepted when the merit ``Σ c²`` drops, with
+    Nielsen's update of ``λ`` from the ratio ρ of actual to predicted (linearised) decrease.
+    Stops when :func:`_feasible` holds (``band_tol < 0``: never), after ``max_iter`` trial
+    points, on a stall (:data:`LM_STALL_TRIALS`, :data:`LM_STALL_RATIO`,
+    :data:`LM_LAMBDA_MAX`), or,
+    with ``stop_on_accept``, after each accepted step (for a feasibility test outside, e.g.
+    a replay). Returns ``(status, trials, λ)``: 0 feasible, 1 step accepted
+    (``stop_on_accept``), 2 ``max_iter`` reached, 3 stalled, 4 the start is not finite.
+    """
+    n = a.shape[0]
+    nv = 2 * n
+    X = np.empty((n + 1, 4))
+    Xt = np.empty((n + 1, 4))
+    A = np.empty((n, 4, 4))
+    B = np.empty((n, 4, 2))
+    c = np.empty(n + 4)
+    gx = np.empty((n + 4, 4))
+    ct = np.empty(n + 4)
+    gxt = np.empty((n + 4, 4))
+    rows = np.empty(n + 4, np.int64)
+    kr = np.empty(n + 4, np.int64)
+    ca = np.empty(n + 4)
+    d = np.empty(nv)
+    at = np.empty((n, 2))
+    _shoot(theta0, x0, p, a, h, X, A, B, True, 1e-6)
+    for k in range(n + 1):
+        for i in range(4):
+            if not math.isfinite(X[k, i]):
+                return 4, 0, lam
+    phi = _rows(X, ref, band, s, margin, term_scale, guard, c, gx)
+    if band_tol >= 0.0 and _feasible(X, ref, band, s, band_tol, term_tol, angle_max):
+        return 0, 0, lam
+    stale = True  # the active rows are not those of ``a`` yet
+    m = 0
+    nu = 2.0
+    trials = 0
+    phi_ref, trials_ref = phi, 0
+    rho = phi_t = 0.0
+    while trials < max_iter:
+        if stale:  # the active rows, sorted by sample (the terminal ones at N last)
+            m = 0
+            for j in range(4, n + 8):
+                jj = j if j < n + 4 else j - n - 4
+                if c[jj] != 0.0:
+                    rows[m] = jj
+                    kr[m] = jj - 3 if jj >= 4 else n
+                    ca[m] = c[jj]
+                    m += 1
+            stale = False
+        if m == 0:
+            return 3, trials, lam
+        pred = _lm_step(A, B, gx, rows, kr, m, ca, a.ravel(), lam, d)
+        zt = at.ravel()
+        zc = a.ravel()
+        for v in range(nv):
+            zt[v] = zc[v] + d[v]
+        trials += 1
+        ok = False
+        if pred > 0.0:
+            _shoot(theta0, x0, p, at, h, Xt, A, B, False, 1e-6)
+            phi_t = _rows(Xt, ref, band, s, margin, term_scale, guard, ct, gxt)
+            if math.isfinite(phi_t) and phi_t < phi:
+                rho = (phi - phi_t) / pred
+                ok = True
+        if ok:
+            a[:, :] = at
+            X[:, :] = Xt
+            c[:] = ct
+            gx[:, :] = gxt
+            phi = phi_t
+            lam *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
+            nu = 2.0
+            _shoot(theta0, x0, p, a, h, X, A, B, True, 1e-6)
+            stale = True
+            if band_tol >= 0.0 and _feasible(X, ref, band, s, band_tol, term_tol, angle_max):
+                return 0, trials, lam
+            if stop_on_accept:
+                return 1, trials, lam
+        else:
+            lam *= nu
+            nu *= 2.0
+            if lam > LM_LAMBDA_MAX:
+                return 3, trials, lam
+        if trials - trials_ref >= LM_STALL_TRIALS:
+            if phi > LM_STALL_RATIO * phi_ref:
+                return 3, trials, lam
+            phi_ref, trials_ref = phi, trials
+    return 2, trials, lam
 
 
 # --------------------------------------------------------------------------------------------
@@ -289,7 +597,7 @@ class OptimalResult:
         ``e > 0``), so the PD limit cycle is the target.
     :ivar warm_damping_time_orbits: damping time of the warm-start PD law [orbits].
     :ivar replay: :class:`~gym_libration.benchmark.metrics.DampingMetrics` of the replay, as a dict.
-    :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: least-squares solves run.
+    :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: local solves (:func:`_lm`) run.
     :ivar cached: read from the cache (``wall_s`` is then the original solve's).
     :ivar source: ``"optimizer"``, or the classical policy whose own sequence was faster
         (:func:`policy_sequence`), ``"<policy>+optimizer"`` when the optimizer warm-started
@@ -370,62 +678,31 @@ class _Problem:
         """Whether ``a`` meets every constraint for entry sample ``s`` (with replay slack)."""
         if self.check is not None:
             return bool(self.check(a, s))
-        X = self.states(a)
         n = a.shape[0]
-        if not np.all(np.isfinite(X)):
-            return False
-        dev = np.abs(X - self.ref_at(n)) / self.band
-        if np.any(dev[n] > TERMINAL_TOL) or np.any(dev[s:n] > BAND_MARGIN + 0.05):
-            return False
-        return bool(np.all(np.abs(X[1:, [0, 2]]) <= 0.5 * math.pi - GUARD + 1e-3))
+        return bool(_feasible(self.states(a), self.ref_at(n), self.band, s, BAND_MARGIN + 0.05,
+                              TERMINAL_TOL, 0.5 * math.pi - GUARD + 1e-3))
 
     def solve(self, s: int, guess: np.ndarray) -> np.ndarray:
-        """Bounded least squares from ``guess`` for entry sample ``s``; the sequence found."""
+        """Projected Levenberg–Marquardt (:func:`_lm`) from ``guess`` for entry sample ``s``,
+        at most ``max_nfev`` trial points; the sequence found."""
         n = s + self.tail if self.fixed_n is None else self.fixed_n
-        g = np.zeros((n, 2))
+        a = np.zeros((n, 2))
         m = min(n, guess.shape[0])
-        g[:m] = guess[:m]
-        z0 = np.clip(g, -1.0, 1.0).ravel()
-        ref = self.ref_at(n)
-        X = np.empty((n + 1, 4))
-        A = np.empty((n, 4, 4))
-        B = np.empty((n, 4, 2))
-        r = np.empty(n + 4)
-        J = np.empty((n + 4, 2 * n))
-        cache: dict[str, Any] = {}
-
-        def evaluate(z: np.ndarray) -> None:
-            if cache.get("z") is not None and np.array_equal(cache["z"], z):
-                return
-            _shoot(self.theta0, self.x0, self.pa, z.reshape(n, 2), self.h, X, A, B, True, 1e-6)
-            if not np.all(np.isfinite(X)):
-                r[:] = np.inf
-                J[:, :] = 0.0
-            else:
-                _residuals(X, A, B, ref, self.band, s, self.margin, self.term_scale,
-                           0.5 * math.pi - GUARD, True, r, J)
-            cache["z"] = z.copy()
-
-        def fun(z: np.ndarray) -> np.ndarray:
-            evaluate(z)
-            return r.copy()
-
-        def jac(z: np.ndarray) -> csr_matrix:
-            evaluate(z)
-            return csr_matrix(J)  # few rows are active: sparse products keep lsmr cheap
-
-        def stop_when_feasible(intermediate_result: Any) -> None:
-            if self.feasible(intermediate_result.x.reshape(n, 2), s):
-                raise StopIteration
-
+        a[:m] = np.clip(guess[:m], -1.0, 1.0)
+        args = (self.theta0, self.x0, self.pa, self.h, self.ref_at(n), self.band, s, self.margin,
+                self.term_scale, 0.5 * math.pi - GUARD)
         self.solves += 1
-        evaluate(z0)
-        if not np.all(np.isfinite(r)):
-            return g
-        sol = least_squares(fun, z0, jac=jac, bounds=(-1.0, 1.0), method="trf",
-                            tr_solver="lsmr", x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12,
-                            max_nfev=self.max_nfev, callback=stop_when_feasible)
-        return sol.x.reshape(n, 2)
+        if self.check is None:  # the compiled feasibility test stops the solver
+            _lm(*args, BAND_MARGIN + 0.05, TERMINAL_TOL, 0.5 * math.pi - GUARD + 1e-3, a,
+                LM_LAMBDA0, self.max_nfev, False)
+            return a
+        used, lam = 0, LM_LAMBDA0  # a test outside (a replay): after each accepted step
+        while used < self.max_nfev:
+            status, trials, lam = _lm(*args, -1.0, 0.0, 0.0, a, lam, self.max_nfev - used, True)
+            used += trials
+            if status != 1 or self.check(a, s):
+                break
+        return a
 
     def search(self, s: int, guesses: Iterable[np.ndarray]) -> np.ndarray | None:
         """The first feasible sequence for entry ``s`` from the guesses in turn, or None."""
@@ -701,8 +978,8 @@ def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
     :param warm_law: PD law whose trajectory warm-starts the search and bounds it above;
         default :func:`default_law`; the laws of :data:`EXTRA_WARM` warm-start it too.
     :param tol: angle band [rad]. :param rate_tol: rate band [rad/rad] (the metric's).
-    :param step_deg: control interval [deg of true anomaly]. :param max_nfev: iterations per
-        least-squares solve. :param progress: called with a one-line status before each
+    :param step_deg: control interval [deg of true anomaly]. :param max_nfev: trial points per
+        local solve (:func:`_lm`). :param progress: called with a one-line status before each
         search step (``libration optimal``'s progress line), or None.
     """
     t_start = time.perf_counter()
