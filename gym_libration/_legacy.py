@@ -20,7 +20,7 @@ MOVED = {
     **{f"gym_libration.{m}": f"gym_libration.analysis.{m}"
        for m in ("butenin", "stability", "periodic", "linear", "claims", "figures")},
     **{f"gym_libration.{m}": f"gym_libration.benchmark.{m}"
-       for m in ("scenarios", "metrics", "evaluation", "comparison", "bounds")},
+       for m in ("scenarios", "metrics", "evaluation", "comparison", "bounds", "optimal")},
     "gym_libration.residual": "gym_libration.benchmark.policies",
     "gym_libration.envs.defaults": "gym_libration.defaults",
 }

@@ -4,7 +4,7 @@ a suite next to the tuned baselines, and the ratio of their damping times to it.
     python scripts/optimal_report.py [--scenarios standard] [--solve] [--out docs/OPTIMAL.md]
         [--marker optimal-table]
 
-The bounds are read from the cache of :mod:`gym_libration.optimal` (fill it with
+The bounds are read from the cache of :mod:`gym_libration.benchmark.optimal` (fill it with
 ``libration evaluate --policy optimal --scenarios standard`` or ``--solve``); the baselines are
 evaluated here through :func:`gym_libration.benchmark.evaluation.rollout`. Only the text between the
 ``<!-- optimal-table -->`` markers of the output file is replaced.
@@ -18,8 +18,8 @@ import statistics
 from pathlib import Path
 
 from gym_libration.benchmark.evaluation import rollout, summarize
+from gym_libration.benchmark.optimal import cached_result, solve_scenario
 from gym_libration.benchmark.scenarios import load_scenarios
-from gym_libration.optimal import cached_result, solve_scenario
 
 BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 BASELINES = ("tuned-pd", "tuned-proportional")

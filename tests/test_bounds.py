@@ -124,7 +124,7 @@ def test_demo_table_shows_both_figures():
 
 
 def test_cli_bounds_reports_a_failing_scenario_and_goes_on(tmp_path, monkeypatch, capsys):
-    import gym_libration.optimal as opt
+    import gym_libration.benchmark.optimal as opt
 
     def fake(sc, hold="best", **kw):
         if sc.name == "tumbles":

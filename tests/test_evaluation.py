@@ -64,8 +64,8 @@ def test_register_policy_adds_a_prefix():
 
 
 def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
+    import gym_libration.benchmark.optimal as opt
     import gym_libration.benchmark.policies as ev
-    import gym_libration.optimal as opt
 
     assert "register_policy" not in inspect.getsource(opt)  # importing it registers nothing
     monkeypatch.delitem(ev._FACTORIES, "optimal", raising=False)

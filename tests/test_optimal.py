@@ -1,4 +1,4 @@
-"""Minimum-time damping (gym_libration.optimal): the bang-bang limit of the harmonic
+"""Minimum-time damping (gym_libration.benchmark.optimal): the bang-bang limit of the harmonic
 oscillator, no slower than tuned PD on suite scenarios, the env replays the optimum, clear
 statuses for infeasible requests, the CLI contract."""
 
@@ -11,11 +11,11 @@ from scipy.optimize import least_squares
 
 from gym_libration import simulate
 from gym_libration.benchmark.evaluation import rollout, summarize
+from gym_libration.benchmark.optimal import OptimalPolicy, minimum_time, optimal_bounds, solve_scenario
 from gym_libration.benchmark.policies import make_policy
 from gym_libration.benchmark.scenarios import Scenario, dump_scenarios, load_scenarios
 from gym_libration.cli import main
 from gym_libration.control import PD
-from gym_libration.optimal import OptimalPolicy, minimum_time, optimal_bounds, solve_scenario
 from gym_libration.params import LibrationParams
 
 H = math.radians(3.0)  # the control interval [rad]
@@ -193,7 +193,7 @@ def test_a_policy_that_settles_bounds_the_solve():
     # tuned PD's own sequence settles; it becomes the (achievable) bound
     params = LibrationParams(K=0.9, e=0.0, B_fp=0.1)
     x0 = [0.0, 0.3, 0.0, 0.0]
-    from gym_libration.optimal import policy_sequence
+    from gym_libration.benchmark.optimal import policy_sequence
 
     pol = policy_sequence(params, x0, 0.0, 2)
     assert pol is not None and pol[1] in ("tuned-pd", "tuned-proportional", "paper-proportional")
@@ -209,8 +209,8 @@ def test_a_policy_that_settles_bounds_the_solve():
 
 @pytest.mark.slow
 def test_the_optimizer_warm_started_from_a_slow_policy_improves_on_it():
+    from gym_libration.benchmark.optimal import policy_sequence, refine_sequence
     from gym_libration.control import Proportional
-    from gym_libration.optimal import policy_sequence, refine_sequence
 
     params = LibrationParams(K=0.9, e=0.0, B_fp=0.1)
     x0 = [0.0, 0.3, 0.0, 0.2]

@@ -1,7 +1,7 @@
 """Minimum-time bounds per scenario and the optimality score of an evaluation.
 
 A *bounds file* is a JSON object mapping scenario names to the bound of that scenario in
-orbits (the replayed minimum damping time of :mod:`gym_libration.optimal`), or ``null`` where
+orbits (the replayed minimum damping time of :mod:`gym_libration.benchmark.optimal`), or ``null`` where
 no bound is known (tumbling start, no reference, unsolved)::
 
     {"std-00-nominal": 0.2, "std-33-hard": null, ...}
@@ -9,7 +9,7 @@ no bound is known (tumbling start, no reference, unsolved)::
 The shipped suites ship theirs (``gym_libration/data/bounds_<suite>.json``, written by
 ``libration bounds``). :func:`default_bounds` gives those for the scenarios of a shipped suite
 (matched by their full definition, not only the name) and the cached solutions of
-:mod:`gym_libration.optimal` for any other scenario.
+:mod:`gym_libration.benchmark.optimal` for any other scenario.
 
 **Optimality score** (:func:`optimality_score`): per scenario with a bound ``b``,
 ``s = min(1, b / t)`` when the policy settled in ``t`` orbits and ``s = 0`` when it did not
@@ -121,7 +121,7 @@ def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
                    ) -> list[float | None]:
     """The bound of each scenario without a bounds file: the shipped one for a scenario of a
     shipped suite (identical definition), else the cached solution of
-    :func:`gym_libration.optimal.cached_result` (``cache=True``; nothing is solved), else None.
+    :func:`gym_libration.benchmark.optimal.cached_result` (``cache=True``; nothing is solved), else None.
     """
     known = {s: b for suite in SUITES for s, b in _shipped(suite)}
     out: list[float | None] = []
@@ -133,7 +133,7 @@ def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
             out.append(None)
             missing.append(i)
     if cache and missing:
-        from ..optimal import cache_dir, cached_result
+        from .optimal import cache_dir, cached_result
 
         if cache_dir().is_dir():
             for i in missing:

@@ -133,7 +133,7 @@ def reachability(bounds: Sequence[float | None], times: dict[str, Sequence[float
     """How far a median target is from the best damping times known, scenario by scenario.
 
     The *oracle* time of a scenario is the lowest of its minimum-time bound
-    (:mod:`gym_libration.optimal`, ``None``: unsolved) and the damping times every policy in
+    (:mod:`gym_libration.benchmark.optimal`, ``None``: unsolved) and the damping times every policy in
     ``times`` reached there (``None``: unsettled) [orbits]. The bounds are achievable times of
     a local solver, so the oracle is the best *known*, an upper bound on the true minimum; the
     headroom says how close to it a policy's median must come.

@@ -123,7 +123,7 @@ PolicyFactory = Callable[[str], Policy]
 _FACTORIES: dict[str, PolicyFactory] = {}
 #: Prefixes of optional modules, ``"module:factory"``: the module is imported and the factory
 #: registered on first use (heavy or extra-dependent; nothing registers itself at import).
-_PLUGINS = {"optimal": "gym_libration.optimal:policy_factory"}
+_PLUGINS = {"optimal": "gym_libration.benchmark.optimal:policy_factory"}
 
 
 def register_policy(prefix: str, factory: PolicyFactory, overwrite: bool = False) -> None:

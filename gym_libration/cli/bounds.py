@@ -1,6 +1,6 @@
 """``libration bounds``: the minimum-time bound of every scenario of a suite, as a bounds file.
 
-Each scenario is solved by :func:`gym_libration.optimal.solve_scenario` (``hold="best"``),
+Each scenario is solved by :func:`gym_libration.benchmark.optimal.solve_scenario` (``hold="best"``),
 read from / written to the on-disk cache, so an interrupted run resumes where it stopped.
 Scenarios run in ``--workers N`` processes, or as Ray tasks (``--backend ray``, on the cluster
 of ``RAY_ADDRESS`` or a local one). The file written is a JSON object
@@ -23,7 +23,7 @@ BACKENDS = ("process", "ray")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    from gym_libration.optimal import SCENARIO_HOLDS, cache_dir
+    from gym_libration.benchmark.optimal import SCENARIO_HOLDS, cache_dir
 
     p = sub.add_parser(
         "bounds", help="minimum-time bounds of every scenario of a suite (a bounds file)",
@@ -52,8 +52,8 @@ def _solve(index: int, entry: dict[str, Any], hold: str) -> dict[str, Any]:
     """One scenario (run in a worker): its status and bound, without the sequence."""
     import numpy as np
 
+    from gym_libration.benchmark.optimal import solve_scenario
     from gym_libration.benchmark.scenarios import scenario_from_dict
-    from gym_libration.optimal import solve_scenario
 
     try:
         res = solve_scenario(scenario_from_dict(entry), hold=hold)

@@ -1,12 +1,12 @@
-"""``libration optimal``: minimum-time damping of one scenario (:mod:`gym_libration.optimal`)."""
+"""``libration optimal``: minimum-time damping of one scenario (:mod:`gym_libration.benchmark.optimal`)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
+from gym_libration.benchmark.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
 from gym_libration.benchmark.scenarios import SUITES, load_scenarios
-from gym_libration.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
