@@ -77,7 +77,7 @@ def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
 def test_the_tuned_gains_file_has_one_reader(monkeypatch):
     """optimal and the residual training wrapper read the gains through policies.tuned_gains."""
     import gym_libration.benchmark.policies as ev
-    from gym_libration import optimal
+    from gym_libration.benchmark import optimal
 
     fake = {"version": 1, "pd": {"kp1": 1.0, "kd1": 2.0, "kp2": 3.0, "kd2": 4.0},
             "proportional": {"mu1": 0.5, "mu2": 0.25}}
