@@ -46,7 +46,7 @@ def test_physics_and_envs_do_not_import_the_analyses_or_the_benchmark(mod):
 
 
 def test_the_lower_layers_list_every_top_level_module():
-    top = {p.stem for p in PKG.glob("*.py")} - {"__init__", "_legacy"}
+    top = {p.stem for p in PKG.glob("*.py")} - {"__init__", "_legacy", "_lazy"}
     assert top == {m for m in LOWER if "/" not in m}
 
 

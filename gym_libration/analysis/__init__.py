@@ -7,16 +7,7 @@ maps), ``periodic`` (periodic solutions of the elliptic orbit, Floquet stability
 first attribute access.
 """
 
-import importlib
+from .._lazy import lazy_submodules
 
 _SUBMODULES = ("butenin", "claims", "figures", "linear", "periodic", "stability")
-
-
-def __getattr__(name: str):
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_SUBMODULES))
+__getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())

@@ -7,17 +7,8 @@ bound of a scenario), ``bounds`` (shipped bounds, the optimality score) and ``co
 (the demo's table and the published targets). The submodules load on first attribute access.
 """
 
-import importlib
+from .._lazy import lazy_submodules
 
 _SUBMODULES = ("bounds", "comparison", "evaluation", "metrics", "optimal", "policies",
                "scenarios")
-
-
-def __getattr__(name: str):
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_SUBMODULES))
+__getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())

@@ -5,16 +5,7 @@ load on first attribute access, so ``import gym_libration`` then
 ``gym_libration.envs.libration.LibrationEnv`` works without importing them by hand.
 """
 
-import importlib
+from .._lazy import lazy_submodules
 
 _SUBMODULES = ("circular", "config", "libration", "sb3", "step", "vector")
-
-
-def __getattr__(name: str):
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_SUBMODULES))
+__getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())

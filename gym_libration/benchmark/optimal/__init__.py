@@ -30,11 +30,11 @@ Why compiled single shooting and not CasADi + IPOPT: the equations of motion exi
 the compiled :func:`gym_libration.dynamics.rhs`. A CasADi model would be a second, symbolic
 copy, and a ``casadi.Callback`` around the propagator would still need the Jacobian from us.
 With four states and two controls the Jacobian is cheap to build exactly for the discrete map:
-the compiled :func:`shoot` takes the project's :func:`gym_libration.integrators.rk4_step`
+the compiled :func:`.shooting.shoot` takes the project's :func:`gym_libration.integrators.rk4_step`
 for each interval and its 4×6 step Jacobian by central differences of that same step; the
-residual gradients are chained through the map (adjoint and forward sweeps, :func:`_adjoint`,
-:func:`_forward`, :func:`_gram`), never forming the Jacobian. The local solver
-:func:`lm_solve` is a projected Levenberg–Marquardt method, compiled as a whole: only the few
+residual gradients are chained through the map (adjoint and forward sweeps in :mod:`.shooting`),
+never forming the Jacobian. The local solver
+:func:`.shooting.lm_solve` is a projected Levenberg–Marquardt method, compiled as a whole: only the few
 nonzero residual rows (the terminal offset and the samples outside the band) enter its small
 dense minimum-norm system, deflections are kept in ``|a| ≤ 1`` by fixing those a step takes
 past a bound, and it stops as soon as the iterate is feasible. No Python runs per iteration
