@@ -209,8 +209,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
                  disturbance: float = D.DISTURBANCE, randomize: bool | str | Mapping = False,
                  reward: str = "min_time", tumble_penalty: float = 20.0,
                  action_cost: float | None = None, shaping_weight: float = 0.2,
-                 shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = 0.02,
-                 band_rate_tol: float = 0.02, w_angle: float = 1.0, w_rate: float = 1.0,
+                 shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = D.TOL,
+                 band_rate_tol: float = D.RATE_TOL, w_angle: float = 1.0, w_rate: float = 1.0,
                  huber_delta: float = 0.02) -> None:
         # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them
         # (tests/test_env_api.py checks that the two lists agree)
