@@ -17,7 +17,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from gym_libration.benchmark.bounds import bounds_for
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.policies import SB3Policy
+from gym_libration.benchmark.sb3_models import SB3Policy
 from gym_libration.benchmark.scenarios import load_scenarios
 
 from .bc import policy_parameters

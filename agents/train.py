@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from gym_libration.benchmark.policies import base_controller
+from gym_libration.benchmark.residual import base_controller
 
 from .trained_agent import (
     CONFIG_FILE,

@@ -13,19 +13,16 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from gym_libration.benchmark.policies import BASES, check_scale, compose, gate
-from gym_libration.benchmark.policies import tuned_gains as tuned_gains_file
-
-#: Residual base name → entry of ``tuned_gains.json``.
-BASE_ENTRIES = {"tuned-pd": "pd", "tuned-proportional": "proportional"}
-assert set(BASE_ENTRIES) == set(BASES)
+from gym_libration.benchmark.residual import BASES, check_scale, compose, gate
+from gym_libration.benchmark.tuned import TUNED_LAWS
 
 
 def tuned_gains(name: str) -> dict[str, float]:
-    """Gains of the named tuned baseline, from the package's ``data/tuned_gains.json``."""
-    if name not in BASE_ENTRIES:
-        raise ValueError(f"residual base {name!r} must be one of {list(BASE_ENTRIES)}")
-    return {k: float(v) for k, v in tuned_gains_file()[BASE_ENTRIES[name]].items()}
+    """Gains of the named residual base (:data:`~gym_libration.benchmark.residual.BASES`),
+    from the package's ``data/tuned_gains.json``."""
+    if name not in BASES:
+        raise ValueError(f"residual base {name!r} must be one of {list(BASES)}")
+    return TUNED_LAWS[name].gains()
 
 
 class ResidualActionVecEnv(VecEnvWrapper):

@@ -19,7 +19,7 @@ from typing import Any
 
 import yaml
 
-from gym_libration.benchmark.policies import BASES
+from gym_libration.benchmark.residual import BASES
 
 #: Algorithms with a hyperparameter file.
 ALGOS = ("ppo", "sac")

@@ -12,10 +12,10 @@ commanded torque saturates at ``τ_i,max(θ)`` exactly as in the paper:
 * tracking PD: the saturated PD acting on the deviation from the reference motion
   (:mod:`gym_libration.reference`), ``u_1 = −sat(kp_1 (ψ − ψ_ref) + kd_1 (ψ' − ψ'_ref),
   τ_1,max(θ))``, roll as in the PD. It needs the reference, so it runs on the environment's
-  observation (:class:`~gym_libration.benchmark.policies.TrackingPDController`), not inside the propagator.
+  observation (:class:`~gym_libration.benchmark.laws.TrackingPDController`), not inside the propagator.
 
 The laws' policies (``predict`` on the observation, through the same compiled
-:func:`law_deflection`) are in :mod:`gym_libration.benchmark.policies`.
+:func:`law_deflection`) are in :mod:`gym_libration.benchmark.laws`.
 """
 
 from __future__ import annotations

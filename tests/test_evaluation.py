@@ -75,8 +75,10 @@ def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
 
 
 def test_the_tuned_gains_file_has_one_reader(monkeypatch):
-    """optimal and the residual training wrapper read the gains through policies.tuned_gains."""
-    import gym_libration.benchmark.policies as ev
+    """optimal, the SPEC registry and the residual training wrapper read the gains through
+    tuned.tuned_gains."""
+    import gym_libration.benchmark.tuned as ev
+    from agents.wrappers import tuned_gains as residual_gains
     from gym_libration.benchmark import optimal
 
     fake = {"version": 1, "pd": {"kp1": 1.0, "kd1": 2.0, "kp2": 3.0, "kd2": 4.0},
@@ -84,6 +86,8 @@ def test_the_tuned_gains_file_has_one_reader(monkeypatch):
     monkeypatch.setattr(ev, "tuned_gains", lambda: fake)
     assert (optimal.default_law().kp1, optimal.default_law().kd2) == (1.0, 4.0)
     assert make_policy("tuned-pd").law.kd1 == 2.0
+    assert residual_gains("tuned-proportional") == {"mu1": 0.5, "mu2": 0.25}
+    assert [n for n, _ in optimal.solver.fallback_laws()] == ["tuned-pd", "tuned-proportional"]
 
 
 def test_result_json_and_metrics_match_simulate():

@@ -1,7 +1,9 @@
 """How controllers are compared: the benchmark on top of the physics core and the env.
 
 ``scenarios`` (the suites), ``metrics`` (damping time and the other figures of a run),
-``policies`` (the SPEC registry: control laws, tuned baselines, SB3 and residual agents),
+``policies`` (the SPEC registry), ``laws`` (the control laws' policies), ``tuned`` (the tuned
+baselines: the gains file and the table of tuned laws), ``sb3_models`` (saved SB3 models as
+policies), ``residual`` (residual agents),
 ``evaluation`` (the batched rollout through the vector env), ``optimal`` (the minimum-time
 bound of a scenario), ``bounds`` (shipped bounds, the optimality score) and ``comparison``
 (the demo's table and the published targets). The submodules load on first attribute access.
@@ -9,6 +11,6 @@ bound of a scenario), ``bounds`` (shipped bounds, the optimality score) and ``co
 
 from .._lazy import lazy_submodules
 
-_SUBMODULES = ("bounds", "comparison", "evaluation", "metrics", "optimal", "policies",
-               "scenarios")
+_SUBMODULES = ("bounds", "comparison", "evaluation", "laws", "metrics", "optimal", "policies",
+               "residual", "sb3_models", "scenarios", "tuned")
 __getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())

@@ -86,7 +86,7 @@ class OptimalPolicy:
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """Deflections (N, 2) (or (2,) for one observation) and the step counters."""
         from ... import observation as ob
-        from ..policies import PDController
+        from ..laws import PDController
 
         obs = np.asarray(observation, dtype=np.float64)
         single = obs.ndim == 1

@@ -22,12 +22,11 @@ DEFAULT_PD = PD(kp1=1.0, kd1=1.5, kp2=1.0, kd2=1.5)
 def default_law() -> PD:
     """The tuned PD law (``gym_libration/data/tuned_gains.json``, key ``pd``): the warm start
     and the ``hold="pd"`` law; :data:`DEFAULT_PD` when no tuned gains are shipped."""
-    from ..policies import tuned_gains
+    from ..tuned import TUNED_LAWS
 
     try:
-        g = tuned_gains()["pd"]
-        return PD(kp1=g["kp1"], kd1=g["kd1"], kp2=g["kp2"], kd2=g["kd2"])
-    except (FileNotFoundError, KeyError, TypeError, ValueError):
+        return PD(**TUNED_LAWS["tuned-pd"].gains())
+    except (FileNotFoundError, TypeError, ValueError):
         return DEFAULT_PD
 
 

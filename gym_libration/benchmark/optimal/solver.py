@@ -41,6 +41,9 @@ LM_LAMBDA0 = 1e-3
 REFINE_NFEV = 50
 #: Further PD laws whose trajectories warm-start the local solver (several homotopy classes).
 EXTRA_WARM = (DEFAULT_PD, PD(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0))
+#: The tuned laws (:data:`gym_libration.benchmark.tuned.TUNED_LAWS`) that bound every solve
+#: from above (:func:`fallback_laws`; the tracking PD runs on the observation only).
+FALLBACK_LAWS = ("tuned-pd", "tuned-proportional", "paper-proportional")
 
 
 @dataclass
@@ -241,21 +244,18 @@ def fallback_laws() -> list[tuple[str, Any]]:
     """The classical policies whose own sequences bound every solve from above
     (:func:`minimum_time`): tuned PD, tuned proportional and the paper's proportional law
     (``gym_libration/data/tuned_gains.json``); :data:`DEFAULT_PD` without tuned gains."""
-    from ...control import Proportional
-    from ..policies import tuned_gains
+    from ..tuned import TUNED_LAWS, tuned_gains
 
     try:
         g = tuned_gains()
     except (FileNotFoundError, ValueError):
         return [("pd", DEFAULT_PD)]
     out: list[tuple[str, Any]] = []
-    for name, key, cls, names in (("tuned-pd", "pd", PD, ("kp1", "kd1", "kp2", "kd2")),
-                                  ("tuned-proportional", "proportional", Proportional,
-                                   ("mu1", "mu2")),
-                                  ("paper-proportional", "paper", Proportional, ("mu1", "mu2"))):
+    for name in FALLBACK_LAWS:
+        t = TUNED_LAWS[name]
         try:
-            out.append((name, cls(**{n: float(g[key][n]) for n in names})))
-        except (KeyError, TypeError, ValueError):
+            out.append((name, t.law(**t.gains(g))))
+        except (TypeError, ValueError):
             continue
     return out
 

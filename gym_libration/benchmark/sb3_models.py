@@ -1,0 +1,331 @@
+"""Saved Stable-Baselines3 models as policies (:class:`SB3Policy`): the run's files found
+beside a model, in its training run or in rl_zoo3's layout (:func:`sb3_run_files`), rl_zoo3's
+YAML, the zip's algorithm read without unpickling, and the run's ``VecNormalize``.
+
+SB3 zips and ``vecnormalize.pkl`` are pickles: loading one runs its code, so load only files
+you trust.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .. import observation as ob
+from .residual import ResidualPolicy
+
+if TYPE_CHECKING:
+    from .policies import Policy
+
+
+#: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
+SB3_ALGOS = ("ppo", "sac")
+#: Options of the ``sb3:PATH,key=value`` SPEC.
+SB3_OPTIONS = ("config", "vecnormalize", "algo")
+
+
+class _ZooLoader:
+    """A YAML safe loader that also reads the ``OrderedDict`` tags rl_zoo3 writes into its
+    ``config.yml``/``args.yml`` (as plain dicts; no other Python object is built)."""
+
+    @staticmethod
+    def load(text: str) -> Any:
+        import yaml
+
+        class Loader(yaml.SafeLoader):
+            pass
+
+        def ordered(loader: Any, node: Any) -> dict:
+            pairs = loader.construct_sequence(node.value[0], deep=True) if node.value else []
+            return {k: v for k, v in pairs}
+
+        Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+                               ordered)
+        return yaml.load(text, Loader=Loader)  # noqa: S506 (a SafeLoader subclass)
+
+
+def _read_yaml(path: Path, what: str) -> dict[str, Any]:
+    """A YAML mapping (``{}`` for an empty file); ValueError in one line when malformed."""
+    try:
+        data = _ZooLoader.load(path.read_text())
+    except Exception as exc:  # noqa: BLE001 (yaml errors, decoding errors: one message)
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{what} {str(path)!r} is not valid YAML: {first}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{what} {str(path)!r} must hold a mapping, got {type(data).__name__}")
+    return data
+
+
+def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
+    """Where the run that saved ``model_file`` keeps its files: ``{"config", "vecnormalize",
+    "args"}`` (``None`` when not found). Looked up, in this order:
+
+    * beside the model (a model directory of :mod:`agents.train`: ``best/``, ``final/``,
+      ``agents/trained/<algo>/``);
+    * a checkpoint ``OUT/checkpoints/<prefix>_<N>_steps.zip`` of :mod:`agents.train` or of
+      SB3's ``CheckpointCallback``: ``<prefix>_vecnormalize_<N>_steps.pkl`` beside it and the
+      run's ``OUT/config.yml``;
+    * rl_zoo3's layout ``logs/<algo>/<env>_<i>/<env>.zip`` (or ``best_model.zip``,
+      ``rl_model_<N>_steps.zip`` in that folder): ``<env>_<i>/<env>/config.yml``,
+      ``vecnormalize.pkl`` and ``args.yml``.
+    """
+    import re
+
+    p = Path(model_file)
+    d = p.parent
+    found: dict[str, Path | None] = {"config": None, "vecnormalize": None, "args": None}
+
+    def take(key: str, f: Path) -> None:
+        if found[key] is None and f.is_file():
+            found[key] = f
+
+    take("config", d / "config.yml")
+    take("vecnormalize", d / "vecnormalize.pkl")
+    take("args", d / "args.yml")
+    m = re.fullmatch(r"(.*)_(\d+)_steps\.zip", p.name)
+    if m:  # a CheckpointCallback checkpoint
+        take("vecnormalize", d / f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
+        if d.name == "checkpoints":  # agents.train: OUT/checkpoints/
+            for key, name in (("config", "config.yml"), ("args", "args.yml")):
+                take(key, d.parent / name)
+    zoo = re.fullmatch(r"(.+)_(\d+)", d.name)
+    for sub in ([d / p.stem] + ([d / zoo.group(1)] if zoo else [])):
+        if sub.is_dir():  # rl_zoo3: logs/<algo>/<env>_<i>/<env>/
+            take("config", sub / "config.yml")
+            take("vecnormalize", sub / "vecnormalize.pkl")
+            take("args", sub / "args.yml")
+    return found
+
+
+def _sb3_spec(arg: str) -> tuple[Path, dict[str, str]]:
+    """``PATH[,key=value...]`` of ``sb3:`` into the path and its options."""
+    path, *items = arg.split(",")
+    opts: dict[str, str] = {}
+    for item in items:
+        key, eq, val = item.partition("=")
+        key = key.strip()
+        if not eq or key not in SB3_OPTIONS or not val.strip():
+            raise ValueError(f"sb3: expected sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none]"
+                             f"[,algo=ppo|sac], got {item!r}")
+        opts[key] = val.strip()
+    return Path(path.strip()), opts
+
+
+def _zip_algo(p: Path) -> str | None:
+    """The algorithm of an SB3 zip, read from its JSON ``data`` (no unpickling)."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(p) as z:
+            data = json.loads(z.read("data"))
+    except Exception:  # noqa: BLE001 (not an SB3 zip: the load below reports it)
+        return None
+    if not isinstance(data, dict):
+        return None
+    if "target_entropy" in data:  # SAC's own attributes
+        return "sac"
+    if "clip_range" in data:  # PPO's
+        return "ppo"
+    return None
+
+
+def _normalize_wanted(config: Mapping[str, Any]) -> bool:
+    """Whether ``config.yml`` records observation normalisation (project or rl_zoo3 form)."""
+    v = config.get("normalize")
+    if isinstance(v, str):
+        s = v.strip()
+        if s.lower() in ("", "false", "none", "0"):
+            return False
+        return "'norm_obs': False" not in s and '"norm_obs": False' not in s
+    if isinstance(v, Mapping):
+        return bool(v.get("norm_obs", True))
+    return bool(v)
+
+
+class SB3Policy:
+    """A saved Stable-Baselines3 model (PPO or SAC) as a policy, with the observation
+    normalisation and the configuration of the run that saved it.
+
+    The run's ``config.yml`` and ``vecnormalize.pkl`` are found by :func:`sb3_run_files`
+    (model directory, checkpoint, rl_zoo3 layout) or given explicitly. A model without a
+    ``config.yml`` is refused unless ``config="none"`` says that it has none; a config that
+    records normalisation without a ``vecnormalize.pkl`` is refused unless
+    ``vecnormalize="none"``. The algorithm is the recorded one (``config.yml``'s ``algo``, the
+    zoo's ``args.yml``, else the zip's policy class).
+
+    SB3 model files and ``vecnormalize.pkl`` are pickles: loading one runs its code. Load only
+    files you trust.
+
+    :param path: the model file (``.zip``; the suffix may be omitted) or a directory holding
+        ``model.zip``.
+    :param config: ``config.yml`` path, ``"none"``, or ``None`` to look it up.
+    :param vecnormalize: ``vecnormalize.pkl`` path, ``"none"``, or ``None`` to look it up.
+    :param algo: ``"ppo"`` or ``"sac"`` to override the recorded algorithm.
+    """
+
+    def __init__(self, path: str | Path, config: str | Path | None = None,
+                 vecnormalize: str | Path | None = None, algo: str | None = None) -> None:
+        p = Path(path)
+        if p.is_dir():
+            if not (p / "model.zip").is_file():
+                raise FileNotFoundError(f"sb3 model directory {str(path)!r} has no model.zip")
+            p = p / "model.zip"
+        if not p.is_file() and p.with_suffix(".zip").is_file():
+            p = p.with_suffix(".zip")
+        if not p.is_file():
+            raise FileNotFoundError(f"sb3 model {str(path)!r} not found")
+        found = sb3_run_files(p)
+        how = (f"copy the run's files beside the model or name them: "
+               f"sb3:{p},config=FILE,vecnormalize=FILE")
+        cfg_file = _explicit(config, "config", found["config"])
+        if cfg_file is None and config is None:
+            raise ValueError(f"sb3 model {str(p)!r}: no config.yml found beside it, in its "
+                             f"run directory or in the rl_zoo3 layout, so its observation "
+                             f"normalisation and residual base are unknown; {how} (or "
+                             f"config=none for a model trained without either)")
+        self.config = _model_config(p, cfg_file) if cfg_file is not None else {}
+        vn_file = _explicit(vecnormalize, "vecnormalize", found["vecnormalize"])
+        if vn_file is None and vecnormalize is None and _normalize_wanted(self.config):
+            raise ValueError(f"sb3 model {str(p)!r}: its config.yml records observation "
+                             f"normalisation but no vecnormalize.pkl was found beside it, in "
+                             f"its run directory or in the rl_zoo3 layout; {how}")
+        self.algo = self._algo(p, algo, found["args"])
+        from stable_baselines3 import PPO, SAC
+
+        cls = {"ppo": PPO, "sac": SAC}[self.algo]
+        try:
+            model = cls.load(p, device="cpu")
+        except Exception as exc:  # noqa: BLE001 (a corrupt zip or one of another algorithm)
+            raise ValueError(f"sb3 model {str(p)!r} does not load as {self.algo.upper()}: "
+                             f"{type(exc).__name__}: {_first_line(exc)}") from None
+        shape = getattr(model.observation_space, "shape", None)
+        if shape != (ob.OBS_DIM,):
+            raise ValueError(f"sb3 model {str(p)!r} expects observations of shape {shape}, "
+                             f"the environment gives ({ob.OBS_DIM},)")
+        self.model = model
+        self.path = p
+        self.normalizer = _load_vecnormalize(vn_file) if vn_file is not None else None
+        self.files = {"model": p, "config": cfg_file, "vecnormalize": vn_file}
+
+    @classmethod
+    def live(cls, model: Any, normalizer: Any = None,
+             config: Mapping[str, Any] | None = None) -> Policy:
+        """A model being trained, with the live ``VecNormalize`` statistics, as the policy it
+        will be once saved and loaded (with its residual base when ``config`` names one).
+
+        :param model: the PPO or SAC model. :param normalizer: the training ``VecNormalize``
+            or ``None``. :param config: the run's configuration (``config.yml``'s content).
+        """
+        pol = cls.__new__(cls)
+        pol.model, pol.normalizer, pol.path = model, normalizer, None
+        pol.config = dict(config or {})
+        pol.algo = type(model).__name__.lower()
+        pol.files = {}
+        if pol.config.get("residual"):
+            return ResidualPolicy.from_config(pol, pol.config)
+        return pol
+
+    def _algo(self, p: Path, algo: str | None, args_file: Path | None) -> str:
+        recorded = algo or self.config.get("algo")
+        if recorded is None and args_file is not None:  # rl_zoo3 keeps it in args.yml
+            recorded = _read_yaml(args_file, "args.yml").get("algo")
+        if recorded is None:
+            recorded = _zip_algo(p)
+        if recorded is None:
+            raise ValueError(f"sb3 model {str(p)!r}: the algorithm is not recorded; pass "
+                             f"sb3:{p},algo=ppo or algo=sac")
+        a = str(recorded).lower()
+        if a not in SB3_ALGOS:
+            raise ValueError(f"sb3 model {str(p)!r}: algo={recorded!r} is not supported; "
+                             f"allowed: {list(SB3_ALGOS)}")
+        return a
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None and getattr(self.normalizer, "norm_obs", True):
+            obs = self.normalizer.normalize_obs(obs).astype(np.float32)
+        action, state = self.model.predict(obs, state=state, episode_start=episode_start,
+                                           deterministic=deterministic)
+        return np.asarray(action, dtype=np.float32), state
+
+    def __repr__(self) -> str:
+        where = "live" if self.path is None else repr(str(self.path))
+        return f"SB3Policy({type(self.model).__name__}, {where})"
+
+
+def _first_line(exc: BaseException) -> str:
+    s = str(exc).strip()
+    return s.splitlines()[0] if s else type(exc).__name__
+
+
+def _explicit(value: str | Path | None, what: str, found: Path | None) -> Path | None:
+    """The file named by an ``sb3:`` option (``"none"``: no file), else the one found."""
+    if value is None:
+        return found
+    if str(value).lower() == "none":
+        return None
+    f = Path(value)
+    if not f.is_file():
+        raise FileNotFoundError(f"sb3 {what} file {str(value)!r} not found")
+    return f
+
+
+def _load_vecnormalize(path: Path) -> Any:
+    """``VecNormalize.load`` onto a one-env stand-in; ValueError in one line when corrupt or of
+    another observation shape."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    venv = DummyVecEnv([lambda: gym.make("Libration-v0")])
+    try:
+        norm = VecNormalize.load(str(path), venv)
+    except Exception as exc:  # noqa: BLE001 (unpickling or shape errors: one message)
+        raise ValueError(f"vecnormalize file {str(path)!r} does not load as SB3's VecNormalize "
+                         f"for a ({ob.OBS_DIM},) observation: {type(exc).__name__}: "
+                         f"{_first_line(exc)}") from None
+    rms = getattr(norm, "obs_rms", None)
+    if getattr(rms, "mean", np.zeros(ob.OBS_DIM)).shape != (ob.OBS_DIM,):
+        raise ValueError(f"{path}: observation statistics do not match shape ({ob.OBS_DIM},)")
+    norm.training = False
+    return norm
+
+
+def _model_config(model_file: Path, cfg: Path | None = None) -> dict[str, Any]:
+    """The run's ``config.yml`` (``agents/train.py`` or rl_zoo3; default: beside the model),
+    ``{}`` when absent; ValueError when malformed or when it records another observation
+    layout than this package's."""
+    cfg = model_file.parent / "config.yml" if cfg is None else cfg
+    if not cfg.is_file():
+        return {}
+    data = _read_yaml(cfg, "config.yml")
+    layout = data.get("observation")
+    if layout is not None and not isinstance(layout, dict):
+        raise ValueError(f"config.yml {str(cfg)!r}: 'observation' must be a mapping with "
+                         f"'dim' and 'names', got {layout!r}")
+    if layout is not None and (layout.get("dim") != ob.OBS_DIM
+                               or list(layout.get("names", [])) != list(ob.NAMES)):
+        raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
+                         f"{layout}, this package produces {list(ob.NAMES)}; retrain it")
+    if data.get("residual") and not isinstance(data.get("residual_gains"), dict):
+        raise ValueError(f"config.yml {str(cfg)!r}: a residual model needs 'residual_gains' "
+                         f"(a mapping of gains)")
+    return data
+
+
+def from_spec(arg: str) -> Policy:
+    """The policy of the SPEC ``sb3:ARG`` (``ARG = PATH[,key=value...]``): the model, with its
+    residual base when its ``config.yml`` names one."""
+    if not arg:
+        raise ValueError("policy 'sb3' needs a path: sb3:PATH")
+    path, opts = _sb3_spec(arg)
+    pol = SB3Policy(path, **opts)
+    if pol.config.get("residual"):  # a residual agent: tuned law + learned correction
+        return ResidualPolicy.from_config(pol, pol.config)
+    return pol
