@@ -5,7 +5,7 @@
 #    make lint: ruff check, which CI runs before the tests)
 VENV ?= .venv
 PY := $(VENV)/bin/python
-EXTRAS ?= train,plots,dev,optimal,ray
+EXTRAS ?= train,plots,dev,optimal,ray,zoo
 # Index to install torch from. Empty (default): pip's own index, whose Linux x86_64 torch wheel
 # is the CUDA build (several GB, with the nvidia-* wheels); on macOS and Windows it is CPU-only.
 # For the CPU-only Linux wheel: make TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu

@@ -1,6 +1,7 @@
 # PPO hyperparameters in rl-baselines3-zoo format, keyed by env id
 # (use with `python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration
-# --env-kwargs randomize:"'suite'"`, or with `python -m agents.train --algo ppo --env Libration-v0`).
+# --conf-file agents/hyperparams/ppo.yml --env-kwargs randomize:"'suite'"` (without --conf-file
+# rl_zoo3 trains with its own defaults), or with `python -m agents.train --algo ppo --env Libration-v0`).
 # A pure agent: the network's output is the deflection; no classical law in the evaluated action.
 # gamma 0.995 (a horizon of 200 control intervals, 1.7 orbits: damping in an elliptic orbit waits
 # for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.

@@ -1,6 +1,7 @@
 # SAC hyperparameters in rl-baselines3-zoo format, keyed by env id
 # (use with `python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration
-# --env-kwargs randomize:"'suite'"`, or with `python -m agents.train --algo sac --env Libration-v0`).
+# --conf-file agents/hyperparams/sac.yml --env-kwargs randomize:"'suite'"` (without --conf-file
+# rl_zoo3 trains with its own defaults), or with `python -m agents.train --algo sac --env Libration-v0`).
 # A pure agent (see ppo.yml for the agents.train keys). 64 members step together; each vector
 # step adds 64 transitions and takes 4 gradient steps of 512 (16 transitions per gradient step),
 # which keeps the learner, not the env, the bottleneck on 2 cores.

@@ -1,0 +1,76 @@
+"""The README's rl-baselines3-zoo commands train and watch an agent with the project's
+hyperparameters (``agents/hyperparams/ppo.yml``), not the zoo's defaults.
+
+The commands are read from the README's zoo block and run as written, in a temporary directory
+that links ``agents/``, with a tiny budget appended (2 members, 128 steps; the zoo's last
+``-n`` / ``-params`` win). The test then reads the configuration rl_zoo3 saved beside the model
+and compares it with the project's YAML entry.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from test_docs import extract_blocks
+
+ROOT = Path(__file__).resolve().parents[1]
+#: What the test appends to the documented commands: a budget of seconds, not hours.
+TINY = {"train": ["-n", "128", "-params", "n_envs:2", "n_steps:64", "batch_size:64",
+                  "--eval-freq", "-1", "--seed", "0"],
+        "enjoy": ["-n", "60"]}
+#: Keys the tiny budget overrides (all others must be the project's values).
+OVERRIDDEN = {"n_envs", "n_steps", "batch_size", "n_timesteps"}
+
+
+def documented_commands() -> list[list[str]]:
+    """The README's zoo block as argv lists (continuation lines joined)."""
+    for _, lang, code, _ in extract_blocks((ROOT / "README.md").read_text()):
+        if lang == "bash" and "rl_zoo3.train" in code:
+            return [shlex.split(line) for line in code.replace("\\\n", " ").splitlines() if line.strip()]
+    raise AssertionError("README.md has no bash block with `python -m rl_zoo3.train`")
+
+
+def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    if argv[0] == "python":
+        argv = [sys.executable, *argv[1:]]
+    r = subprocess.run(argv, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, f"{shlex.join(argv)}\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
+    return r
+
+
+@pytest.mark.slow
+def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
+    train, enjoy, evaluate = documented_commands()
+    assert train[:3] == ["python", "-m", "rl_zoo3.train"] and enjoy[:3] == ["python", "-m", "rl_zoo3.enjoy"]
+    (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
+
+    out = _run(train + TINY["train"], tmp_path).stdout
+    assert "Loading hyperparameters from: agents/hyperparams/ppo.yml" in out
+    assert "Using 'default' hyperparameters" not in out
+    run = tmp_path / "logs" / "ppo" / "Libration-v0_1"
+    saved = yaml.unsafe_load((run / "Libration-v0" / "config.yml").read_text())  # written here
+    project = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    assert set(saved) == set(project)
+    for key in set(project) - OVERRIDDEN:
+        assert saved[key] == project[key], key
+    assert saved["n_envs"] == 2  # the tiny budget reached the zoo, after the project's entry
+    args = yaml.unsafe_load((run / "Libration-v0" / "args.yml").read_text())
+    assert args["env_kwargs"] == {"randomize": "suite"}
+
+    out = _run(enjoy + TINY["enjoy"], tmp_path).stdout
+    assert f"Loading {Path('logs/ppo/Libration-v0_1/Libration-v0.zip')}" in out
+    assert "Mean episode length" in out
+
+    assert evaluate[:3] == ["libration", "evaluate", "--policy"]
+    report = json.loads(_run(evaluate + ["--json"], tmp_path).stdout)
+    assert report["summary"]["n_scenarios"] == 50
