@@ -1,11 +1,12 @@
 # Two commands for a new user on a fresh machine:
-#   make demo   create .venv, install, evaluate the shipped agents against the baselines, write a figure
+#   make demo   create .venv, install, evaluate the shipped agents against the baselines, write a
+#               table, a figure and a video
 #   make test   create .venv, install, run the test suite
 #   (make test-fast: the same without the slow training, optimizer and sweep tests;
 #    make lint: ruff check, which CI runs before the tests)
 VENV ?= .venv
 PY := $(VENV)/bin/python
-EXTRAS ?= train,plots,dev,optimal,ray,zoo
+EXTRAS ?= train,plots,dev,optimal,ray,zoo,video
 # Index to install torch from. Empty (default): pip's own index, whose Linux x86_64 torch wheel
 # is the CUDA build (several GB, with the nvidia-* wheels); on macOS and Windows it is CPU-only.
 # For the CPU-only Linux wheel: make TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu

@@ -85,6 +85,10 @@ def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> N
             "score_above_paper", "score_above_tuned_proportional", "median_below_paper",
             "median_below_tuned_proportional", "tumbles_at_most_paper"}
     assert (tmp_path / "out" / "demo.png").stat().st_size > 10_000
+    filmed = doc["video"]["policy"]  # the best-scoring row, on the overlaid scenario
+    assert filmed == max(rows, key=lambda n: doc["policies"][n]["aggregate"]["optimality_score"])
+    assert doc["video"]["scenario"] == doc["overlaid_scenario"]
+    assert (tmp_path / "out" / "demo.mp4").stat().st_size > 10_000
 
 
 def test_demo_missing_agent_is_a_clear_error(tmp_path: Path, capsys) -> None:

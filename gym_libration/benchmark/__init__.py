@@ -6,11 +6,12 @@ baselines: the gains file and the table of tuned laws), ``sb3_models`` (saved SB
 policies), ``residual`` (residual agents),
 ``evaluation`` (the batched rollout through the vector env), ``optimal`` (the minimum-time
 bound of a scenario), ``bounds`` (shipped bounds, the optimality score) and ``comparison``
-(the demo's table and the published targets). The submodules load on first attribute access.
+(the demo's table and the published targets), ``video`` (one controlled episode as an MP4).
+The submodules load on first attribute access.
 """
 
 from .._lazy import lazy_submodules
 
 _SUBMODULES = ("bounds", "comparison", "evaluation", "laws", "metrics", "optimal", "policies",
-               "residual", "sb3_models", "scenarios", "tuned")
+               "residual", "sb3_models", "scenarios", "tuned", "video")
 __getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())

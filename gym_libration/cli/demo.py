@@ -1,6 +1,6 @@
 """``libration demo``: the paper's controller, the tuned baselines (proportional, PD, tracking
-PD) and the shipped pure PPO and SAC agents on the standard suite, one table, a JSON file and a
-figure. The table has the median
+PD) and the shipped pure PPO and SAC agents on the standard suite, one table, a JSON file, a
+figure and a video of one controlled episode. The table has the median
 damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.benchmark.bounds`), the
 optimality score and the mean damping time capped at the horizon.
 
@@ -12,6 +12,10 @@ the install), and ``agents/trained`` beside the package (an editable install). T
 not package data: a regular ``pip install .`` runs the demo from the clone's root or with one
 of the first two. An agent directory that is missing is an error, not a silently shorter
 table.
+
+The video (``OUT/demo.mp4``, :func:`gym_libration.benchmark.video.record_episode`) films the row
+with the highest optimality score on the scenario the figure overlays. It needs MoviePy (the
+``video`` extra, which ``make demo`` installs); without it the demo says so and writes the rest.
 """
 
 from __future__ import annotations
@@ -19,6 +23,8 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+
+from gymnasium.error import DependencyNotInstalled
 
 from gym_libration.analysis.figures import plot_comparison
 from gym_libration.benchmark.comparison import (
@@ -29,6 +35,7 @@ from gym_libration.benchmark.comparison import (
     target_check,
 )
 from gym_libration.benchmark.scenarios import SUITES, load_scenarios
+from gym_libration.benchmark.video import record_episode
 from gym_libration.cli import dumps_json, output_dir
 
 #: Environment variable naming the folder of the shipped agents (``ppo/``, ``sac/``).
@@ -48,7 +55,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "demo", help="compare the paper's controller, tuned baselines and the shipped agents",
         description="Evaluate the paper's proportional controller, the tuned proportional and "
                     "PD laws and the shipped PPO and SAC agents on the standard suite; print "
-                    "one table, write OUT/demo.json and OUT/demo.png.")
+                    "one table, write OUT/demo.json, OUT/demo.png and OUT/demo.mp4 (the "
+                    "best-scoring policy on the overlaid scenario).")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)} "
@@ -91,6 +99,12 @@ def policies(agents_dir: Path, with_agents: bool = True) -> dict[str, str]:
     return out
 
 
+def best_row(result: dict) -> str:
+    """The row with the highest optimality score (the first row on ties or without bounds)."""
+    rows = result["policies"]
+    return max(rows, key=lambda name: rows[name]["aggregate"].get("optimality_score") or 0.0)
+
+
 def run(args: argparse.Namespace) -> int:
     out_dir = Path(output_dir(args.out, "--out"))  # checked before any work
     specs = policies(agents_dir(args.agents), not args.no_agents)
@@ -105,6 +119,14 @@ def run(args: argparse.Namespace) -> int:
     hard = hard_scenario(result, scenarios)
     plot_comparison(result, rollouts, str(fig), hard)
     result["overlaid_scenario"] = scenarios[hard].name
+    filmed = best_row(result)
+    video = out_dir / "demo.mp4"
+    try:
+        record_episode(specs[filmed], scenarios[hard], video)
+        result["video"] = {"file": video.name, "policy": filmed, "scenario": scenarios[hard].name}
+        video_note = f"wrote {video} ({filmed} on {scenarios[hard].name})"
+    except DependencyNotInstalled as exc:
+        video_note = f"no video: {exc} (pip install -e \".[video]\")"
     (out_dir / "demo.json").write_text(dumps_json(result, indent=1) + "\n")
     print(f"{args.scenarios} suite, {len(scenarios)} scenarios, "
           f"{scenarios[0].orbits}-orbit horizon")
@@ -124,4 +146,5 @@ def run(args: argparse.Namespace) -> int:
               f">= {PUBLISHED_TARGETS['score_min']} and +{PUBLISHED_TARGETS['score_margin']} over "
               f"the best classical law, ...) {'met' if t['tier2_met'] else 'missed: ' + ', '.join(missed2)}")
     print(f"wrote {out_dir / 'demo.json'} and {fig} (responses: {scenarios[hard].name})")
+    print(video_note)
     return 0
