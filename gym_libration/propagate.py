@@ -66,8 +66,8 @@ class Trajectory(_Run):
     """Result of :func:`simulate` for one initial state.
 
     ``theta`` (M+1,) [rad], ``states`` (M+1, 4) ``[ψ, ψ', φ, φ']`` [rad, rad/rad],
-    ``torques`` (M, 2) ``(u1, u2)`` applied over each step [-] (``None`` with
-    ``store_history=False``), cut at a tumble.
+    ``torques`` (M, 2) ``(u1, u2)`` applied over each step [-], cut at a tumble (a single
+    trajectory always keeps its history, whatever ``store_history`` says).
 
     :ivar tumbled: whether the satellite tumbled (``|ψ|`` or ``|φ|`` passed π/2).
     :ivar tumble_orbit: orbits from ``θ0`` to the end of the step where it tumbled (None if not).
@@ -135,15 +135,30 @@ def _law_array(controller: Any) -> np.ndarray:
 
 def _check_state(x: np.ndarray) -> np.ndarray:
     x = np.asarray(x, dtype=np.float64)
-    if x.ndim not in (1, 2) or x.shape[-1] != 4:
-        raise ValueError(f"initial_state must have shape (4,) or (N, 4) "
-                         f"[psi, dpsi, phi, dphi], got {x.shape}")
+    if x.ndim not in (1, 2) or x.shape[-1] != 4 or (x.ndim == 2 and x.shape[0] == 0):
+        raise ValueError(f"initial_state must have shape (4,) or (N, 4) with N >= 1 "
+                         f"[psi, dpsi, phi, dphi], got shape {x.shape}")
     bad = ~np.isfinite(x)
     if np.any(bad):
         names = sorted({("psi0", "dpsi0", "phi0", "dphi0")[j] for j in np.flatnonzero(bad) % 4})
         raise ValueError(f"initial_state must be finite: {', '.join(names)} is not "
                          f"(allowed: finite numbers [rad, rad/rad])")
     return x
+
+
+def whole_steps(orbits: float, step_deg: float, names: tuple[str, str] = ("orbits", "step_deg")
+                ) -> int:
+    """The number of steps of ``step_deg`` [deg] in ``orbits`` [orbits]: ValueError, naming
+    both (``names``), unless ``orbits`` is a whole number (≥ 1) of steps, so that the span
+    simulated is the span asked for (within 1e-9 of a step, for spans written as fractions)."""
+    steps = float(orbits) * 360.0 / float(step_deg)
+    n = round(steps)
+    if n < 1 or abs(steps - n) > 1e-9 * max(1.0, steps):
+        raise ValueError(f"{names[0]}={orbits!r} is not a whole number of steps of "
+                         f"{names[1]}={step_deg!r} ({steps:.6g} steps): choose {names[0]} a "
+                         f"multiple of {float(step_deg) / 360.0:.6g} orbits, or {names[1]} "
+                         f"dividing {float(orbits) * 360.0:.6g} deg")
+    return n
 
 
 def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any,
@@ -155,7 +170,8 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
 
     :param params: one :class:`LibrationParams`, or a list of N (one per batch member).
     :param initial_state: ``[ψ0, ψ0', φ0, φ0']`` [rad, rad/rad] or a batch of shape (N, 4).
-    :param orbits: span [orbits]; rounded to a whole number of steps.
+    :param orbits: span [orbits]; a whole number of steps of ``step_deg`` (else ValueError,
+        see :func:`whole_steps`).
     :param controller: ``None``/``"none"``, a law (:class:`~gym_libration.control.Proportional`,
         :class:`~gym_libration.control.PD`, ...) evaluated inside the compiled loop, or a
         Python callable ``f(theta, state, params) -> (a1, a2)`` returning deflections (slow path).
@@ -194,7 +210,7 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     if not np.all(np.isfinite(th0)):
         raise ValueError("theta0 must be finite")
     h = math.radians(step_deg)
-    nsteps = max(1, round(orbits * 360.0 / step_deg))
+    nsteps = whole_steps(orbits, step_deg)
     store = single or bool(store_history)
     out = _Outputs(n, nsteps, store)
     out.x0 = X0
@@ -229,7 +245,9 @@ class _Outputs:
         """A member whose state overflowed (non-finite after a step; initial rates too large
         for the step, e.g. 1e100) tumbled at its last finite state, the step before: at step
         0 when the first step overflowed. Its axis is the one that overflowed, its sign that of
-        the angle or else of the rate; ``max |ψ|``, ``max |φ|`` are unknown (NaN)."""
+        the angle or else of the rate; ``max |ψ|``, ``max |φ|`` are unknown (NaN). A batch
+        member without history has no earlier state to report: its ``final_state`` is the
+        initial state."""
         bad = ~np.all(np.isfinite(self.XF), axis=1)
         for i in np.flatnonzero(bad):
             xf = self.XF[i]
@@ -237,18 +255,19 @@ class _Outputs:
             j = 0 if axis == AXIS_PITCH else 2
             last = self.x0[i] if self.x0 is not None else np.zeros(4)
             k = max(int(self.steps[i]) - 1, 0)
-            if self.hist.shape[0] > i and k > 0:
+            if self.store and k > 0:
                 last = self.hist[i, k]
             ref = last[j] if last[j] != 0.0 else last[j + 1]
             self.axis[i], self.sign[i] = axis, 1 if ref >= 0 else -1
             self.steps[i] = k
             self.XF[i] = last
             self.maxabs[i] = np.nan
-            if self.hist.shape[0] > i:
+            if self.store:
                 self.hist[i, k + 1:] = np.nan
                 self.uhist[i, k:] = np.nan
 
     def __init__(self, n: int, nsteps: int, store: bool) -> None:
+        self.store = store  # without history, hist/uhist are (1, 1, ·) placeholders
         self.hist = np.empty((n, nsteps + 1, 4) if store else (1, 1, 4))
         self.uhist = np.empty((n, nsteps, 2) if store else (1, 1, 2))
         self.XF = np.empty((n, 4))
@@ -290,7 +309,7 @@ def _dop853_member(theta0: float, x0: np.ndarray, p: np.ndarray, policy: Callabl
 
     lc = p[P_LIFT]
     x = np.array(x0, dtype=float)
-    hist = out.hist[i] if out.hist.shape[0] > i else None
+    hist = out.hist[i] if out.store else None
     if hist is not None:
         hist[:] = np.nan
         out.uhist[i] = np.nan
@@ -339,7 +358,7 @@ def _run_callable(th0: np.ndarray, X0: np.ndarray, P: np.ndarray, plist: list, h
             continue
         one = _Outputs(1, 1, True)
         x = X0[i].copy()
-        store = out.hist.shape[0] > i
+        store = out.store
         if store:
             out.hist[i] = np.nan
             out.uhist[i] = np.nan

@@ -100,6 +100,9 @@ def test_dop853_controlled_agrees_with_rk4():
     ({"method": "euler"}, "method must be one of"),
     ({"controller": "pid"}, "controller must be"),
     ({"theta0": np.nan}, "theta0 must be finite"),
+    ({"initial_state": np.zeros((0, 4))}, "with N >= 1 [psi, dpsi, phi, dphi], got shape (0, 4)"),
+    ({"orbits": 0.001}, "orbits=0.001 is not a whole number of steps of step_deg=3.0"),
+    ({"orbits": 1, "step_deg": 7}, "orbits=1.0 is not a whole number of steps of step_deg=7.0"),
 ])
 def test_simulate_bad_input(kwargs, fragment):
     args = {"params": LibrationParams(), "initial_state": [0, 1, 0, 0], "orbits": 1}
@@ -126,3 +129,30 @@ def test_abm4_with_a_python_callable_is_refused_not_run_as_rk4():
         gl.simulate(gl.LibrationParams(), [0.1, 0.0, 0.0, 0.0], 1, controller=law, method="abm4")
     tr = gl.simulate(gl.LibrationParams(), [0.1, 0.0, 0.0, 0.0], 1, controller=law, method="rk4")
     assert tr.method == "rk4"
+
+
+@pytest.mark.parametrize("method,law", [
+    ("dop853", FixedDeflection(0.3, -0.2)),
+    ("rk4", lambda th, x, p: (0.3, -0.2)),
+    ("dop853", lambda th, x, p: (0.3, -0.2)),
+])
+def test_batch_slow_paths_with_and_without_history(method, law):
+    """A batch through DOP853 or a Python callable, with and without its history (0.3.0 raised
+    IndexError without), equals its members run alone and the compiled RK4 law."""
+    params = LibrationParams(K=0.8, e=0.05, B_fp=0.1)
+    X = np.array([[0.0, 0.5, 0.0, 0.3], [0.1, 1.0, 0.0, -0.5], [0.0, 0.4, 0.0, 3.0]])
+    bare = simulate(params, X, orbits=1, controller=law, method=method)
+    full = simulate(params, X, orbits=1, controller=law, method=method, store_history=True)
+    assert bare.states is None and full.states.shape == (3, 121, 4)
+    np.testing.assert_array_equal(bare.final_state, full.final_state)
+    np.testing.assert_array_equal(bare.tumbled, full.tumbled)
+    assert bare.tumbled.tolist() == [False, False, True]
+    for i in range(3):
+        one = simulate(params, X[i], orbits=1, controller=law, method=method)
+        np.testing.assert_array_equal(one.final_state, bare.final_state[i])
+        assert one.steps == bare.steps[i]
+    compiled = simulate(params, X, orbits=1, controller=FixedDeflection(0.3, -0.2), method="rk4")
+    tol = 0 if method == "rk4" else 1e-5  # the same RK4 steps; DOP853 converged inside each
+    np.testing.assert_allclose(bare.final_state[:2], compiled.final_state[:2], atol=tol)
+    np.testing.assert_allclose(bare.final_state[2], compiled.final_state[2], atol=100 * tol)
+    np.testing.assert_array_equal(bare.steps, compiled.steps)

@@ -162,3 +162,14 @@ def test_version_comes_from_the_package_metadata_and_import_leaves_the_environme
             "gym_libration.envs.vector; print(os.environ.get('OMP_WAIT_POLICY'))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "None"
+
+
+@pytest.mark.parametrize("argv,steps", [(["--step-deg", "7", "--orbits", "1"], "51.4286"),
+                                        (["--orbits", "0.001"], "0.12")])
+def test_horizon_that_is_not_whole_steps_is_refused(argv, steps, capsys):
+    """0.3.0 stopped at θ = 357° (or ran a whole 3° step) while reporting the span asked for."""
+    assert main(["simulate", *argv, "--json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--orbits=" in err and "--step-deg=" in err and f"({steps} steps)" in err
+    out = _json(capsys, ["simulate", "--step-deg", "7.2", "--orbits", "1", "--json"])
+    assert out["orbits"] == 1.0  # 50 steps of 7.2°: the span asked for is the span simulated

@@ -11,7 +11,7 @@ from gym_libration.cli import CliError, dumps_json, output_file, report_written
 from gym_libration.control import PD, NoControl, Proportional
 from gym_libration.dynamics import equilibrium_pitch, jacobi_integral
 from gym_libration.params import PAPER_PERIGEE_ALT_KM, LibrationParams
-from gym_libration.propagate import METHODS, simulate
+from gym_libration.propagate import METHODS, simulate, whole_steps
 
 
 def _psi0(text: str) -> float | str:
@@ -53,7 +53,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--dpsi0", type=float, default=0.0, help="initial pitch rate [rad/rad]")
     p.add_argument("--phi0", type=float, default=0.0, help="initial roll [rad]")
     p.add_argument("--dphi0", type=float, default=0.0, help="initial roll rate [rad/rad]")
-    p.add_argument("--orbits", type=float, default=5.0, help="span [orbits]")
+    p.add_argument("--orbits", type=float, default=5.0,
+                   help="span [orbits], a whole number of steps of --step-deg")
     p.add_argument("--step-deg", type=float, default=3.0, help="integration step [deg]")
     p.add_argument("--method", choices=list(METHODS), default="rk4", help="integrator")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -89,6 +90,9 @@ def run(args: argparse.Namespace) -> int:
     pa = params.as_array()
     psi0 = equilibrium_pitch(args.theta0, pa) if args.psi0 == "equilibrium" else args.psi0
     gains = _gains(args)
+    if all(math.isfinite(v) and v > 0 for v in (args.orbits, args.step_deg)):
+        whole_steps(args.orbits, args.step_deg, names=("--orbits", "--step-deg"))
+    # (other values: simulate() names the range)
     csv = output_file(args.csv, "--csv") if args.csv else None
     law = {"none": NoControl, "proportional": Proportional, "pd": PD}[args.controller](**gains)
     x0 = np.array([psi0, args.dpsi0, args.phi0, args.dphi0], dtype=float)
