@@ -159,10 +159,14 @@ class TrackingPD(PD):
 
 @dataclass(frozen=True)
 class FixedDeflection:
-    """Constant deflections ``(a_1, a_2)`` [-], clipped to ``[−1, 1]``."""
+    """Constant deflections ``(a_1, a_2)`` [-], finite, clipped to ``[−1, 1]``."""
 
     a1: float = 0.0
     a2: float = 0.0
+
+    def __post_init__(self) -> None:
+        _finite("a1", self.a1, nonneg=False)
+        _finite("a2", self.a2, nonneg=False)
 
     def as_array(self) -> np.ndarray:
         return np.array([CTRL_FIXED, self.a1, self.a2, 0.0, 0.0])

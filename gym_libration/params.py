@@ -63,6 +63,16 @@ def c1_from_K(K: float) -> float:
     return math.pi * math.sqrt((1.0 - K) / (12.0 * (1.0 + K)))
 
 
+class _Derived(float):
+    """A field's value derived from the defining fields (``C1`` from ``K``). Every path that
+    builds a parameter set from the stored values (``dataclasses.replace``, ``copy``,
+    pickle, ``LibrationParams(**p.to_dict())``) passes this marker back, and
+    ``__post_init__`` derives the value again from the new defining fields instead of taking
+    the old number as given."""
+
+    __slots__ = ()
+
+
 @dataclass(frozen=True)
 class LibrationParams:
     """Parameters of an axisymmetric gravity-gradient satellite with aerodynamic flaps.
@@ -76,7 +86,9 @@ class LibrationParams:
     :param tau2_max: roll flap torque bound at perigee ``(τ_2,max)_p`` (Eq. 26) [-].
     :param lift_curve: flap lift curve ``L(a)``: ``"linear"`` (``L(a) = a``) or ``"sine"``
         (``L(a) = sin(πa/2)``); both have ``L(±1) = ±1``.
-    :param C1: cylinder shape factor (Eq. 20); ``None`` derives it from ``K``.
+    :param C1: cylinder shape factor (Eq. 20) [-]; ``None`` derives it from ``K`` (and it
+        follows ``K`` through :meth:`replace`, ``dataclasses.replace``, ``copy`` and pickle);
+        a number is kept as given (the geometry of :meth:`from_physical`) until replaced.
     """
 
     K: float = 1.0
@@ -100,10 +112,14 @@ class LibrationParams:
         set_("tau2_max", _check("tau2_max", self.tau2_max, 0.0, 1e3, False, False))
         if self.lift_curve not in LIFT_CURVES:
             raise ValueError(f"lift_curve must be one of {LIFT_CURVES}, got {self.lift_curve!r}")
-        if self.C1 is None:
-            set_("C1", c1_from_K(self.K))
+        if self.C1 is None or isinstance(self.C1, _Derived):
+            set_("C1", _Derived(c1_from_K(self.K)))
         else:
             set_("C1", _check("C1", self.C1, 0.0, 10.0, False, False))
+
+    def __reduce__(self) -> tuple:
+        """Pickle and ``copy`` rebuild through ``__init__``: validated, ``C1`` re-derived."""
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
 
     # -- derived quantities ---------------------------------------------------------------
     @property
@@ -120,12 +136,11 @@ class LibrationParams:
         return p
 
     def replace(self, **changes: Any) -> LibrationParams:
-        """A copy with some fields changed (re-validated). ``C1`` is re-derived when ``K`` changes."""
+        """A copy with some fields changed (re-validated), the same as ``dataclasses.replace``
+        with unknown names refused: a derived ``C1`` follows ``K``, a given one is kept."""
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
             raise ValueError(f"unknown parameter(s) {sorted(unknown)}; known: {field_names()}")
-        if "K" in changes and "C1" not in changes:
-            changes["C1"] = None
         return replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:

@@ -119,6 +119,16 @@ def test_gain_validation():
         PD(1, 1, 1, float("nan"))
 
 
+@pytest.mark.parametrize("a1,a2,name", [(float("nan"), 0.0, "a1=nan"), (0.0, float("inf"), "a2=inf"),
+                                        (float("-inf"), 0.0, "a1=-inf")])
+def test_fixed_deflection_refuses_non_finite(a1, a2, name):
+    """0.3.0 accepted FixedDeflection(nan, 0) and applied a full -1 deflection (torque -2)."""
+    with pytest.raises(ValueError, match=f"{name} must be a finite number"):
+        FixedDeflection(a1, a2)
+    tr = simulate(LibrationParams(), [0, 0, 0, 0], orbits=1, controller=FixedDeflection(3.0, -0.5))
+    np.testing.assert_allclose(tr.torques[0], [2.0, -1.0])  # finite values are clipped to [-1, 1]
+
+
 def test_abm4_with_a_python_callable_is_refused_not_run_as_rk4():
     import gym_libration as gl
 

@@ -1,6 +1,8 @@
 """The atmosphere model (Eqs. 16-22, 27), the equilibrium (Eq. 23), parameters (Eqs. 19, 20, 26)."""
 
+import copy
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -117,6 +119,32 @@ def test_c1_from_K():
     assert c1_from_K(0.5) == pytest.approx(math.pi * math.sqrt(0.5 / 18))
     assert LibrationParams(K=0.5).C1 == pytest.approx(c1_from_K(0.5))
     assert LibrationParams(K=0.5).replace(K=1.0).C1 == 0.0
+
+
+@pytest.mark.parametrize("path", ["method", "dataclasses.replace", "copy", "init"])
+def test_derived_c1_follows_K_on_every_construction_path(path):
+    """0.3.0 kept the stale C1 = 0.5236 of K = 0.5 through dataclasses.replace (0.2081 built
+    fresh), and the satellite tumbled where the fresh one did not."""
+    import dataclasses
+
+    p = LibrationParams(K=0.5, e=0.05, B_fp=0.3)
+    q = {"method": lambda: p.replace(K=0.9),
+         "dataclasses.replace": lambda: dataclasses.replace(p, K=0.9),
+         "copy": lambda: copy.copy(p).replace(K=0.9),
+         "init": lambda: LibrationParams(**dict(p.to_dict(), K=0.9))}[path]()
+    fresh = LibrationParams(K=0.9, e=0.05, B_fp=0.3)
+    assert q.C1 == pytest.approx(0.2081, abs=1e-4) and q == fresh
+    np.testing.assert_array_equal(q.as_array(), fresh.as_array())
+    assert q.replace(K=0.5).C1 == pytest.approx(0.5236, abs=1e-4)  # and back
+
+
+@pytest.mark.parametrize("clone", [copy.copy, copy.deepcopy, lambda p: pickle.loads(pickle.dumps(p))])
+def test_copy_and_pickle_keep_C1_derived_or_given(clone):
+    derived = clone(LibrationParams(K=0.5, e=0.05))
+    assert derived == LibrationParams(K=0.5, e=0.05)
+    assert derived.replace(K=0.9).C1 == LibrationParams(K=0.9).C1  # still derived
+    given = clone(LibrationParams(K=0.5, C1=0.1))
+    assert given.C1 == 0.1 and given.replace(K=0.9).C1 == 0.1  # a given C1 is kept
 
 
 @pytest.mark.parametrize("field,value,fragment", [
