@@ -11,7 +11,7 @@ env's ``randomize=True``; the randomized parameters are in the observation), so 
 the whole suite. Output directory::
 
     OUT/config.yml args.yml versions.yml   the run's configuration (algo, hyperparameters, seed,
-                                           observation layout, residual base and gains, versions)
+                                           observation layout, env_version, residual base and gains, versions)
     OUT/best/    model.zip + vecnormalize.pkl + the three files + evaluation.json:
                  the model with the lowest median damping time on the VALIDATION suite
     OUT/final/   the model at the end of training (same files)
@@ -36,6 +36,7 @@ import numpy as np
 import yaml
 
 from gym_libration.benchmark.residual import base_controller
+from gym_libration.envs.version import ENV_VERSION
 
 from .trained_agent import (
     CONFIG_FILE,
@@ -160,7 +161,8 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
         raise ValueError("bc_teacher clones a law into a pure agent; it cannot be combined "
                          "with residual (a residual agent already starts as its base law)")
     config = {
-        "algo": algo, "env_id": env_id, "seed": seed, "timesteps": timesteps,
+        "algo": algo, "env_id": env_id, "env_version": ENV_VERSION, "seed": seed,
+        "timesteps": timesteps,
         "env_seed": f"{ENV_SEED_STRIDE} * seed + member index",
         "hyperparams": hp_raw, "env_kwargs": script["env_kwargs"],
         "normalize": script["normalize"] or False, "observation": observation_layout(),

@@ -4,6 +4,7 @@ checkpoint; bad inputs are clear errors."""
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ from agents.zoo_config import load_hyperparams, parse_expression, split_hyperpar
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import ResidualPolicy, base_controller
 from gym_libration.benchmark.scenarios import load_scenarios
+from gym_libration.envs.version import ENV_VERSION
 from gym_libration.observation import OBS_DIM
 
 SMALL = {
@@ -64,6 +66,7 @@ def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, variant: s
             assert (folder / name).is_file(), folder / name
     cfg = yaml.safe_load((out / "best" / "config.yml").read_text())
     assert cfg["algo"] == algo and cfg["seed"] == 3 and cfg["observation"]["dim"] == OBS_DIM
+    assert cfg["env_version"] == ENV_VERSION
     assert yaml.safe_load((out / "best" / "args.yml").read_text())["seed"] == 3
     assert "stable_baselines3" in yaml.safe_load((out / "final" / "versions.yml").read_text())
     history = (out / "evaluations.csv").read_text().splitlines()
@@ -188,6 +191,24 @@ def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -
     cfg_file.write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match="observation layout"):
         load_agent(tmp_path / "ppo")
+
+
+def test_model_of_another_env_version_is_refused(tmp_path: Path) -> None:
+    import shutil
+
+    shipped = Path(tr.__file__).parent / "trained" / "ppo"
+    assert yaml.safe_load((shipped / "config.yml").read_text())["env_version"] == ENV_VERSION
+    shutil.copytree(shipped, tmp_path / "ppo")
+    cfg_file = tmp_path / "ppo" / "config.yml"
+    cfg = yaml.safe_load(cfg_file.read_text())
+    for other in ("0.1.0", "1.0"):
+        cfg["env_version"] = other
+        cfg_file.write_text(yaml.safe_dump(cfg))
+        with pytest.raises(ValueError, match=f"version '{re.escape(other)}'.*retrain"):
+            load_agent(tmp_path / "ppo")
+    del cfg["env_version"]  # not recorded (an rl_zoo3 run): loads
+    cfg_file.write_text(yaml.safe_dump(cfg))
+    assert load_agent(tmp_path / "ppo") is not None
 
 
 def test_residual_gate_scales_the_correction_near_the_equilibrium() -> None:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import observation as ob
+from ..envs.version import check_env_version
 from .residual import ResidualPolicy
 
 if TYPE_CHECKING:
@@ -300,7 +301,7 @@ def _load_vecnormalize(path: Path) -> Any:
 def _model_config(model_file: Path, cfg: Path | None = None) -> dict[str, Any]:
     """The run's ``config.yml`` (``agents/train.py`` or rl_zoo3; default: beside the model),
     ``{}`` when absent; ValueError when malformed or when it records another observation
-    layout than this package's."""
+    layout or another ``env_version`` (:mod:`gym_libration.envs.version`) than this package's."""
     cfg = model_file.parent / "config.yml" if cfg is None else cfg
     if not cfg.is_file():
         return {}
@@ -313,6 +314,7 @@ def _model_config(model_file: Path, cfg: Path | None = None) -> dict[str, Any]:
                                or list(layout.get("names", [])) != list(ob.NAMES)):
         raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
                          f"{layout}, this package produces {list(ob.NAMES)}; retrain it")
+    check_env_version(data.get("env_version"), f"sb3 model {str(model_file)!r}")
     if data.get("residual") and not isinstance(data.get("residual_gains"), dict):
         raise ValueError(f"config.yml {str(cfg)!r}: a residual model needs 'residual_gains' "
                          f"(a mapping of gains)")

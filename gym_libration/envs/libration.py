@@ -193,6 +193,13 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Version History
 
+    The id stays ``Libration-v0`` before 1.0; the version of its contract is the release that
+    last changed it, ``gym_libration.envs.version.ENV_VERSION`` (0.2.0). Trained agents record
+    it as ``env_version`` in their ``config.yml`` and loading refuses an agent of another
+    version, as it refuses another observation layout. From 1.0 on, a change of observation,
+    action, reward or dynamics bumps the id (``Libration-v1``).
+
+    * v0 (0.3.0, 0.4.0): unchanged (env_version 0.2.0).
     * v0 (0.2.0): min-time reward about the reference motion (the earlier reward is
       ``reward="legacy"``), observation 12 → 18 entries (agents of the 12-entry layout are
       refused), ``randomize="suite"``.

@@ -1,5 +1,6 @@
 algo: ppo
 env_id: Libration-v0
+env_version: 0.2.0
 seed: 1
 timesteps: 10000000
 env_seed: 1000 * seed + member index
