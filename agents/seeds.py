@@ -29,16 +29,13 @@ import yaml
 
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.checks import none_as_inf
 
 from .trained_agent import load_agent
 
 #: Files copied into a shipped model directory.
 SHIPPED_FILES = ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl",
                  "evaluation.json")
-
-
-def _inf(v: float | None) -> float:
-    return math.inf if v is None else float(v)
 
 
 def run_summary(run: Path, suite: str = "standard") -> dict[str, Any]:
@@ -64,7 +61,7 @@ def seeds_summary(runs: list[Path], suite: str = "standard") -> dict[str, Any]:
     """Every run's :func:`run_summary` and the mean ± std (population, ``ddof=0``) over seeds
     of the median damping time, tumbles and settled fraction."""
     rows = [run_summary(r, suite) for r in runs]
-    med = np.array([_inf(r["aggregate"]["median_damping_time_orbits"]) for r in rows])
+    med = np.array([none_as_inf(r["aggregate"]["median_damping_time_orbits"]) for r in rows])
     score = np.array([np.nan if r["aggregate"]["optimality_score"] is None
                       else r["aggregate"]["optimality_score"] for r in rows])
     capped = np.array([r["aggregate"]["mean_damping_time_capped_orbits"] for r in rows], float)
@@ -79,7 +76,7 @@ def seeds_summary(runs: list[Path], suite: str = "standard") -> dict[str, Any]:
         stats[key] = {"mean": m if math.isfinite(m) else None,
                       "std": s if math.isfinite(s) else None}
     best = min(rows, key=lambda r: (-(r["validation_optimality_score"] or 0.0),
-                                    _inf(r["validation_median_damping_time_orbits"])))
+                                    none_as_inf(r["validation_median_damping_time_orbits"])))
     return {"suite": suite, "runs": rows, "over_seeds": stats, "ship": best["run"]}
 
 

@@ -8,7 +8,7 @@ from .benchmark.policies import PDController, ProportionalController, TrackingPD
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
 from .propagate import BatchTrajectory, Trajectory, simulate
-from .reference import ReferenceMotion, reference_motion
+from .reference import ReferenceMotion, reference_motion, samples_per_orbit
 
 try:  # one place: pyproject.toml's version, as installed
     __version__ = _metadata.version("gym-libration")
@@ -22,7 +22,7 @@ def _register_envs() -> None:
 
     from . import defaults
 
-    steps = defaults.EPISODE_ORBITS * round(360.0 / defaults.STEP_DEG)
+    steps = defaults.EPISODE_ORBITS * samples_per_orbit(defaults.STEP_DEG)
     ids = (("Libration-v0", {}, "libration:LibrationEnv", "vector:LibrationVectorEnv"),
             ("LibrationCircular-v0", {"e": 0.0}, "circular:LibrationCircularEnv",
              "circular:LibrationCircularVectorEnv"))  # e != 0 is an error there

@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit
 
 from . import observation as ob
+from .checks import check_number
 from .orbit import lift_inverse
 
 CTRL_NONE, CTRL_PROPORTIONAL, CTRL_PD, CTRL_FIXED, CTRL_TRACKING_PD = 0, 1, 2, 3, 4
@@ -89,12 +90,8 @@ def law_deflection_rows(C: np.ndarray, obs: np.ndarray, lift_code: float, out: n
         law_deflection_obs(C[i], obs[i:i + 1], lift_code, out[i:i + 1])
 
 
-def _finite(name: str, v: float, nonneg: bool = True) -> float:
-    v = float(v)
-    if not np.isfinite(v) or (nonneg and v < 0):
-        rng = "[0, inf)" if nonneg else "(-inf, inf)"
-        raise ValueError(f"{name}={v!r} must be a finite number in {rng}")
-    return v
+def _gain(name: str, v: float) -> None:
+    check_number(name, v, 0.0, hi_open=True)
 
 
 @dataclass(frozen=True)
@@ -116,8 +113,8 @@ class Proportional:
     mu2: float = 1.0
 
     def __post_init__(self) -> None:
-        _finite("mu1", self.mu1)
-        _finite("mu2", self.mu2)
+        _gain("mu1", self.mu1)
+        _gain("mu2", self.mu2)
 
     def as_array(self) -> np.ndarray:
         return np.array([CTRL_PROPORTIONAL, self.mu1, self.mu2, 0.0, 0.0])
@@ -139,7 +136,7 @@ class PD:
 
     def __post_init__(self) -> None:
         for k in ("kp1", "kd1", "kp2", "kd2"):
-            _finite(k, getattr(self, k))
+            _gain(k, getattr(self, k))
 
     def as_array(self) -> np.ndarray:
         return np.array([CTRL_PD, self.kp1, self.kd1, self.kp2, self.kd2])

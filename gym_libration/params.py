@@ -10,11 +10,12 @@ Symbols follow Modi & Shrivastava; every torque is normalised by ``I θ̇²`` [-
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 import numpy as np
+
+from .checks import check_number
 
 #: Mean equatorial Earth radius [km] (``R`` in Eq. 16).
 EARTH_RADIUS_KM = 6378.137
@@ -33,33 +34,12 @@ P_K, P_E, P_BFP, P_N, P_RRP, P_TAU1, P_TAU2, P_C1, P_LIFT = range(9)
 N_PARAMS = 9
 
 
-def _check(name: str, value: Any, lo: float, hi: float, lo_open: bool, hi_open: bool) -> float:
-    """Return ``float(value)`` or raise ``ValueError`` naming the field and the allowed range."""
-    lb = "(" if lo_open else "["
-    rb = ")" if hi_open else "]"
-    allowed = f"{lb}{lo:g}, {hi:g}{rb}"
-    # numbers only: a string such as "0.5" is refused, as in the scenario files
-    if isinstance(value, (str, bytes)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a real number in {allowed}, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number in {allowed}, got {value!r}") from None
-    if isinstance(value, bool) or not math.isfinite(v):
-        raise ValueError(f"{name} must be a finite number in {allowed}, got {value!r}")
-    below = v <= lo if lo_open else v < lo
-    above = v >= hi if hi_open else v > hi
-    if below or above:
-        raise ValueError(f"{name}={v!r} is outside the allowed range {allowed}")
-    return v
-
-
 def c1_from_K(K: float) -> float:
     """Cylinder shape factor ``C1 = π D0/(4 L0) = π √[(1−K)/(12(1+K))]`` (Eq. 20) [-].
 
     :param K: inertia parameter ``(I − I_zz)/I`` [-], ``0 < K ≤ 1``.
     """
-    K = _check("K", K, 0.0, 1.0, True, False)
+    K = check_number("K", K, 0.0, 1.0, True, False)
     return math.pi * math.sqrt((1.0 - K) / (12.0 * (1.0 + K)))
 
 
@@ -103,19 +83,19 @@ class LibrationParams:
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)
-        set_("K", _check("K", self.K, 0.0, 1.0, True, False))
-        set_("e", _check("e", self.e, 0.0, 1.0, False, True))
-        set_("B_fp", _check("B_fp", self.B_fp, 0.0, 1e3, False, False))
-        set_("n", _check("n", self.n, -20.0, 0.0, False, False))
-        set_("perigee_alt_km", _check("perigee_alt_km", self.perigee_alt_km, 0.0, 1e5, True, False))
-        set_("tau1_max", _check("tau1_max", self.tau1_max, 0.0, 1e3, False, False))
-        set_("tau2_max", _check("tau2_max", self.tau2_max, 0.0, 1e3, False, False))
+        set_("K", check_number("K", self.K, 0.0, 1.0, True, False))
+        set_("e", check_number("e", self.e, 0.0, 1.0, False, True))
+        set_("B_fp", check_number("B_fp", self.B_fp, 0.0, 1e3, False, False))
+        set_("n", check_number("n", self.n, -20.0, 0.0, False, False))
+        set_("perigee_alt_km", check_number("perigee_alt_km", self.perigee_alt_km, 0.0, 1e5, True, False))
+        set_("tau1_max", check_number("tau1_max", self.tau1_max, 0.0, 1e3, False, False))
+        set_("tau2_max", check_number("tau2_max", self.tau2_max, 0.0, 1e3, False, False))
         if self.lift_curve not in LIFT_CURVES:
             raise ValueError(f"lift_curve must be one of {LIFT_CURVES}, got {self.lift_curve!r}")
         if self.C1 is None or isinstance(self.C1, _Derived):
             set_("C1", _Derived(c1_from_K(self.K)))
         else:
-            set_("C1", _check("C1", self.C1, 0.0, 10.0, False, False))
+            set_("C1", check_number("C1", self.C1, 0.0, 10.0, False, False))
 
     def __reduce__(self) -> tuple:
         """Pickle and ``copy`` rebuild through ``__init__``: validated, ``C1`` re-derived."""
@@ -175,8 +155,8 @@ class LibrationParams:
         ``π D0/(4 L0)`` (Eq. 20). Without flap data the torque bounds keep their defaults.
         """
         B_fp = b_fp_from_physical(rho_p, C_D, eps, D0, L0, I, perigee_alt_km, units)
-        c1 = math.pi * _check("D0", D0, 0.0, math.inf, True, True) / (
-            4.0 * _check("L0", L0, 0.0, math.inf, True, True)
+        c1 = math.pi * check_number("D0", D0, 0.0, math.inf, True, True) / (
+            4.0 * check_number("L0", L0, 0.0, math.inf, True, True)
         )
         if flap_area is not None:
             tau = tau_max_from_physical(rho_p, perigee_alt_km, flap_area, n_flaps,
@@ -193,7 +173,7 @@ def field_names() -> list[str]:
 
 
 def _perigee_radius_m(perigee_alt_km: float) -> float:
-    alt = _check("perigee_alt_km", perigee_alt_km, 0.0, 1e5, True, False)
+    alt = check_number("perigee_alt_km", perigee_alt_km, 0.0, 1e5, True, False)
     return (EARTH_RADIUS_KM + alt) * 1e3
 
 
@@ -221,8 +201,8 @@ def b_fp_from_physical(rho_p: float, C_D: float, eps: float, D0: float, L0: floa
     :param I: transverse moment of inertia [kg·m² or slug·ft²].
     """
     for name, v in (("rho_p", rho_p), ("C_D", C_D), ("eps", eps), ("D0", D0), ("L0", L0)):
-        _check(name, v, 0.0, math.inf, False, True)
-    _check("I", I, 0.0, math.inf, True, True)
+        check_number(name, v, 0.0, math.inf, False, True)
+    check_number("I", I, 0.0, math.inf, True, True)
     rho, (eps_, d0, l0), inertia = _to_si(units, rho_p, (eps, D0, L0), I)
     rp = _perigee_radius_m(perigee_alt_km)
     return rho * C_D * eps_ * d0 * l0 * rp**2 / (2.0 * inertia)
@@ -240,12 +220,12 @@ def tau_max_from_physical(rho_p: float, perigee_alt_km: float, flap_area: float,
     :param n_flaps: number of flaps acting on the axis [-].
     :param arm: moment arm ``l_m`` [m or ft].
     """
-    _check("rho_p", rho_p, 0.0, math.inf, False, True)
-    _check("flap_area", flap_area, 0.0, math.inf, False, True)
-    _check("n_flaps", n_flaps, 1, 1e6, False, False)
-    _check("C_L_max", C_L_max, 0.0, math.inf, False, True)
-    _check("arm", arm, 0.0, math.inf, False, True)
-    _check("I", I, 0.0, math.inf, True, True)
+    check_number("rho_p", rho_p, 0.0, math.inf, False, True)
+    check_number("flap_area", flap_area, 0.0, math.inf, False, True)
+    check_number("n_flaps", n_flaps, 1, 1e6, False, False)
+    check_number("C_L_max", C_L_max, 0.0, math.inf, False, True)
+    check_number("arm", arm, 0.0, math.inf, False, True)
+    check_number("I", I, 0.0, math.inf, True, True)
     rho, (arm_,), inertia = _to_si(units, rho_p, (arm,), I)
     area = flap_area * (_FT**2 if units == "imperial" else 1.0)
     rp = _perigee_radius_m(perigee_alt_km)

@@ -157,10 +157,13 @@ class ReferenceMotion:
         return self.kind != "equilibrium"
 
 
-def samples_per_orbit(step_deg: float) -> int:
-    """Whole number of control intervals per orbit; ValueError otherwise."""
-    n = 360.0 / float(step_deg)
-    if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < 1e-9 * n):
+def samples_per_orbit(step_deg: float, rtol: float = 1e-9) -> int:
+    """Whole number of control intervals (samples) per orbit of ``step_deg`` [deg]: the one
+    steps-per-orbit rule of the package (120 at 3°); ValueError unless ``360/step_deg`` is a
+    whole number >= 1 within the relative tolerance ``rtol``."""
+    s = float(step_deg)
+    n = 360.0 / s if s > 0 else math.nan
+    if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < rtol * n):
         raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of "
                          f"control intervals (e.g. 1, 2, 3, 4, 5, 6)")
     return round(n)

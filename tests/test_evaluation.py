@@ -219,5 +219,5 @@ def test_reachability_takes_the_best_known_time_per_scenario():
     assert unsolved["headroom"] is None
     with pytest.raises(ValueError, match=r"times\['a'\] has 1 entries, bounds has 2"):
         reachability([0.1, 0.2], {"a": [0.1]}, target=1.0)
-    with pytest.raises(ValueError, match=r"target=0.0 must be a finite number in \(0, inf\)"):
+    with pytest.raises(ValueError, match=r"target=0.0 is outside the allowed range \(0, inf\)"):
         reachability([0.1], {}, target=0.0)

@@ -35,16 +35,16 @@ def test_strings_are_not_numbers_anywhere():
         gym.make("Libration-v0", K="0.5")
     with pytest.raises(ValueError, match="K must be a real number"):
         LibrationParams(K="0.9")
-    with pytest.raises(ValueError, match=r"field 'K' must be a number in \(0, 1\], got '0.9'"):
+    with pytest.raises(ValueError, match=r"field 'K' must be a real number in \(0, 1\], got '0.9'"):
         parse_scenarios([{"name": "a", "K": "0.9"}])
-    with pytest.raises(ValueError, match="step_deg must be a number"):
+    with pytest.raises(ValueError, match="step_deg must be a real number"):
         gym.make("Libration-v0", step_deg="3")
     assert LibrationParams(K=np.float32(0.5)).K == 0.5  # numpy numbers are numbers
 
 
 def test_reset_options_are_checked():
     env = gym.make("Libration-v0").unwrapped
-    with pytest.raises(ValueError, match="theta0 must be a number in"):
+    with pytest.raises(ValueError, match="theta0 must be a real number in"):
         env.reset(seed=0, options={"theta0": "0"})
     with pytest.raises(ValueError, match=r"reset options must be a dict with keys .*got list"):
         env.reset(seed=0, options=[1, 2])

@@ -12,7 +12,7 @@ from gym_libration._legacy import MOVED
 
 PKG = Path(gym_libration.__file__).parent
 #: The layers below analysis/ and benchmark/.
-LOWER = ["params", "orbit", "dynamics", "trig", "integrators", "propagate", "control",
+LOWER = ["checks", "params", "orbit", "dynamics", "trig", "integrators", "propagate", "control",
          "reference", "observation", "defaults", "render", "envs/config", "envs/step",
          "envs/libration", "envs/vector", "envs/sb3", "envs/circular"]
 

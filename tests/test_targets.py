@@ -58,7 +58,7 @@ def test_negative_pd_gains_are_refused_by_the_law_itself():
     from gym_libration import PD, Proportional, TrackingPD
 
     for law in (PD, TrackingPD):
-        with pytest.raises(ValueError, match=r"kd2=-1.0 must be a finite number in \[0, inf\)"):
+        with pytest.raises(ValueError, match=r"kd2=-1.0 is outside the allowed range \[0, inf\)"):
             law(kd2=-1.0)
     with pytest.raises(ValueError, match="mu1"):
         Proportional(mu1=-1.0)

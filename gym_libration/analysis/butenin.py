@@ -49,6 +49,7 @@ import numpy as np
 
 from ..params import LibrationParams
 from ..propagate import simulate
+from ..reference import samples_per_orbit
 
 FORMS = ("printed", "corrected", "numerical")
 
@@ -212,7 +213,7 @@ def compare_with_numerical(K: float, e: float, dpsi0: float = 0.5, dphi0: float 
         return out
     th, num = tr.theta, tr.states
     osc = osculating(th, num, K, e)
-    per = round(360 / step_deg)
+    per = samples_per_orbit(step_deg)
     last = slice(len(th) - per, len(th))
     win = th <= 2 * math.pi * window_orbits
     a0, b10, b0, b20 = initial_constants(x0, K, e)

@@ -35,6 +35,7 @@ import numpy as np
 
 from ..params import LibrationParams
 from ..propagate import simulate
+from ..reference import samples_per_orbit
 
 #: Internal integration step [deg] (the solution is periodic for this discretisation).
 STEP_DEG = 0.5
@@ -293,9 +294,7 @@ def periodic_orbit(params: LibrationParams, step_deg: float = 3.0,
     :returns: ``theta`` (M+1,) [rad] and ``states`` (M+1, 4) ``[ψ, ψ', φ, φ']``.
     :raises ValueError: when no periodic libration is found.
     """
-    n = 360.0 / step_deg
-    if not (step_deg > 0 and abs(n - round(n)) < 1e-9):
-        raise ValueError(f"step_deg={step_deg!r} must divide 360")
+    samples_per_orbit(step_deg)  # ValueError unless it divides 360
     sub = max(1, math.ceil(step_deg / STEP_DEG - 1e-12))
     fine = step_deg / sub
     if solution is None:

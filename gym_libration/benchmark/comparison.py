@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_number, none_as_inf
 from .evaluation import Rollout, make_policy, rollout, summarize
 from .scenarios import Scenario
 
@@ -72,12 +73,8 @@ def aggregate(result: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _inf(v: float | None) -> float:
-    return math.inf if v is None else float(v)
-
-
 def _times(result: dict[str, Any], name: str) -> np.ndarray:
-    return np.array([_inf(r["damping_time_orbits"])
+    return np.array([none_as_inf(r["damping_time_orbits"])
                      for r in result["policies"][name]["evaluation"]["scenarios"]])
 
 
@@ -94,19 +91,19 @@ def target_check(result: dict[str, Any], learned: Sequence[str], paper: str,
         v = agg[name].get("optimality_score")
         return 0.0 if v is None else float(v)
 
-    best = max(classical, key=lambda b: (score(b), -_inf(agg[b]["median_damping_time_orbits"])))
+    best = max(classical, key=lambda b: (score(b), -none_as_inf(agg[b]["median_damping_time_orbits"])))
     t = PUBLISHED_TARGETS
     paper_t = _times(result, paper)
     out: dict[str, Any] = {"best_classical": best, "targets": dict(t)}
     for name in learned:
         a = agg[name]
-        med = _inf(a["median_damping_time_orbits"])
+        med = none_as_inf(a["median_damping_time_orbits"])
         tier1 = {
             "score_above_paper": score(name) > score(paper),
             "score_above_tuned_proportional": score(name) > score(proportional),
-            "median_below_paper": med < _inf(agg[paper]["median_damping_time_orbits"]),
+            "median_below_paper": med < none_as_inf(agg[paper]["median_damping_time_orbits"]),
             "median_below_tuned_proportional":
-                med < _inf(agg[proportional]["median_damping_time_orbits"]),
+                med < none_as_inf(agg[proportional]["median_damping_time_orbits"]),
             "tumbles_at_most_paper": a["tumbles"] <= agg[paper]["tumbles"],
         }
         share = float(np.mean(_times(result, name) <= paper_t))
@@ -115,7 +112,7 @@ def target_check(result: dict[str, Any], learned: Sequence[str], paper: str,
             "score_margin_over_best_classical": score(name) >= score(best) + t["score_margin"],
             "tumbles_at_most_best_classical": a["tumbles"] <= agg[best]["tumbles"],
             "median_at_most_best_classical":
-                med <= _inf(agg[best]["median_damping_time_orbits"]),
+                med <= none_as_inf(agg[best]["median_damping_time_orbits"]),
             "no_slower_than_paper_share": share >= t["paper_share"],
         }
         out[name] = {"tier1": {k: bool(v) for k, v in tier1.items()},
@@ -152,9 +149,8 @@ def reachability(bounds: Sequence[float | None], times: dict[str, Sequence[float
     for name, t in times.items():
         if len(t) != n:
             raise ValueError(f"times[{name!r}] has {len(t)} entries, bounds has {n}")
-    if not (math.isfinite(target) and target > 0):
-        raise ValueError(f"target={target!r} must be a finite number in (0, inf)")
-    oracle = [min([_inf(bounds[i])] + [_inf(t[i]) for t in times.values()]) for i in range(n)]
+    check_number("target", target, 0.0, lo_open=True)
+    oracle = [min([none_as_inf(bounds[i])] + [none_as_inf(t[i]) for t in times.values()]) for i in range(n)]
     med = _median(oracle)
     return {"oracle_median": med, "target": target,
             "headroom": None if med is None else target / med, "n_scenarios": n,

@@ -20,7 +20,9 @@ from typing import Any
 import numpy as np
 
 from .. import defaults as D
+from ..checks import finite_or_none
 from ..envs.vector import LibrationVectorEnv
+from ..reference import samples_per_orbit
 from .metrics import damping_metrics
 from .policies import Policy, make_policy
 from .scenarios import Scenario, load_scenarios
@@ -70,7 +72,7 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
     if fixed:
         raise ValueError(f"rollout: {fixed} are set by the scenarios, not by keywords")
     step_deg = float(env_kwargs.get("step_deg", D.STEP_DEG))
-    per_orbit = int(round(360.0 / step_deg))
+    per_orbit = samples_per_orbit(step_deg)
     if horizon_orbits is not None:
         h = float(horizon_orbits)
         # the scenario files' rule for 'orbits': the metrics compare the last orbit with the
@@ -117,10 +119,6 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
             break
     return Rollout(scenarios=scs, theta=theta, states=states, torques=torques, rewards=rewards,
                    steps=steps, tumbled=tumbled, step_deg=step_deg)
-
-
-def _finite_or_none(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
 
 
 def evaluate(policy: Policy | str, scenarios: Sequence[Scenario] | str,
@@ -178,7 +176,7 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
                            else orbits[0] if len(orbits) == 1 else orbits),
         "step_deg": ro.step_deg,
         "scenarios": rows,
-        "summary": {"median_damping_time_orbits": _finite_or_none(float(np.median(damp_a))),
+        "summary": {"median_damping_time_orbits": finite_or_none(float(np.median(damp_a))),
                     "settled_fraction": float(np.mean(np.isfinite(damp_a))),
                     "tumbles": int(ro.tumbled.sum()),
                     "n_scenarios": len(rows),

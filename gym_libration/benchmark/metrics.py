@@ -26,9 +26,11 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_number
 from ..defaults import RATE_TOL, TOL
 from ..dynamics import equilibrium_pitch_array
 from ..params import LibrationParams
+from ..reference import samples_per_orbit
 
 
 def _samples_per_orbit(theta: np.ndarray) -> int:
@@ -39,11 +41,11 @@ def _samples_per_orbit(theta: np.ndarray) -> int:
     h = float(d[0])
     if not (math.isfinite(h) and h > 0) or not np.allclose(d, h, rtol=1e-9, atol=1e-12):
         raise ValueError("theta must be evenly spaced and increasing (the control interval)")
-    n = 2.0 * math.pi / h
-    if abs(n - round(n)) > 1e-6 * n:
+    try:
+        return samples_per_orbit(math.degrees(h), rtol=1e-6)
+    except ValueError:
         raise ValueError(f"the step {math.degrees(h):.6g} deg does not divide one orbit into a "
-                         f"whole number of samples")
-    return int(round(n))
+                         f"whole number of samples") from None
 
 
 def _check_traj(theta: Any, states: Any, full_orbit: bool = True
@@ -61,9 +63,8 @@ def _check_traj(theta: Any, states: Any, full_orbit: bool = True
 
 
 def _tolerance_vector(tol: float, rate_tol: float) -> np.ndarray:
-    for name, v in (("tol", tol), ("rate_tol", rate_tol)):
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"{name}={v!r} must be a finite number in (0, inf)")
+    tol = check_number("tol", tol, 0.0, lo_open=True)
+    rate_tol = check_number("rate_tol", rate_tol, 0.0, lo_open=True)
     return np.array([tol, rate_tol, tol, rate_tol])
 
 

@@ -34,12 +34,12 @@ SPEC strings (:func:`make_policy`):
 from __future__ import annotations
 
 import importlib
-import math
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 import numpy as np
 
+from ..checks import check_number
 from . import sb3_models
 from .laws import PDController, ProportionalController, TrackingPDController, ZeroController
 from .residual import BASES, ResidualPolicy, base_controller, check_scale, compose, gate
@@ -104,13 +104,11 @@ def _gains(arg: str, names: Sequence[str], what: str) -> dict[str, float]:
             raise ValueError(f"{what}: expected {','.join(f'{n}=..' for n in names)}, "
                              f"got {item!r}")
         try:
-            out[key] = float(val)
+            x = float(val)
         except ValueError:
             raise ValueError(f"{what}: {key} must be a number, got {val!r}") from None
-        if not math.isfinite(out[key]):
-            raise ValueError(f"{what}: {key} must be finite, got {val!r}")
-        if out[key] < 0:  # one rule for every gain (CLI, SPEC, the tuned files)
-            raise ValueError(f"{what}: {key}={out[key]!r} is outside the allowed range [0, inf)")
+        # one rule for every gain (CLI, SPEC, the tuned files, the laws)
+        out[key] = check_number(f"{what}: {key}", x, 0.0)
     return out
 
 

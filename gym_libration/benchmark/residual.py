@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import observation as ob
+from ..checks import check_number
 from .tuned import TUNED_LAWS
 
 #: Residual bases: name → the law's policy class (rows of :data:`TUNED_LAWS`).
@@ -56,12 +57,9 @@ def compose(base_action: np.ndarray, correction: np.ndarray, scale: float,
 
 
 def check_scale(scale: Any, name: str = "residual_scale", positive: bool = True) -> float:
-    """``scale`` as a float in ``(0, inf)`` (``[0, inf)`` when not ``positive``)."""
-    s = float(scale)
-    if not np.isfinite(s) or s < 0 or (positive and s == 0):
-        raise ValueError(f"{name}={scale!r} must be a finite number in "
-                         f"{'(0' if positive else '[0'}, inf)")
-    return s
+    """``scale`` as a float in ``(0, inf)`` (``[0, inf)`` when not ``positive``)
+    (:func:`~gym_libration.checks.check_number`)."""
+    return check_number(name, scale, 0.0, lo_open=positive)
 
 
 class ResidualPolicy:

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from .. import defaults as D
+from ..checks import check_number
 from ..dynamics import equilibrium_pitch
 from ..params import LibrationParams
 
@@ -88,13 +89,8 @@ class Scenario:
 
 def _number(name: str, v: Any, lo: float, hi: float, lo_open: bool = False,
             hi_open: bool = False) -> float:
-    allowed = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"field {name!r} must be a number in {allowed}, got {v!r}")
-    x = float(v)
-    if not math.isfinite(x) or (x <= lo if lo_open else x < lo) or (x >= hi if hi_open else x > hi):
-        raise ValueError(f"field {name!r}={v!r} is outside the allowed range {allowed}")
-    return x
+    """:func:`~gym_libration.checks.check_number` for the scenario field ``name``."""
+    return check_number(f"field {name!r}", v, lo, hi, lo_open, hi_open)
 
 
 def _validate(s: Scenario) -> None:

@@ -9,7 +9,6 @@ with ``seed + i`` equals a single env seeded with ``seed + i``, as in ``SyncVect
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,9 +18,10 @@ from gymnasium import spaces
 
 from .. import defaults as D
 from .. import observation as ob
+from ..checks import check_number
 from ..dynamics import equilibrium_pitch
 from ..params import LibrationParams
-from ..reference import KINDS, reference_grid_cached
+from ..reference import KINDS, reference_grid_cached, samples_per_orbit
 from .step import (
     N_RW,
     RATE_BOUND,
@@ -66,20 +66,6 @@ def observation_space() -> spaces.Box:
     return spaces.Box(low, high, dtype=np.float32)
 
 
-def _real(name: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
-    allowed = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-    # numbers only (not "0.5"): the rule of LibrationParams and of the scenario files
-    if isinstance(v, (bool, str, bytes)) or not isinstance(v, numbers.Real):
-        raise ValueError(f"{name} must be a number in {allowed}, got {v!r}")
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number in {allowed}, got {v!r}") from None
-    if not math.isfinite(x) or (x <= lo if lo_open else x < lo) or x > hi:
-        raise ValueError(f"{name}={v!r} is outside the allowed range {allowed}")
-    return x
-
-
 def _ranges(randomize: bool | str | Mapping[str, Any]) -> dict[str, tuple[float, float]]:
     if randomize is False or randomize is None or randomize == SUITE:
         return {}
@@ -97,8 +83,8 @@ def _ranges(randomize: bool | str | Mapping[str, Any]) -> dict[str, tuple[float,
             lo, hi = v
         except (TypeError, ValueError):
             raise ValueError(f"randomize[{k!r}] must be a pair (low, high), got {v!r}") from None
-        lo = _real(f"randomize[{k!r}] low", lo, lo_max, hi_max, lo_open=(k == "K"))
-        hi = _real(f"randomize[{k!r}] high", hi, lo_max, hi_max)
+        lo = check_number(f"randomize[{k!r}] low", lo, lo_max, hi_max, lo_open=(k == "K"))
+        hi = check_number(f"randomize[{k!r}] high", hi, lo_max, hi_max)
         if hi < lo:
             raise ValueError(f"randomize[{k!r}]: low={lo!r} must be <= high={hi!r}")
         out[k] = (lo, hi)
@@ -125,7 +111,7 @@ class EnvConfig:
     @property
     def steps_per_orbit(self) -> int:
         """Control decisions per orbit."""
-        return int(round(360.0 / self.step_deg))
+        return samples_per_orbit(self.step_deg)
 
     @classmethod
     def build(cls, *, K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
@@ -148,29 +134,26 @@ class EnvConfig:
             K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km,
             tau1_max=tau_max if tau1_max is None else tau1_max,
             tau2_max=tau_max if tau2_max is None else tau2_max, lift_curve=lift_curve)
-        step_deg = _real("step_deg", step_deg, 0.0, 90.0, lo_open=True)
-        per = 360.0 / step_deg
-        if abs(per - round(per)) > 1e-9 * per:
-            raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of "
-                             f"control intervals (e.g. 1, 2, 3, 4, 5, 6)")
+        step_deg = check_number("step_deg", step_deg, 0.0, 90.0, lo_open=True)
+        samples_per_orbit(step_deg)  # ValueError unless it divides 360
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {list(REWARDS)}, got {reward!r}")
         if action_cost is None:
             action_cost = 0.0 if reward == "min_time" else 0.01
         rw = np.zeros(N_RW)
         rw[RW_FORM] = REWARD_MIN_TIME if reward == "min_time" else REWARD_LEGACY
-        rw[RW_ANGLE] = _real("w_angle", w_angle, 0.0, 1e6)
-        rw[RW_RATE] = _real("w_rate", w_rate, 0.0, 1e6)
-        rw[RW_DELTA] = _real("huber_delta", huber_delta, 0.0, 1e3, lo_open=True)
-        rw[RW_ACTION] = _real("action_cost", action_cost, 0.0, 1e3)
-        rw[RW_TUMBLE] = _real("tumble_penalty", tumble_penalty, 0.0, 1e6)
-        rw[RW_SHAPING] = _real("shaping_weight", shaping_weight, 0.0, 1e3)
-        rw[RW_GAMMA] = _real("shaping_gamma", shaping_gamma, 0.0, 1.0)
-        rw[RW_DCAP] = _real("shaping_cap", shaping_cap, 0.0, 10.0, lo_open=True)
-        rw[RW_TOL] = _real("band_tol", band_tol, 0.0, 1.0, lo_open=True)
-        rw[RW_RATE_TOL] = _real("band_rate_tol", band_rate_tol, 0.0, 1.0, lo_open=True)
+        rw[RW_ANGLE] = check_number("w_angle", w_angle, 0.0, 1e6)
+        rw[RW_RATE] = check_number("w_rate", w_rate, 0.0, 1e6)
+        rw[RW_DELTA] = check_number("huber_delta", huber_delta, 0.0, 1e3, lo_open=True)
+        rw[RW_ACTION] = check_number("action_cost", action_cost, 0.0, 1e3)
+        rw[RW_TUMBLE] = check_number("tumble_penalty", tumble_penalty, 0.0, 1e6)
+        rw[RW_SHAPING] = check_number("shaping_weight", shaping_weight, 0.0, 1e3)
+        rw[RW_GAMMA] = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
+        rw[RW_DCAP] = check_number("shaping_cap", shaping_cap, 0.0, 10.0, lo_open=True)
+        rw[RW_TOL] = check_number("band_tol", band_tol, 0.0, 1.0, lo_open=True)
+        rw[RW_RATE_TOL] = check_number("band_rate_tol", band_rate_tol, 0.0, 1.0, lo_open=True)
         return cls(params=params, step_deg=step_deg,
-                   disturbance=_real("disturbance", disturbance, 0.0, 10.0),
+                   disturbance=check_number("disturbance", disturbance, 0.0, 10.0),
                    randomize=_ranges(randomize), reward_weights=rw, reward=reward,
                    suite=isinstance(randomize, str) and randomize == SUITE)
 
@@ -222,7 +205,7 @@ class EnvConfig:
             else:
                 raise ValueError(f"reset option 'params' must be LibrationParams or a dict of "
                                  f"fields, got {type(q).__name__}")
-        theta0 = _real("theta0", options.get("theta0", drawn.theta0 if drawn else 0.0), -1e6, 1e6)
+        theta0 = check_number("theta0", options.get("theta0", drawn.theta0 if drawn else 0.0), -1e6, 1e6)
         if "state" in options:
             x0 = np.asarray(options["state"], dtype=float)
             if x0.shape != (4,) or not np.all(np.isfinite(x0)):

@@ -19,6 +19,7 @@ from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..integrators import AXIS_NAMES
 from ..params import N_PARAMS, LibrationParams
+from ..reference import samples_per_orbit
 from .config import RESET_OPTIONS, EnvConfig, observation_space
 from .step import (
     N_OUT,
@@ -63,7 +64,7 @@ def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> 
     if isinstance(episode_orbits, bool) or not isinstance(episode_orbits, numbers.Real) \
             or not math.isfinite(episode_orbits) or episode_orbits <= 0:
         raise ValueError(f"episode_orbits must be a number > 0, got {episode_orbits!r}")
-    steps = float(episode_orbits) * 360.0 / float(step_deg)
+    steps = float(episode_orbits) * samples_per_orbit(step_deg)
     if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
         raise ValueError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
                          f"whole number of control intervals ({steps:g})")

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ... import defaults as D
+from ...checks import finite_or_none
 from ...control import PD, NoControl
 from ...orbit import b_fe_ratio, lift_inverse
 from ...params import P_LIFT, LibrationParams
@@ -103,10 +104,6 @@ class OptimalResult:
         d = dict(d)
         d["deflections"] = np.asarray(d.get("deflections", []), dtype=float).reshape(-1, 2)
         return cls(**d)
-
-
-def _finite_or_none(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
 
 
 class _Problem:
@@ -296,7 +293,7 @@ def policy_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
         a = _law_sequence(params, np.asarray(tr.torques), wth)
         th, st, tq, tumbled = replay(params, x0, theta0, a, orbits, "none", DEFAULT_PD, step_deg)
         m = damping_metrics(th, st, tq, params, tumbled, tol, rate_tol)
-        t = _finite_or_none(m.damping_time_orbits)
+        t = finite_or_none(m.damping_time_orbits)
         if t is not None and (best is None or t < best[0]):
             best = (t, name, a, m.to_dict())
     return best
@@ -329,7 +326,7 @@ def refine_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
         th, st, tq, tumbled = replay(params, x0, theta0, a, orbits, "none", DEFAULT_PD,
                                      step_deg)
         m = damping_metrics(th, st, tq, params, tumbled, tol, rate_tol)
-        return _finite_or_none(m.damping_time_orbits), m.to_dict(), st
+        return finite_or_none(m.damping_time_orbits), m.to_dict(), st
 
     t0, m0, st0 = measure(a0)
     if t0 is None:
@@ -492,7 +489,7 @@ def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
     st[:len(tr.theta)] = tr.states
     tq = np.full((total, 2), np.nan)
     tq[:len(tr.theta) - 1] = tr.torques
-    warm_t = _finite_or_none(damping_metrics(wth, st, tq, params, tr.tumbled, tol,
+    warm_t = finite_or_none(damping_metrics(wth, st, tq, params, tr.tumbled, tol,
                                              rate_tol).damping_time_orbits)
     starts = []  # (first sample of the band for good, deflections) per warm-start law
     pa = params.as_array()
@@ -546,7 +543,7 @@ def _optimize(params: LibrationParams, x0: Any, theta0: float = 0.0,
     th, st, tq, tumbled = replay(params, x0, theta0, best, orbits, hold, hold_law, step_deg)
     rm = damping_metrics(th, st, tq, params, tumbled, tol, rate_tol)
     t_opt = s_hi / n_orb
-    t_rep = _finite_or_none(rm.damping_time_orbits)
+    t_rep = finite_or_none(rm.damping_time_orbits)
     kw = {"damping_time_orbits": t_opt, "replayed_damping_time_orbits": t_rep, "entry_step": s_hi,
               "deflections": best, "warm_damping_time_orbits": warm_t, "replay": rm.to_dict(),
               "solves": prob.solves}

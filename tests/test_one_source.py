@@ -1,0 +1,94 @@
+"""Concepts with one home: the number rule, steps per orbit, JSON's missing numbers and the
+table of tuned laws are each defined once and read by every part that needs them."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import gym_libration
+from gym_libration import PD, LibrationParams, Proportional
+from gym_libration.benchmark.policies import make_policy, policy_prefixes
+from gym_libration.benchmark.residual import BASES, ResidualPolicy
+from gym_libration.benchmark.scenarios import parse_scenarios
+from gym_libration.benchmark.tuned import TUNED_LAWS, tuned_gains
+from gym_libration.checks import check_number, finite_or_none, none_as_inf
+from gym_libration.envs.config import EnvConfig
+from gym_libration.envs.step import RW_ANGLE
+from gym_libration.reference import samples_per_orbit
+
+#: Every user of the number rule, as ``value -> result`` (K or a gain in (0, 1]).
+USERS = {
+    "params": lambda v: LibrationParams(K=v).K,
+    "scenario": lambda v: parse_scenarios([{"name": "a", "K": v}])[0].K,
+    "env": lambda v: EnvConfig.build(w_angle=v).reward_weights[RW_ANGLE],
+    "law": lambda v: PD(kd1=v).kd1,
+    "residual": lambda v: ResidualPolicy(None, None, scale=v).scale,
+}
+
+
+@pytest.mark.parametrize("user", sorted(USERS))
+def test_one_number_rule_accepts_numpy_scalars(user):
+    assert USERS[user](np.float32(0.5)) == 0.5
+    assert USERS[user](1) == 1.0
+
+
+@pytest.mark.parametrize("user", sorted(USERS))
+@pytest.mark.parametrize("bad,fragment", [
+    (True, "must be a real number in"), ("0.5", "must be a real number in"),
+    (math.nan, "must be a finite number in"), (math.inf, "must be a finite number in"),
+    (np.float64(-np.inf), "must be a finite number in"), (-0.5, "is outside the allowed range"),
+])
+def test_one_number_rule_refuses_the_same_values_with_field_and_range(user, bad, fragment):
+    with pytest.raises(ValueError, match=fragment) as err:
+        USERS[user](bad)
+    msg = str(err.value)
+    assert any(f in msg for f in ("K", "w_angle", "kd1", "residual_scale"))
+    assert any(r in msg for r in ("(0, 1]", "[0, 1e+06]", "[0, inf)", "(0, inf)"))
+
+
+def test_check_number_interval_ends():
+    assert check_number("x", 0.0, 0.0, 1.0) == 0.0
+    with pytest.raises(ValueError, match=r"x=0.0 is outside the allowed range \(0, 1\)"):
+        check_number("x", 0.0, 0.0, 1.0, lo_open=True, hi_open=True)
+    with pytest.raises(ValueError, match=r"x=1 is outside the allowed range \(-inf, 1\)"):
+        check_number("x", 1, hi=1.0, hi_open=True)
+    with pytest.raises(ValueError, match="must be a real number"):
+        check_number("x", np.array([0.5]))
+
+
+def test_json_missing_numbers_round_trip():
+    assert finite_or_none(math.inf) is None and finite_or_none(math.nan) is None
+    assert finite_or_none(np.float32(1.5)) == 1.5
+    assert none_as_inf(None) == math.inf and none_as_inf(2) == 2.0
+
+
+def test_steps_per_orbit_has_one_rule():
+    assert samples_per_orbit(3.0) == 120 and samples_per_orbit(1) == 360
+    for bad in (7.0, 0.0, -3.0, 400.0):
+        with pytest.raises(ValueError, match="must divide 360"):
+            samples_per_orbit(bad)
+    with pytest.raises(ValueError, match="must divide 360"):
+        EnvConfig.build(step_deg=7.0)
+    assert EnvConfig.build(step_deg=4.0).steps_per_orbit == samples_per_orbit(4.0) == 90
+    spec = gym.spec("Libration-v0")
+    d = gym_libration.defaults
+    assert spec.max_episode_steps == d.EPISODE_ORBITS * samples_per_orbit(d.STEP_DEG) == 600
+
+
+def test_the_tuned_law_table_drives_the_registry_the_residual_bases_and_the_optimizer():
+    from gym_libration.benchmark.optimal.solver import fallback_laws
+
+    g = tuned_gains()
+    for spec, t in TUNED_LAWS.items():
+        assert spec in policy_prefixes()
+        pol = make_policy(spec)
+        assert type(pol) is t.policy and type(pol.law) is t.law
+        assert pol.law == t.law(**{n: float(g[t.key][n]) for n in t.gain_names})
+    assert {n: c for n, c in BASES.items()} == {n: TUNED_LAWS[n].policy for n in BASES}
+    laws = dict(fallback_laws())
+    assert laws["paper-proportional"] == Proportional(**g["paper"])
+    assert laws["tuned-pd"] == PD(**g["pd"])
+    with pytest.raises(ValueError, match="key 'pd' must hold"):
+        TUNED_LAWS["tuned-pd"].gains({"pd": {"kp1": 1.0}})
