@@ -33,10 +33,10 @@ def check_number(name: str, value: Any, lo: float = -math.inf, hi: float = math.
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a real number in {allowed}, got {value!r}")
     v = float(value)
+    shown = value if type(value) in (int, float) else v  # numpy scalars as plain floats
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be a finite number in {allowed}, got {value!r}")
+        raise ValueError(f"{name}={shown!r} must be a finite number in {allowed}")
     if (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi):
-        shown = value if type(value) in (int, float) else v  # numpy scalars as plain floats
         raise ValueError(f"{name}={shown!r} is outside the allowed range {allowed}")
     return v
 

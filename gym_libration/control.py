@@ -162,8 +162,8 @@ class FixedDeflection:
     a2: float = 0.0
 
     def __post_init__(self) -> None:
-        _finite("a1", self.a1, nonneg=False)
-        _finite("a2", self.a2, nonneg=False)
+        check_number("a1", self.a1)
+        check_number("a2", self.a2)
 
     def as_array(self) -> np.ndarray:
         return np.array([CTRL_FIXED, self.a1, self.a2, 0.0, 0.0])

@@ -115,7 +115,7 @@ def test_simulate_bad_input(kwargs, fragment):
 def test_gain_validation():
     with pytest.raises(ValueError, match="mu1=-1.0"):
         Proportional(-1.0, 1.0)
-    with pytest.raises(ValueError, match=r"kd2 must be a finite number in \[0, inf\), got nan"):
+    with pytest.raises(ValueError, match="kd2=nan"):
         PD(1, 1, 1, float("nan"))
 
 

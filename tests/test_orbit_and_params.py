@@ -156,8 +156,8 @@ def test_copy_and_pickle_keep_C1_derived_or_given(clone):
     ("n", 1.0, "n=1.0"),
     ("perigee_alt_km", 0.0, "perigee_alt_km=0.0"),
     ("tau1_max", -2.0, "tau1_max=-2.0"),
-    ("K", float("nan"), "K must be a finite number"),
-    ("e", float("inf"), "e must be a finite number"),
+    ("K", float("nan"), "K=nan must be a finite number"),
+    ("e", float("inf"), "e=inf must be a finite number"),
     ("K", "abc", "K must be a real number"),
     ("lift_curve", "cubic", "lift_curve must be one of"),
 ])
