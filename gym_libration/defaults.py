@@ -17,15 +17,17 @@ Why these values (the README's "Environment" section repeats them):
 
 from __future__ import annotations
 
-from .params import PAPER_PERIGEE_ALT_KM
+from .params import PAPER_N, PAPER_PERIGEE_ALT_KM, PAPER_TAU_MAX
 
-#: Physical parameters of ``Libration-v0`` (keyword names of the env).
+#: Physical parameters of ``Libration-v0`` (keyword names of the env): the environment's
+#: default set (the other named set is the paper's vacuum case,
+#: :data:`gym_libration.params.VACUUM`, the defaults of ``LibrationParams()``).
 K = 0.9
 E = 0.05
 B_FP = 0.1
-N_EXP = -6.0
+N_EXP = PAPER_N
 PERIGEE_ALT_KM = PAPER_PERIGEE_ALT_KM
-TAU_MAX = 2.0
+TAU_MAX = PAPER_TAU_MAX
 #: Control interval [deg of true anomaly] (120 decisions per orbit).
 STEP_DEG = 3.0
 #: Episode length [orbits] (``max_episode_steps = 5 · 120``).
@@ -40,3 +42,32 @@ EVAL_ORBITS = 10
 #: reward's settled test: angle tolerance [rad] and rate tolerance [rad/rad].
 TOL = 0.02
 RATE_TOL = 0.02
+
+#: Flap lift curve and reward of the environments.
+LIFT_CURVE = "linear"
+REWARD = "min_time"
+#: The min-time reward (:mod:`gym_libration.envs.step`): tumble penalty (a tumble costs more
+#: than an episode of staying up unsettled), potential shaping weight, discount and cap.
+TUMBLE_PENALTY = 20.0
+SHAPING_WEIGHT = 0.2
+SHAPING_GAMMA = 1.0
+SHAPING_CAP = 2.5
+#: The legacy reward's weights and Huber width.
+W_ANGLE = 1.0
+W_RATE = 1.0
+HUBER_DELTA = 0.02
+
+#: The environments' keywords with their defaults, the one table that ``EnvConfig.build``,
+#: ``LibrationEnv`` and ``LibrationVectorEnv`` (plus its ``episode_orbits``) spell out as
+#: keyword-only parameters (tests/test_env_api.py holds every signature against it).
+#: ``tau1_max``/``tau2_max`` ``None``: ``tau_max``; ``action_cost`` ``None``: 0 for
+#: ``"min_time"``, 0.01 for ``"legacy"``.
+ENV_KWARGS = {
+    "K": K, "e": E, "B_fp": B_FP, "n": N_EXP, "perigee_alt_km": PERIGEE_ALT_KM,
+    "tau_max": TAU_MAX, "tau1_max": None, "tau2_max": None, "lift_curve": LIFT_CURVE,
+    "step_deg": STEP_DEG, "disturbance": DISTURBANCE, "randomize": False, "reward": REWARD,
+    "tumble_penalty": TUMBLE_PENALTY, "action_cost": None, "shaping_weight": SHAPING_WEIGHT,
+    "shaping_gamma": SHAPING_GAMMA, "shaping_cap": SHAPING_CAP, "band_tol": TOL,
+    "band_rate_tol": RATE_TOL, "w_angle": W_ANGLE, "w_rate": W_RATE,
+    "huber_delta": HUBER_DELTA,
+}

@@ -21,6 +21,14 @@ from .checks import check_number
 EARTH_RADIUS_KM = 6378.137
 #: The paper's perigee altitude, 200 statute miles [km].
 PAPER_PERIGEE_ALT_KM = 321.87
+#: The paper's vacuum case: ``K = 1``, circular orbit, no atmosphere. The defaults of
+#: ``LibrationParams()`` and of the ``simulate``, ``periodic`` and ``stability-map`` CLIs (the
+#: environment's defaults are the other named set, :mod:`gym_libration.defaults`).
+VACUUM = {"K": 1.0, "e": 0.0, "B_fp": 0.0}
+#: The paper's density exponent (Eq. 16) and flap torque bound at perigee (Eq. 26, "about
+#: 2.0"), shared by both default sets.
+PAPER_N = -6.0
+PAPER_TAU_MAX = 2.0
 #: Lift curves the flaps may have: ``L(a)`` maps a deflection fraction to a torque fraction.
 LIFT_CURVES = ("linear", "sine")
 
@@ -57,6 +65,9 @@ class _Derived(float):
 class LibrationParams:
     """Parameters of an axisymmetric gravity-gradient satellite with aerodynamic flaps.
 
+    The defaults are the paper's vacuum case :data:`VACUUM` (``K = 1``, ``e = 0``,
+    ``B_fp = 0``), not ``Libration-v0``'s (:mod:`gym_libration.defaults`).
+
     :param K: inertia parameter ``(I − I_zz)/I`` [-], ``0 < K ≤ 1``.
     :param e: orbit eccentricity [-], ``0 ≤ e < 1``.
     :param B_fp: aerodynamic coefficient at perigee (Eq. 19) [-], ``≥ 0``.
@@ -71,13 +82,13 @@ class LibrationParams:
         a number is kept as given (the geometry of :meth:`from_physical`) until replaced.
     """
 
-    K: float = 1.0
-    e: float = 0.0
-    B_fp: float = 0.0
-    n: float = -6.0
+    K: float = VACUUM["K"]
+    e: float = VACUUM["e"]
+    B_fp: float = VACUUM["B_fp"]
+    n: float = PAPER_N
     perigee_alt_km: float = PAPER_PERIGEE_ALT_KM
-    tau1_max: float = 2.0
-    tau2_max: float = 2.0
+    tau1_max: float = PAPER_TAU_MAX
+    tau2_max: float = PAPER_TAU_MAX
     lift_curve: str = "linear"
     C1: float | None = None
 

@@ -150,6 +150,28 @@ def test_env_keywords_are_explicit_and_mirror_the_config():
     assert all(f"{name}=" in doc for name in build)  # the docstring lists every keyword
 
 
+def test_the_one_defaults_table_is_what_every_signature_and_help_shows():
+    """defaults.ENV_KWARGS is the table EnvConfig.build, LibrationEnv and LibrationVectorEnv
+    read: same names, same order, same defaults, and help() prints each ``name: T = value``."""
+    import inspect
+    import pydoc
+    import re
+
+    from gym_libration import defaults as D
+    from gym_libration.envs.config import EnvConfig
+    from gym_libration.envs.vector import LibrationVectorEnv
+
+    assert D.ENV_KWARGS["K"] == 0.9 and D.ENV_KWARGS["tumble_penalty"] == 20.0
+    for f, own in ((EnvConfig.build, {}), (LibrationEnv.__init__, {}),
+                   (LibrationVectorEnv.__init__, {"episode_orbits": D.EPISODE_ORBITS})):
+        ps = [p for p in inspect.signature(f).parameters.values() if p.kind is p.KEYWORD_ONLY]
+        assert [p.name for p in ps] == list({**own, **D.ENV_KWARGS}), f
+        assert {p.name: p.default for p in ps} == {**own, **D.ENV_KWARGS}, f
+        text = pydoc.render_doc(f, renderer=pydoc.plaintext)
+        for name, value in {**own, **D.ENV_KWARGS}.items():
+            assert re.search(rf"\b{name}: [^=,]+ = {re.escape(repr(value))}[,)]", text), (f, name)
+
+
 def test_reset_options_set_exact_state_theta_and_params():
     env = gym.make("Libration-v0")
     q = LibrationParams(K=0.6, e=0.08, B_fp=0.3, tau1_max=1.0, tau2_max=1.5)

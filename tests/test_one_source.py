@@ -92,3 +92,28 @@ def test_the_tuned_law_table_drives_the_registry_the_residual_bases_and_the_opti
     assert laws["tuned-pd"] == PD(**g["pd"])
     with pytest.raises(ValueError, match="key 'pd' must hold"):
         TUNED_LAWS["tuned-pd"].gains({"pd": {"kp1": 1.0}})
+
+
+def test_two_named_physical_default_sets():
+    """LibrationParams() and the simulate/periodic/stability-map CLIs are the paper's vacuum
+    case (params.VACUUM); Libration-v0 and the scenario files are the env set (defaults)."""
+    import argparse
+
+    from gym_libration import defaults as D
+    from gym_libration.benchmark.scenarios import Scenario
+    from gym_libration.cli import periodic, simulate, stability_map
+    from gym_libration.params import PAPER_N, PAPER_TAU_MAX, VACUUM
+
+    p = LibrationParams()
+    assert (p.K, p.e, p.B_fp) == (VACUUM["K"], VACUUM["e"], VACUUM["B_fp"]) == (1.0, 0.0, 0.0)
+    assert (p.n, p.tau1_max, p.tau2_max) == (PAPER_N, PAPER_TAU_MAX, PAPER_TAU_MAX)
+    for mod, argv in ((simulate, ["simulate"]), (periodic, ["periodic", "--e", "0.1"]),
+                      (stability_map, ["stability-map"])):
+        ap = argparse.ArgumentParser()
+        mod.add_parser(ap.add_subparsers())
+        a = ap.parse_args(argv)
+        assert [float(np.ravel(a.K)[0]), float(np.ravel(a.Bfp)[0])] == [1.0, 0.0], mod
+    env = gym.make("Libration-v0").unwrapped
+    q, s = env.config.params, Scenario(name="a").params()
+    assert (q.K, q.e, q.B_fp, q.n, q.tau1_max) == (D.K, D.E, D.B_FP, D.N_EXP, D.TAU_MAX)
+    assert (s.K, s.e, s.B_fp) == (D.K, D.E, D.B_FP) == (0.9, 0.05, 0.1)

@@ -7,16 +7,16 @@ import argparse
 
 from gym_libration.analysis.periodic import STEP_DEG, continue_in_e
 from gym_libration.cli import dumps_json
-from gym_libration.params import LibrationParams
+from gym_libration.params import VACUUM, LibrationParams
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser("periodic", help="periodic librations in elliptic orbits, Floquet stability",
                        description="Continue the odd 2pi-periodic planar libration from e = 0 to "
                                    "each --e and report its Floquet multipliers.")
-    p.add_argument("--K", type=float, default=1.0, help="inertia parameter, 0 < K <= 1")
+    p.add_argument("--K", type=float, default=VACUUM["K"], help="inertia parameter, 0 < K <= 1")
     p.add_argument("--e", type=float, nargs="+", required=True, help="eccentricities")
-    p.add_argument("--Bfp", type=float, default=0.0, help="aerodynamic coefficient at perigee")
+    p.add_argument("--Bfp", type=float, default=VACUUM["B_fp"], help="aerodynamic coefficient at perigee")
     p.add_argument("--de", type=float, default=0.005, help="largest continuation step in e")
     p.add_argument("--step-deg", type=float, default=STEP_DEG, help="integration step [deg]")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -7,10 +7,11 @@ import math
 
 import numpy as np
 
+from gym_libration import defaults as D
 from gym_libration.cli import CliError, dumps_json, output_file, report_written
 from gym_libration.control import PD, NoControl, Proportional
 from gym_libration.dynamics import equilibrium_pitch, jacobi_integral
-from gym_libration.params import PAPER_PERIGEE_ALT_KM, LibrationParams
+from gym_libration.params import PAPER_N, PAPER_PERIGEE_ALT_KM, PAPER_TAU_MAX, VACUUM, LibrationParams
 from gym_libration.propagate import METHODS, simulate, whole_steps
 
 
@@ -31,17 +32,19 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                        description="Propagate one libration trajectory over true anomaly. "
                                    "Angles in rad, rates in rad per rad of true anomaly. "
                                    "The defaults are the paper's circular, drag-free case "
-                                   "(K = 1, e = 0, B_fp = 0, psi0 = 0), NOT the environment's "
-                                   "Libration-v0 (K = 0.9, e = 0.05, B_fp = 0.1, psi0 = "
-                                   "equilibrium): pass them to simulate the env's satellite.")
-    p.add_argument("--K", type=float, default=1.0, help="inertia parameter, 0 < K <= 1")
-    p.add_argument("--e", type=float, default=0.0, help="eccentricity, 0 <= e < 1")
-    p.add_argument("--Bfp", type=float, default=0.0,
+                                   f"(K = {VACUUM['K']:g}, e = {VACUUM['e']:g}, B_fp = "
+                                   f"{VACUUM['B_fp']:g}, psi0 = 0), NOT the environment's "
+                                   f"Libration-v0 (K = {D.K:g}, e = {D.E:g}, B_fp = {D.B_FP:g}, "
+                                   "psi0 = equilibrium): pass them to simulate the env's "
+                                   "satellite.")
+    p.add_argument("--K", type=float, default=VACUUM["K"], help="inertia parameter, 0 < K <= 1")
+    p.add_argument("--e", type=float, default=VACUUM["e"], help="eccentricity, 0 <= e < 1")
+    p.add_argument("--Bfp", type=float, default=VACUUM["B_fp"],
                    help="aerodynamic coefficient at perigee, 0 <= B_fp <= 1000")
-    p.add_argument("--n", type=float, default=-6.0, help="density exponent (paper: -5 to -7)")
+    p.add_argument("--n", type=float, default=PAPER_N, help="density exponent (paper: -5 to -7)")
     p.add_argument("--perigee-alt-km", type=float, default=PAPER_PERIGEE_ALT_KM,
                    help="perigee altitude [km]")
-    p.add_argument("--tau-max", type=float, default=2.0,
+    p.add_argument("--tau-max", type=float, default=PAPER_TAU_MAX,
                    help="flap torque bound at perigee, both axes")
     p.add_argument("--controller", choices=["none", "proportional", "pd"], default="none",
                    help="control law; its gains are the options below (an error without it)")

@@ -22,7 +22,7 @@ from gym_libration.analysis.stability import (
     sweep,
 )
 from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
-from gym_libration.params import LibrationParams
+from gym_libration.params import VACUUM, LibrationParams
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -31,9 +31,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         description="Impulses (psi0', phi0') [rad/rad] at true anomaly theta0 from psi0 = phi0 = 0 "
                     "that do not tumble over --orbits orbits. Several --K/--e/--Bfp values sweep "
                     "their product.")
-    p.add_argument("--K", type=float, nargs="+", default=[1.0], help="inertia parameter(s)")
-    p.add_argument("--e", type=float, nargs="+", default=[0.0], help="eccentricity(ies)")
-    p.add_argument("--Bfp", type=float, nargs="+", default=[0.0],
+    p.add_argument("--K", type=float, nargs="+", default=[VACUUM["K"]], help="inertia parameter(s)")
+    p.add_argument("--e", type=float, nargs="+", default=[VACUUM["e"]], help="eccentricity(ies)")
+    p.add_argument("--Bfp", type=float, nargs="+", default=[VACUUM["B_fp"]],
                    help="aerodynamic coefficient(s) at perigee")
     p.add_argument("--orbits", type=float, default=20.0, help="horizon [orbits] (default 20)")
     p.add_argument("--grid", type=int, nargs="+", default=list(GRID), metavar="N",

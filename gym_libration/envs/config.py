@@ -100,7 +100,7 @@ class EnvConfig:
     disturbance: float = D.DISTURBANCE
     randomize: dict[str, tuple[float, float]] = field(default_factory=dict)
     reward_weights: np.ndarray = field(default_factory=lambda: np.zeros(N_RW))
-    reward: str = "min_time"
+    reward: str = D.REWARD
     suite: bool = False
 
     @property
@@ -114,16 +114,18 @@ class EnvConfig:
         return samples_per_orbit(self.step_deg)
 
     @classmethod
-    def build(cls, *, K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
+    def build(cls, *,
+              K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
               perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
               tau1_max: float | None = None, tau2_max: float | None = None,
-              lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
-              disturbance: float = D.DISTURBANCE, randomize: bool | Mapping = False,
-              reward: str = "min_time", w_angle: float = 1.0, w_rate: float = 1.0,
-              huber_delta: float = 0.02, action_cost: float | None = None,
-              tumble_penalty: float = 20.0, shaping_weight: float = 0.2,
-              shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = D.TOL,
-              band_rate_tol: float = D.RATE_TOL) -> EnvConfig:
+              lift_curve: str = D.LIFT_CURVE, step_deg: float = D.STEP_DEG,
+              disturbance: float = D.DISTURBANCE, randomize: bool | str | Mapping = False,
+              reward: str = D.REWARD, tumble_penalty: float = D.TUMBLE_PENALTY,
+              action_cost: float | None = None, shaping_weight: float = D.SHAPING_WEIGHT,
+              shaping_gamma: float = D.SHAPING_GAMMA, shaping_cap: float = D.SHAPING_CAP,
+              band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
+              w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
+              huber_delta: float = D.HUBER_DELTA) -> EnvConfig:
         """Validate the environment keywords (ValueError naming the field and its range).
 
         ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;

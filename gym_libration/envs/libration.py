@@ -208,19 +208,20 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
 
-    def __init__(self, render_mode: str | None = None, *, K: float = D.K, e: float = D.E,
-                 B_fp: float = D.B_FP, n: float = D.N_EXP,
+    def __init__(self, render_mode: str | None = None, *,
+                 K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
                  perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
                  tau1_max: float | None = None, tau2_max: float | None = None,
-                 lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
+                 lift_curve: str = D.LIFT_CURVE, step_deg: float = D.STEP_DEG,
                  disturbance: float = D.DISTURBANCE, randomize: bool | str | Mapping = False,
-                 reward: str = "min_time", tumble_penalty: float = 20.0,
-                 action_cost: float | None = None, shaping_weight: float = 0.2,
-                 shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = D.TOL,
-                 band_rate_tol: float = D.RATE_TOL, w_angle: float = 1.0, w_rate: float = 1.0,
-                 huber_delta: float = 0.02) -> None:
-        # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them
-        # (tests/test_env_api.py checks that the two lists agree)
+                 reward: str = D.REWARD, tumble_penalty: float = D.TUMBLE_PENALTY,
+                 action_cost: float | None = None, shaping_weight: float = D.SHAPING_WEIGHT,
+                 shaping_gamma: float = D.SHAPING_GAMMA, shaping_cap: float = D.SHAPING_CAP,
+                 band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
+                 w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
+                 huber_delta: float = D.HUBER_DELTA) -> None:
+        # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them,
+        # with the defaults of defaults.ENV_KWARGS (tests/test_env_api.py holds them)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")

@@ -166,17 +166,18 @@ class LibrationVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None,
                  render_mode: str | None = None, params: Sequence[LibrationParams] | None = None,
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, *,
-                 episode_orbits: float = D.EPISODE_ORBITS, K: float = D.K, e: float = D.E,
-                 B_fp: float = D.B_FP, n: float = D.N_EXP,
+                 episode_orbits: float = D.EPISODE_ORBITS,
+                 K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
                  perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
                  tau1_max: float | None = None, tau2_max: float | None = None,
-                 lift_curve: str = "linear", step_deg: float = D.STEP_DEG,
+                 lift_curve: str = D.LIFT_CURVE, step_deg: float = D.STEP_DEG,
                  disturbance: float = D.DISTURBANCE, randomize: bool | str | Mapping = False,
-                 reward: str = "min_time", tumble_penalty: float = 20.0,
-                 action_cost: float | None = None, shaping_weight: float = 0.2,
-                 shaping_gamma: float = 1.0, shaping_cap: float = 2.5, band_tol: float = D.TOL,
-                 band_rate_tol: float = D.RATE_TOL, w_angle: float = 1.0, w_rate: float = 1.0,
-                 huber_delta: float = 0.02) -> None:
+                 reward: str = D.REWARD, tumble_penalty: float = D.TUMBLE_PENALTY,
+                 action_cost: float | None = None, shaping_weight: float = D.SHAPING_WEIGHT,
+                 shaping_gamma: float = D.SHAPING_GAMMA, shaping_cap: float = D.SHAPING_CAP,
+                 band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
+                 w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
+                 huber_delta: float = D.HUBER_DELTA) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
