@@ -143,3 +143,33 @@ def test_cli_bounds_reports_a_failing_scenario_and_goes_on(tmp_path, monkeypatch
     assert json.loads(out.read_text()) == {"easy": 0.5, "tumbles": None}
     assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--workers", "0"]) == 2
     assert "--workers 0 must be at least 1" in capsys.readouterr().err
+
+
+def test_cli_bounds_caps_the_pool_at_scenarios_and_cpus(tmp_path, monkeypatch, capsys):
+    """0.3.0 forked --workers 10000 processes for 2 scenarios (load average 372)."""
+    import concurrent.futures
+
+    import gym_libration.benchmark.optimal as opt
+
+    sizes = []
+
+    class Recorder(concurrent.futures.ThreadPoolExecutor):  # records the pool asked for
+        def __init__(self, max_workers=None, **kw):
+            sizes.append(max_workers)
+            super().__init__(max_workers=1)
+
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", Recorder)
+    monkeypatch.setattr(opt, "solve_scenario", lambda sc, hold="best", **kw: opt.OptimalResult(
+        status="solved", message="fake", replayed_damping_time_orbits=0.5))
+    monkeypatch.setattr("os.cpu_count", lambda: 2)
+    sc = tmp_path / "s.json"
+    sc.write_text(json.dumps([s.to_dict() for s in TWO]))
+    out = tmp_path / "b.json"
+    assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--no-progress",
+                 "--workers", "10000"]) == 0
+    assert sizes == [2] and json.loads(out.read_text()) == {"easy": 0.5, "tumbles": 0.5}
+    assert "--workers 10000 capped at 2" in capsys.readouterr().err
+    monkeypatch.setattr("os.cpu_count", lambda: 1)  # one CPU: no pool at all
+    assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--no-progress",
+                 "--workers", "2"]) == 0
+    assert sizes == [2] and "--workers 2 capped at 1" in capsys.readouterr().err

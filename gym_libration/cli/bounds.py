@@ -38,7 +38,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         f"(default standard)")
     p.add_argument("--out", required=True, metavar="FILE", help="bounds file to write (JSON)")
     p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="solver processes (default 1; the process backend)")
+                   help="solver processes (default 1; the process backend), at most one per "
+                        "scenario and per CPU")
     p.add_argument("--backend", choices=BACKENDS, default="process",
                    help="process: --workers local processes; ray: one Ray task per scenario "
                         "(RAY_ADDRESS for a cluster)")
@@ -66,6 +67,17 @@ def _solve(index: int, entry: dict[str, Any], hold: str) -> dict[str, Any]:
             "source": res.source}
 
 
+def pool_size(workers: int, jobs: int) -> int:
+    """``min(workers, jobs, CPUs)`` processes (as ``stability-map``); a line on stderr says
+    so when that is fewer than ``--workers`` asked for."""
+    cpus = os.cpu_count() or 1
+    n = max(1, min(workers, jobs, cpus))
+    if n < workers:
+        print(f"libration bounds: --workers {workers} capped at {n} (the smallest of "
+              f"--workers, {jobs} scenarios and {cpus} CPUs)", file=sys.stderr)
+    return n
+
+
 def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
             backend: str = "process", progress: bool = True) -> list[dict[str, Any]]:
     """Solve every scenario (cached); the per-scenario records of :func:`_solve` in order."""
@@ -74,6 +86,8 @@ def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
     if backend not in BACKENDS:
         raise ValueError(f"--backend must be one of {BACKENDS}, got {backend!r}")
     jobs = [(i, s.to_dict(), hold) for i, s in enumerate(scenarios)]
+    if backend == "process":
+        workers = pool_size(workers, len(jobs))
     out: list[dict[str, Any] | None] = [None] * len(jobs)
     bar = None
     if progress:
