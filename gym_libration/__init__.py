@@ -8,7 +8,7 @@ from .benchmark.policies import PDController, ProportionalController, TrackingPD
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
 from .propagate import BatchTrajectory, Trajectory, simulate
-from .reference import ReferenceMotion, reference_motion, samples_per_orbit
+from .reference import ReferenceMotion, reference_motion
 
 try:  # one place: pyproject.toml's version, as installed
     __version__ = _metadata.version("gym-libration")
@@ -20,9 +20,6 @@ def _register_envs() -> None:
     """Register ``Libration-v0`` and ``LibrationCircular-v0`` with Gymnasium (idempotent)."""
     from gymnasium.envs.registration import register, registry
 
-    from . import defaults
-
-    steps = defaults.EPISODE_ORBITS * samples_per_orbit(defaults.STEP_DEG)
     ids = (("Libration-v0", {}, "libration:LibrationEnv", "vector:LibrationVectorEnv"),
             ("LibrationCircular-v0", {"e": 0.0}, "circular:LibrationCircularEnv",
              "circular:LibrationCircularVectorEnv"))  # e != 0 is an error there
@@ -30,7 +27,7 @@ def _register_envs() -> None:
         if env_id not in registry:
             register(id=env_id, entry_point=f"gym_libration.envs.{single}",
                      vector_entry_point=f"gym_libration.envs.{vector}",
-                     max_episode_steps=steps, kwargs=kwargs)
+                     kwargs=kwargs)  # the env truncates after episode_orbits (5) orbits
 
 
 _register_envs()

@@ -43,7 +43,7 @@ def test_registration_is_idempotent_and_import_free_make_works():
     gym_libration._register_envs()
     gym_libration._register_envs()
     spec = gym.spec("Libration-v0")
-    assert spec.max_episode_steps == 600
+    assert spec.max_episode_steps is None  # the env truncates by orbits, whatever step_deg
     assert spec.vector_entry_point == "gym_libration.envs.vector:LibrationVectorEnv"
     assert gym.spec("LibrationCircular-v0").kwargs == {"e": 0.0}
     code = ("import gymnasium as gym; env = gym.make('gym_libration:Libration-v0'); "
@@ -143,11 +143,11 @@ def test_env_keywords_are_explicit_and_mirror_the_config():
         return {p.name: p.default for p in ps if p.kind is p.KEYWORD_ONLY}
 
     build = kw(EnvConfig.build)
-    assert kw(LibrationEnv.__init__) == build
     own = {"episode_orbits": 5}
+    assert kw(LibrationEnv.__init__) == {**build, **own}
     assert kw(LibrationVectorEnv.__init__) == {**build, **own}
     doc = LibrationEnv.__doc__.split("## Arguments")[1].split("## Info")[0]
-    assert all(f"{name}=" in doc for name in build)  # the docstring lists every keyword
+    assert all(f"{name}=" in doc for name in {**build, **own})  # the docstring lists each
 
 
 def test_the_one_defaults_table_is_what_every_signature_and_help_shows():
@@ -162,7 +162,8 @@ def test_the_one_defaults_table_is_what_every_signature_and_help_shows():
     from gym_libration.envs.vector import LibrationVectorEnv
 
     assert D.ENV_KWARGS["K"] == 0.9 and D.ENV_KWARGS["tumble_penalty"] == 20.0
-    for f, own in ((EnvConfig.build, {}), (LibrationEnv.__init__, {}),
+    for f, own in ((EnvConfig.build, {}),
+                   (LibrationEnv.__init__, {"episode_orbits": D.EPISODE_ORBITS}),
                    (LibrationVectorEnv.__init__, {"episode_orbits": D.EPISODE_ORBITS})):
         ps = [p for p in inspect.signature(f).parameters.values() if p.kind is p.KEYWORD_ONLY]
         assert [p.name for p in ps] == list({**own, **D.ENV_KWARGS}), f
@@ -227,7 +228,7 @@ def test_tumbling_terminates_with_the_penalty_and_time_limit_truncates():
 
 
 def _env_trajectory(params, x0, orbits, policy):
-    env = gym.make("Libration-v0", max_episode_steps=orbits * 120)
+    env = gym.make("Libration-v0", episode_orbits=orbits)
     obs, _ = env.reset(options={"params": params, "state": x0})
     xs = [env.unwrapped.state]
     for _ in range(orbits * 120):
@@ -314,3 +315,45 @@ def test_rgb_array_frame_labels_its_panels():
     _text(img, 0, 0, "A1", (255, 255, 255))
     lit = (img == 255).all(axis=2)
     np.testing.assert_array_equal(lit[:10, :6], np.kron(_GLYPHS["A"], np.ones((2, 2), bool)))
+
+
+@pytest.mark.parametrize("randomize", [True, "suite", {"K": (0.5, 1.0), "e": (0.0, 0.1)}])
+def test_explicit_fields_stay_fixed_while_randomize_draws_the_rest(randomize):
+    """0.3.0 ignored K=0.6 with randomize=True (K 0.818, 0.756, 0.631 on seeds 0-2) and with
+    "suite"."""
+    from gym_libration.envs.vector import LibrationVectorEnv
+
+    env = gym.make("Libration-v0", K=0.6, randomize=randomize)
+    venv = LibrationVectorEnv(3, K=0.6, randomize=randomize)
+    venv.reset(seed=0)
+    drawn = set()
+    for seed in range(3):
+        env.reset(seed=seed)
+        p = env.unwrapped.params
+        assert p.K == 0.6 and p.C1 == LibrationParams(K=0.6).C1
+        assert venv.params[seed] == p  # member i seeded with seed + i draws the same
+        drawn.add((p.e, p.B_fp))
+    assert len(drawn) > 1  # the others are still drawn
+    free = gym.make("Libration-v0", randomize=randomize)
+    assert len({free.reset(seed=s)[0][ob.K] for s in range(3)}) > 1  # K drawn when not given
+
+
+def test_episode_length_in_orbits_does_not_change_with_the_control_interval():
+    """0.3.0 ended gym.make("Libration-v0", step_deg=1.0) after 600 steps: 1.67 orbits."""
+    for step_deg, steps in ((1.0, 1800), (3.0, 600), (6.0, 300)):
+        env = gym.make("Libration-v0", step_deg=step_deg)
+        env.reset(seed=0, options={"state": [0.0, 0.0, 0.0, 0.0]})
+        n, trunc, info = 0, False, {}
+        while not trunc:
+            n += 1
+            _, _, term, trunc, info = env.step(np.zeros(2, np.float32))
+            assert not term
+        assert n == steps and info["orbit"] == pytest.approx(5.0)
+        venv = gym.make_vec("Libration-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                            step_deg=step_deg)
+        assert venv.max_episode_steps == steps  # the vector env agrees
+    # max_episode_steps given to gym.make still ends the episode there; episode_orbits sets it
+    short = gym.make("Libration-v0", step_deg=1.0, max_episode_steps=7)
+    short.reset(seed=0)
+    assert [short.step(np.zeros(2, np.float32))[3] for _ in range(7)][-2:] == [False, True]
+    assert gym.make("Libration-v0", episode_orbits=2).unwrapped.max_episode_steps == 240

@@ -72,9 +72,9 @@ def test_steps_per_orbit_has_one_rule():
     with pytest.raises(ValueError, match="must divide 360"):
         EnvConfig.build(step_deg=7.0)
     assert EnvConfig.build(step_deg=4.0).steps_per_orbit == samples_per_orbit(4.0) == 90
-    spec = gym.spec("Libration-v0")
     d = gym_libration.defaults
-    assert spec.max_episode_steps == d.EPISODE_ORBITS * samples_per_orbit(d.STEP_DEG) == 600
+    env = gym.make("Libration-v0").unwrapped  # truncated by the env after EPISODE_ORBITS orbits
+    assert env.max_episode_steps == d.EPISODE_ORBITS * samples_per_orbit(d.STEP_DEG) == 600
 
 
 def test_the_tuned_law_table_drives_the_registry_the_residual_bases_and_the_optimizer():

@@ -46,7 +46,7 @@ def test_reference_equals_the_periodic_libration_of_the_paper(e):
 
 
 def test_zero_deflection_started_on_the_reference_stays_on_it_for_ten_orbits():
-    env = gym.make("Libration-v0", max_episode_steps=1200)
+    env = gym.make("Libration-v0", episode_orbits=10)
     env.reset(seed=0)
     ref = env.unwrapped.reference
     obs, _ = env.reset(options={"state": [ref[0, 0], ref[0, 1], 0.0, 0.0]})
@@ -128,7 +128,7 @@ def test_legacy_reward_is_kept_and_bounded_on_a_blow_up():
 def test_time_term_counts_the_intervals_outside_the_band():
     """Undiscounted, the time term is minus the time spent unsettled [orbits]; with
     ``shaping_gamma = 1`` the shaping sums to ``Φ(s_T) − Φ(s_0)``."""
-    env = gym.make("LibrationCircular-v0", max_episode_steps=1200)
+    env = gym.make("LibrationCircular-v0", episode_orbits=10)
     env.reset(seed=3)
     law = gym_libration.PDController(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0)
     obs, _ = env.reset(seed=3)

@@ -51,7 +51,8 @@ def record_episode(policy: Policy | str, scenario: Scenario, path: str | Path,
     steps = max(1, int(round(orbits * 360.0 / D.STEP_DEG)))
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=path.parent, prefix=".video-") as tmp:
-        env: Any = gym.make("Libration-v0", render_mode="rgb_array", max_episode_steps=steps)
+        env: Any = gym.make("Libration-v0", render_mode="rgb_array",
+                            episode_orbits=steps * D.STEP_DEG / 360.0)
         env = gym.wrappers.RecordVideo(env, str(Path(tmp) / "video"), episode_trigger=lambda _: True,
                                        name_prefix="episode", fps=fps)
         try:

@@ -8,9 +8,11 @@ with ``seed + i`` equals a single env seeded with ``seed + i``, as in ``SyncVect
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+import numbers
+from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -66,6 +68,32 @@ def observation_space() -> spaces.Box:
     return spaces.Box(low, high, dtype=np.float32)
 
 
+def records_given(init: Callable) -> Callable:
+    """Wrap an env's ``__init__`` so that the env knows the keywords it was given
+    (``self._given``): a physical field given explicitly stays fixed while ``randomize``
+    draws the others. ``help()`` and ``inspect.signature`` still show ``init``'s keywords."""
+
+    @functools.wraps(init)
+    def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
+        self._given = frozenset(kwargs)
+        init(self, *args, **kwargs)
+
+    return wrapper
+
+
+def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> int:
+    """Control intervals in ``episode_orbits`` orbits of ``step_deg`` intervals (600 for
+    5 orbits at 3°); ValueError unless it is a whole number >= 1."""
+    if isinstance(episode_orbits, bool) or not isinstance(episode_orbits, numbers.Real) \
+            or not math.isfinite(episode_orbits) or episode_orbits <= 0:
+        raise ValueError(f"episode_orbits must be a number > 0, got {episode_orbits!r}")
+    steps = float(episode_orbits) * samples_per_orbit(step_deg)
+    if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
+        raise ValueError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
+                         f"whole number of control intervals ({steps:g})")
+    return int(round(steps))
+
+
 def _ranges(randomize: bool | str | Mapping[str, Any]) -> dict[str, tuple[float, float]]:
     if randomize is False or randomize is None or randomize == SUITE:
         return {}
@@ -102,6 +130,7 @@ class EnvConfig:
     reward_weights: np.ndarray = field(default_factory=lambda: np.zeros(N_RW))
     reward: str = D.REWARD
     suite: bool = False
+    fixed: frozenset[str] = frozenset()
 
     @property
     def h(self) -> float:
@@ -159,6 +188,14 @@ class EnvConfig:
                    randomize=_ranges(randomize), reward_weights=rw, reward=reward,
                    suite=isinstance(randomize, str) and randomize == SUITE)
 
+    def keeping(self, given: Collection[str]) -> EnvConfig:
+        """This configuration with the physical fields named in ``given`` (the keywords the
+        env was given explicitly; of K, e, B_fp) kept fixed: ``randomize`` (``True``, a dict
+        or ``"suite"``) draws only the others."""
+        fixed = frozenset(given) & set(RANDOMIZABLE)
+        return replace(self, fixed=fixed,
+                       randomize={k: v for k, v in self.randomize.items() if k not in fixed})
+
     def start_reference(self, p: np.ndarray, theta0: float, ref: np.ndarray) -> str:
         """Fill one member's reference ``ref`` (n, 2) for an episode of packed parameters
         ``p`` starting at ``θ0`` [rad] (then :func:`gym_libration.envs.step.start_member`
@@ -177,7 +214,8 @@ class EnvConfig:
         then the impulsive disturbance ``ψ0', φ0' ~ U[−d, d]`` from ``ψ0 = ψ_e(θ0)``,
         ``φ0 = 0``. With ``randomize="suite"`` a whole scenario of the benchmark distribution
         (:func:`gym_libration.benchmark.scenarios.sample_scenario`: K, e, B_fp, θ0 and the initial
-        state) is drawn instead. ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
+        state) is drawn instead. The fields in ``fixed`` keep their configured value.
+        ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
         fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
         replaces the configured parameters (a vector env member's own set).
         """
@@ -197,7 +235,8 @@ class EnvConfig:
             from ..benchmark.scenarios import sample_scenario
 
             drawn = sample_scenario(rng)
-            params = params.replace(K=drawn.K, e=drawn.e, B_fp=drawn.B_fp)
+            params = params.replace(**{k: getattr(drawn, k) for k in RANDOMIZABLE
+                                       if k not in self.fixed})
         if "params" in options:
             q = options["params"]
             if isinstance(q, LibrationParams):

@@ -17,7 +17,7 @@ from .. import defaults as D
 from .. import observation as ob
 from ..integrators import AXIS_NAMES
 from ..params import LibrationParams
-from .config import EnvConfig, observation_space
+from .config import EnvConfig, episode_steps, observation_space, records_given
 from .step import (
     N_OUT,
     O_AXIS,
@@ -151,19 +151,25 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     K ∈ [0.5, 1], e ∈ [0, 0.1], B_fp ∈ [0.05, 0.5] (or the ranges given as a dict); with
     ``randomize="suite"`` whole scenarios of the benchmark distribution are drawn (parameters,
     θ0 and initial state, :func:`gym_libration.benchmark.scenarios.sample_scenario`), which is what the
-    shipped agents train on.
+    shipped agents train on. A physical field given explicitly (``K``, ``e`` or ``B_fp``)
+    stays fixed while the others are drawn, with ``randomize=True``, a dict (its range for
+    that field is not used) or ``"suite"``: ``gym.make("Libration-v0", K=0.6,
+    randomize=True)`` draws e and B_fp at K = 0.6.
     ``reset(seed=...)`` makes all of it reproducible.
 
     ## Episode End
 
     Terminated when the satellite tumbles (|ψ| or |φ| passes π/2, loss of gravity
-    orientation). Truncated by ``TimeLimit`` after ``max_episode_steps`` = 600 control
-    intervals (5 orbits at 3°); pass ``max_episode_steps`` to ``gym.make`` when changing
-    ``step_deg``.
+    orientation). Truncated by the env itself after ``episode_orbits`` orbits (default 5:
+    600 control intervals at 3°, 1800 at 1°; the attribute ``max_episode_steps``), whatever
+    ``step_deg``. ``gym.make(..., max_episode_steps=N)`` adds Gymnasium's ``TimeLimit``,
+    which ends an episode after N steps when that is sooner; for a longer episode pass
+    ``episode_orbits`` (e.g. ``episode_orbits=10``).
 
     ## Arguments
 
-    ``gym.make("Libration-v0", K=0.9, e=0.05, B_fp=0.1, n=-6, perigee_alt_km=321.87,
+    ``gym.make("Libration-v0", episode_orbits=5, K=0.9, e=0.05, B_fp=0.1, n=-6,
+    perigee_alt_km=321.87,
     tau_max=2.0, tau1_max=None, tau2_max=None, lift_curve="linear", step_deg=3.0,
     disturbance=1.5, randomize=False, reward="min_time", tumble_penalty=20.0,
     action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, band_tol=0.02,
@@ -208,7 +214,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
 
+    @records_given
     def __init__(self, render_mode: str | None = None, *,
+                 episode_orbits: float = D.EPISODE_ORBITS,
                  K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
                  perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
                  tau1_max: float | None = None, tau2_max: float | None = None,
@@ -233,7 +241,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             tumble_penalty=tumble_penalty, action_cost=action_cost,
             shaping_weight=shaping_weight, shaping_gamma=shaping_gamma, shaping_cap=shaping_cap,
             band_tol=band_tol, band_rate_tol=band_rate_tol, w_angle=w_angle, w_rate=w_rate,
-            huber_delta=huber_delta)
+            huber_delta=huber_delta).keeping(self._given)
+        #: Truncation after this many control intervals: ``episode_orbits`` orbits.
+        self.max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = observation_space()
         self._h = self.config.h
@@ -321,7 +331,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), reward, axis != 0, False, info
+        return self._obs.copy(), reward, axis != 0, self._k >= self.max_episode_steps, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-import numbers
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -19,8 +17,7 @@ from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..integrators import AXIS_NAMES
 from ..params import N_PARAMS, LibrationParams
-from ..reference import samples_per_orbit
-from .config import RESET_OPTIONS, EnvConfig, observation_space
+from .config import RESET_OPTIONS, EnvConfig, episode_steps, observation_space, records_given
 from .step import (
     N_OUT,
     O_AXIS,
@@ -56,19 +53,6 @@ def passive_openmp_wait() -> None:
     OMP_WAIT_POLICY=PASSIVE``) or call this first.
     """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
-
-def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> int:
-    """Control intervals in ``episode_orbits`` orbits of ``step_deg`` intervals (600 for
-    5 orbits at 3°); ValueError unless it is a whole number >= 1."""
-    if isinstance(episode_orbits, bool) or not isinstance(episode_orbits, numbers.Real) \
-            or not math.isfinite(episode_orbits) or episode_orbits <= 0:
-        raise ValueError(f"episode_orbits must be a number > 0, got {episode_orbits!r}")
-    steps = float(episode_orbits) * samples_per_orbit(step_deg)
-    if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
-        raise ValueError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
-                         f"whole number of control intervals ({steps:g})")
-    return int(round(steps))
 
 
 def _masked(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
@@ -135,11 +119,11 @@ class LibrationVectorEnv(VectorEnv):
     :param max_episode_steps: truncation after this many control intervals; by default
         ``episode_orbits`` orbits of ``step_deg`` intervals (600 at 3°, 1800 at 1°).
     :param episode_orbits: episode length [orbits] when ``max_episode_steps`` is not given
-        (``gym.make_vec`` passes the registered 600 steps: give ``max_episode_steps`` there
-        when changing ``step_deg``).
+        (as in the single env: 5 orbits whatever ``step_deg``).
     :param params: optional per-member base parameter sets (N :class:`LibrationParams`);
         otherwise every member uses the keywords. Randomization (``randomize``) redraws K, e,
-        B_fp of each member at each of its resets.
+        B_fp of each member at each of its resets, except those given as keywords (as in the
+        single env: a given ``K``, ``e`` or ``B_fp`` stays fixed).
     :param autoreset_mode: ``"NextStep"`` (default, Gymnasium 1.x: the step after a
         termination or truncation resets that member, ignores its action and returns
         reward 0 and no flags) or ``"SameStep"`` (the member is reset in the same step;
@@ -163,6 +147,7 @@ class LibrationVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
+    @records_given
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None,
                  render_mode: str | None = None, params: Sequence[LibrationParams] | None = None,
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, *,
@@ -188,7 +173,7 @@ class LibrationVectorEnv(VectorEnv):
             tumble_penalty=tumble_penalty, action_cost=action_cost,
             shaping_weight=shaping_weight, shaping_gamma=shaping_gamma, shaping_cap=shaping_cap,
             band_tol=band_tol, band_rate_tol=band_rate_tol, w_angle=w_angle, w_rate=w_rate,
-            huber_delta=huber_delta)
+            huber_delta=huber_delta).keeping(self._given)
         if max_episode_steps is None:
             max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
         if isinstance(max_episode_steps, bool) or not isinstance(
