@@ -3,7 +3,7 @@ atmosphere (Modi & Shrivastava) as a physics library and a Gymnasium environment
 
 from importlib import metadata as _metadata
 
-from . import _legacy, analysis, benchmark, envs
+from . import analysis, benchmark, envs
 from .benchmark.policies import PDController, ProportionalController, TrackingPDController, ZeroController
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
@@ -31,7 +31,6 @@ def _register_envs() -> None:
 
 
 _register_envs()
-_legacy.install()
 
 __all__ = [
     "BatchTrajectory",

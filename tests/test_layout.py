@@ -1,14 +1,15 @@
-"""The package layout: physics and envs below the analyses and the benchmark, old paths kept."""
+"""The package layout: physics and envs below the analyses and the benchmark, subpackages lazy,
+the flat paths of 0.2.0 gone."""
 
 import ast
 import importlib
-import warnings
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 import gym_libration
-from gym_libration._legacy import MOVED
 
 PKG = Path(gym_libration.__file__).parent
 #: The layers below analysis/ and benchmark/.
@@ -46,25 +47,34 @@ def test_physics_and_envs_do_not_import_the_analyses_or_the_benchmark(mod):
 
 
 def test_the_lower_layers_list_every_top_level_module():
-    top = {p.stem for p in PKG.glob("*.py")} - {"__init__", "_legacy", "_lazy"}
+    top = {p.stem for p in PKG.glob("*.py")} - {"__init__", "_lazy"}
     assert top == {m for m in LOWER if "/" not in m}
 
 
-@pytest.mark.parametrize("old", sorted(MOVED))
-def test_the_flat_paths_of_0_2_import_the_moved_module_with_a_warning(old):
-    new = importlib.import_module(MOVED[old])
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        import sys
-        sys.modules.pop(old, None)
-        mod = importlib.import_module(old)
-    assert mod is new
-    assert any(issubclass(w.category, DeprecationWarning) and MOVED[old] in str(w.message)
-               for w in caught)
+#: The flat module paths of 0.2.0, removed in 0.4.0 (deprecated in 0.3.0).
+REMOVED = [f"gym_libration.{m}" for m in (
+    "butenin", "stability", "periodic", "linear", "claims", "figures", "scenarios", "metrics",
+    "evaluation", "comparison", "bounds", "optimal", "residual")] + ["gym_libration.envs.defaults"]
+
+
+@pytest.mark.parametrize("old", REMOVED)
+def test_the_flat_paths_of_0_2_are_gone(old):
+    with pytest.raises(ModuleNotFoundError, match=old.replace(".", r"\.")):
+        importlib.import_module(old)
 
 
 def test_subpackages_load_their_modules_on_attribute_access():
-    assert gym_libration.benchmark.metrics.damping_time is not None
+    """In a fresh interpreter: ``import gym_libration`` leaves the analyses and the metric
+    unloaded; the first attribute access loads them (0.3.0's check, ``damping_time is not
+    None``, passed as well with eager imports)."""
+    code = ("import sys, gym_libration as g\n"
+            "names = ('gym_libration.benchmark.metrics', 'gym_libration.analysis.butenin')\n"
+            "print([n in sys.modules for n in names])\n"
+            "g.benchmark.metrics.damping_time, g.analysis.butenin\n"
+            "print([n in sys.modules for n in names])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split("\n")[:2] == ["[False, False]", "[True, True]"]
     assert gym_libration.analysis.butenin.__name__ == "gym_libration.analysis.butenin"
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         gym_libration.benchmark.nope  # noqa: B018
