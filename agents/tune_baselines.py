@@ -12,7 +12,7 @@ with baselines tuned as well as we can, not strawmen:
   apply the law at the control interval with a zero-order hold, the same RK4 step.
 
 Objective (minimised): the median damping time [orbits] of
-:func:`gym_libration.benchmark.metrics.damping_time`
+:func:`gym_libration.metrics.damping_time`
 over the tuning scenarios, a tumble or a motion that never settles counting as ``inf``; ties are
 broken by ``1e-4 ×`` the mean damping time clipped at the horizon, a term below half a control
 interval (1/240 orbit) so it never outranks the median. Search: a log-spaced grid, then scipy's
@@ -48,10 +48,10 @@ import numpy as np
 from scipy.optimize import minimize
 
 from gym_libration import defaults as D
-from gym_libration.benchmark.metrics import damping_time
 from gym_libration.benchmark.scenarios import Scenario, load_scenarios
 from gym_libration.control import PD, Proportional, TrackingPD, law_deflection_rows
 from gym_libration.integrators import propagate_batch
+from gym_libration.metrics import damping_time
 from gym_libration.params import N_PARAMS
 
 #: Version of the ``tuned_gains.json`` layout.
@@ -304,7 +304,7 @@ def gains_document(results: dict[str, TuneResult], scenarios_spec: str, n_scenar
     objective = dict(prev.get("objective", {}))
     objective.update({
         "name": "median damping time [orbits] over the tuning scenarios, tumbles and "
-                "unsettled motions counted as inf (gym_libration.benchmark.metrics.damping_time, "
+                "unsettled motions counted as inf (gym_libration.metrics.damping_time, "
                 "tol 0.02 rad, rate_tol 0.02)",
         "tie_break": f"{TIE_WEIGHT:g} x mean damping time clipped at the horizon",
         "scenarios": scenarios_spec,

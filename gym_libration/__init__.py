@@ -3,8 +3,7 @@ atmosphere (Modi & Shrivastava) as a physics library and a Gymnasium environment
 
 from importlib import metadata as _metadata
 
-from . import analysis, benchmark, envs
-from .benchmark.policies import PDController, ProportionalController, TrackingPDController, ZeroController
+from ._lazy import lazy_submodules
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
 from .propagate import BatchTrajectory, Trajectory, simulate
@@ -31,6 +30,12 @@ def _register_envs() -> None:
 
 
 _register_envs()
+#: The subpackages and the laws' controllers (:mod:`gym_libration.benchmark.laws`) load on
+#: first access, so that ``import gym_libration`` loads no benchmark.
+__getattr__, __dir__ = lazy_submodules(
+    __name__, ("analysis", "benchmark", "envs"), globals(),
+    {name: ".benchmark.laws" for name in ("PDController", "ProportionalController",
+                                          "TrackingPDController", "ZeroController")})
 
 __all__ = [
     "BatchTrajectory",

@@ -38,7 +38,7 @@ DISTURBANCE = 1.5
 RANDOMIZE_RANGES = {"K": (0.5, 1.0), "e": (0.0, 0.1), "B_fp": (0.05, 0.5)}
 #: Evaluation horizon of a scenario [orbits] (the metrics' default).
 EVAL_ORBITS = 10
-#: Damping band of the damping time (:mod:`gym_libration.benchmark.metrics`) and of the
+#: Damping band of the damping time (:mod:`gym_libration.metrics`) and of the
 #: reward's settled test: angle tolerance [rad] and rate tolerance [rad/rad].
 TOL = 0.02
 RATE_TOL = 0.02

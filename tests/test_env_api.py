@@ -14,10 +14,10 @@ from gymnasium.utils.env_checker import check_env
 import gym_libration
 from gym_libration import Proportional, ProportionalController, simulate
 from gym_libration import observation as ob
-from gym_libration.benchmark.metrics import damping_time
 from gym_libration.control import law_deflection
 from gym_libration.dynamics import equilibrium_pitch
 from gym_libration.envs.libration import LibrationEnv
+from gym_libration.metrics import damping_time
 from gym_libration.orbit import b_fe_ratio
 from gym_libration.params import LibrationParams
 

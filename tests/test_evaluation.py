@@ -11,7 +11,6 @@ import pytest
 
 from gym_libration import Proportional, simulate
 from gym_libration.benchmark.evaluation import evaluate, rollout
-from gym_libration.benchmark.metrics import damping_metrics
 from gym_libration.benchmark.policies import (
     PDController,
     ProportionalController,
@@ -23,6 +22,7 @@ from gym_libration.benchmark.policies import (
 )
 from gym_libration.benchmark.scenarios import Scenario, load_scenarios
 from gym_libration.cli import main
+from gym_libration.metrics import damping_metrics
 from gym_libration.observation import OBS_DIM
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),

@@ -12,10 +12,20 @@ import pytest
 import gym_libration
 
 PKG = Path(gym_libration.__file__).parent
-#: The layers below analysis/ and benchmark/.
-LOWER = ["checks", "params", "orbit", "dynamics", "trig", "integrators", "propagate", "control",
-         "reference", "observation", "defaults", "render", "envs/config", "envs/step",
-         "envs/libration", "envs/vector", "envs/sb3", "envs/circular"]
+#: The layers from the physics up: the top-level modules (the package's ``__init__``
+#: included), then the subpackages. A module imports only its own layer and those below at
+#: module level (later imports, inside functions, may reach up: ``randomize="suite"``).
+LAYERS = ("", "envs", "analysis", "benchmark", "cli")
+MODULES = sorted(p.relative_to(PKG).as_posix() for p in PKG.rglob("*.py")
+                 if "__pycache__" not in p.parts)
+
+
+def _layer(name: str) -> int | None:
+    """Layer of the module ``name`` (None outside the package)."""
+    parts = name.split(".")
+    if parts[0] != "gym_libration":
+        return None
+    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else 0
 
 
 def _module_level_imports(path: Path, package: str) -> set[str]:
@@ -36,25 +46,41 @@ def _module_level_imports(path: Path, package: str) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize("mod", LOWER)
-def test_physics_and_envs_do_not_import_the_analyses_or_the_benchmark(mod):
-    path = PKG / f"{mod}.py"
-    package = "gym_libration" + ("." + mod.rpartition("/")[0].replace("/", ".") if "/" in mod
-                                 else "")
-    up = {m for m in _module_level_imports(path, package)
-          if m.startswith(("gym_libration.analysis", "gym_libration.benchmark"))}
-    assert not up, f"{mod} imports {up} at module level"
+@pytest.mark.parametrize("mod", MODULES)
+def test_no_module_imports_a_higher_layer_at_module_level(mod):
+    """Every module, ``gym_libration/__init__.py`` included (no exemption)."""
+    package = ".".join(["gym_libration", *mod.split("/")[:-1]])
+    own = _layer(package)
+    up = {m for m in _module_level_imports(PKG / mod, package)
+          if _layer(m) is not None and _layer(m) > own}
+    assert not up, f"{mod} (layer {LAYERS[own] or 'top'}) imports {up} at module level"
 
 
-def test_the_lower_layers_list_every_top_level_module():
-    top = {p.stem for p in PKG.glob("*.py")} - {"__init__", "_lazy"}
-    assert top == {m for m in LOWER if "/" not in m}
+def test_the_layers_cover_the_package():
+    lower = {m.removesuffix(".py") for m in MODULES if _layer(
+        ".".join(["gym_libration", *m.removesuffix(".py").split("/")])) <= 1}
+    assert {"__init__", "params", "metrics", "checks", "defaults", "envs/config",
+            "envs/vector"} <= lower
+    assert "benchmark/metrics" not in lower and "analysis/claims" not in lower
+    assert {m.split("/")[0] for m in MODULES if "/" in m} == set(LAYERS[1:])
+
+
+def test_import_gym_libration_loads_no_benchmark_or_analysis():
+    code = ("import sys, gym_libration as g; "
+            "print(sorted(m for m in sys.modules if m.startswith(('gym_libration.benchmark', "
+            "'gym_libration.analysis', 'gym_libration.cli')))); "
+            "from gym_libration.benchmark.laws import PDController; "
+            "print(g.PDController is PDController, 'PDController' in dir(g))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split("\n")
+    assert out[0] == "[]" and out[1] == "True True"
 
 
 #: The flat module paths of 0.2.0, removed in 0.4.0 (deprecated in 0.3.0).
 REMOVED = [f"gym_libration.{m}" for m in (
-    "butenin", "stability", "periodic", "linear", "claims", "figures", "scenarios", "metrics",
+    "butenin", "stability", "periodic", "linear", "claims", "figures", "scenarios",
     "evaluation", "comparison", "bounds", "optimal", "residual")] + ["gym_libration.envs.defaults"]
+# (``gym_libration.metrics`` is a module again since 0.4.0: the damping metrics' home)
 
 
 @pytest.mark.parametrize("old", REMOVED)
@@ -75,6 +101,7 @@ def test_subpackages_load_their_modules_on_attribute_access():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split("\n")[:2] == ["[False, False]", "[True, True]"]
+    assert gym_libration.benchmark.metrics.damping_time is gym_libration.metrics.damping_time
     assert gym_libration.analysis.butenin.__name__ == "gym_libration.analysis.butenin"
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         gym_libration.benchmark.nope  # noqa: B018

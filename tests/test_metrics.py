@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from gym_libration.benchmark.metrics import (
+from gym_libration.dynamics import equilibrium_pitch_array
+from gym_libration.metrics import (
     control_effort,
     damping_metrics,
     damping_time,
     residual_amplitude,
 )
-from gym_libration.dynamics import equilibrium_pitch_array
 from gym_libration.params import LibrationParams
 
 N = 120  # samples per orbit (3 deg)

@@ -201,7 +201,7 @@ def test_a_policy_that_settles_bounds_the_solve():
     res = minimum_time(params, x0, orbits=2, max_nfev=1, laws=[("stand-in", law)])
     assert res.status == "solved" and res.replayed_damping_time_orbits is not None
     tr = simulate(params, np.array(x0), 2.0, controller=law)
-    from gym_libration.benchmark.metrics import damping_metrics
+    from gym_libration.metrics import damping_metrics
 
     m = damping_metrics(tr.theta, tr.states, tr.torques, params, tr.tumbled)
     assert res.replayed_damping_time_orbits <= m.damping_time_orbits + 1e-9

@@ -6,7 +6,7 @@ the numbers and, for each statement, whether they agree (``agrees``). They are u
 paper's settings) and ``docs/REPRODUCTION.md``.
 
 Trajectories come from the compiled propagator (:func:`gym_libration.simulate`); damping times
-from :func:`gym_libration.benchmark.metrics.damping_time`.
+from :func:`gym_libration.metrics.damping_time`.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from ..benchmark.metrics import damping_time, residual_amplitude
 from ..control import Proportional
 from ..dynamics import equilibrium_pitch_array
+from ..metrics import damping_time, residual_amplitude
 from ..orbit import b_fe_ratio
 from ..params import LibrationParams
 from ..propagate import simulate
@@ -124,7 +124,7 @@ def responses(orbits: float = 10.0) -> dict[str, Any]:
 def damped_responses(orbits: float = 8.0, step_deg: float = 3.0) -> dict[str, Any]:
     """Figs. 9 (circular, ``τ_max = 2``) and 10 (elliptic, ``(τ_max)_p = 2``, 200 miles):
     the velocity-proportional controller (Eq. 24) and the damping time
-    (:func:`gym_libration.benchmark.metrics.damping_time`, tolerances 0.02 rad and 0.02 rad/rad).
+    (:func:`gym_libration.metrics.damping_time`, tolerances 0.02 rad and 0.02 rad/rad).
 
     Statements (Fig. 9): the time index "may be as small as the orbital period"; it "remains
     relatively unaffected" by ``K`` and ``B_f``; the final configuration is the equilibrium;

@@ -286,9 +286,9 @@ def damping_time_scan(params: LibrationParams, mu_values: Sequence[float],
                       x0: Sequence[float], orbits: float = 6.0, step_deg: float = 3.0
                       ) -> dict[str, Any]:
     """Nonlinear check of the gains: the damping time [orbits]
-    (:func:`gym_libration.benchmark.metrics.damping_time`) of the saturated law ``Proportional(μ, μ)``
+    (:func:`gym_libration.metrics.damping_time`) of the saturated law ``Proportional(μ, μ)``
     for each ``μ`` (one compiled propagation each), from ``x0``; and the ``μ`` it prefers."""
-    from ..benchmark.metrics import damping_time
+    from ..metrics import damping_time
     from ..propagate import simulate
 
     mus = [float(m) for m in mu_values]

@@ -1,6 +1,7 @@
 """How controllers are compared: the benchmark on top of the physics core and the env.
 
-``scenarios`` (the suites), ``metrics`` (damping time and the other figures of a run),
+``scenarios`` (the suites), ``metrics`` (the damping metrics of :mod:`gym_libration.metrics`,
+re-exported),
 ``policies`` (the SPEC registry), ``laws`` (the control laws' policies), ``tuned`` (the tuned
 baselines: the gains file and the table of tuned laws), ``sb3_models`` (saved SB3 models as
 policies), ``residual`` (residual agents),

@@ -2,7 +2,7 @@
 
 Every policy goes through :func:`gym_libration.benchmark.evaluation.rollout` (the same vector env,
 dynamics, control interval and horizon) and :func:`~gym_libration.benchmark.evaluation.summarize` (the
-damping metrics of :mod:`gym_libration.benchmark.metrics`). :func:`compare` adds per-policy aggregates
+damping metrics of :mod:`gym_libration.metrics`). :func:`compare` adds per-policy aggregates
 and the check of the learned agents against the targets of the agents issue; :func:`plot`
 draws damping time per scenario per policy and the responses of one hard scenario overlaid.
 

@@ -1,5 +1,5 @@
 """One honest evaluation for every controller: policies from a SPEC string, batched rollouts
-through the environment's dynamics, damping metrics (:mod:`gym_libration.benchmark.metrics`).
+through the environment's dynamics, damping metrics (:mod:`gym_libration.metrics`).
 
 Every policy, classical or learned, is run by :func:`rollout` through the native vector env
 (:class:`~gym_libration.envs.vector.LibrationVectorEnv`, one member per scenario, one compiled
@@ -22,8 +22,8 @@ import numpy as np
 from .. import defaults as D
 from ..checks import finite_or_none
 from ..envs.vector import LibrationVectorEnv
+from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
-from .metrics import damping_metrics
 from .policies import Policy, make_policy
 from .scenarios import Scenario, load_scenarios
 

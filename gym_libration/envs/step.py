@@ -23,7 +23,7 @@ Reward of one interval ``[θ, θ + h]``, ``reward="min_time"`` (default; compone
     r_action  = −(h/2π) · c_a · (a_1² + a_2²)
     r_tumble  = −P   on the interval where |ψ| or |φ| passes π/2, else 0
 
-``band`` is the damping metric's (0.02 rad, 0.02 rad/rad, :mod:`gym_libration.benchmark.metrics`), so
+``band`` is the damping metric's (0.02 rad, 0.02 rad/rad, :mod:`gym_libration.metrics`), so
 the undiscounted time term is minus the time spent unsettled, in orbits: the metric's damping
 time, which counts any periodic motion (the tuned PD's limit cycle too) as settled. Φ is a
 potential (Ng, Harada & Russell 1999): the shaping does not change the optimal policy, and

@@ -3,7 +3,7 @@
 For one scenario this module finds the open-loop flap-deflection sequence ``a_k ∈ [−1, 1]²``,
 piecewise constant over the environment's control interval (3° of true anomaly, torque
 ``u_i = τ_i,max(θ) L(a_i)``, Eqs. 25–27, exactly as the env applies it), that brings the
-satellite into the damping band of :func:`gym_libration.benchmark.metrics.damping_time` in the fewest
+satellite into the damping band of :func:`gym_libration.metrics.damping_time` in the fewest
 control intervals and keeps it there.
 
 Problem (discrete, direct single shooting over the control grid ``θ_k = θ0 + k h``)::
@@ -43,7 +43,7 @@ loop and LSMR), and no casadi is needed.
 
 Verify, do not trust: :func:`replay` runs the sequence through :func:`gym_libration.simulate`
 (the project's propagator, same 3° zero-order hold), continues with the hold law to the
-scenario's horizon, and measures :func:`gym_libration.benchmark.metrics.damping_metrics`. The reported
+scenario's horizon, and measures :func:`gym_libration.metrics.damping_metrics`. The reported
 bound is that replayed damping time.
 
 Solved scenarios are cached as JSON in :func:`cache_dir` (``$GYM_LIBRATION_CACHE/optimal`` or

@@ -15,7 +15,7 @@ from typing import Any
 
 from ... import defaults as D
 from ...control import PD
-from ..metrics import RATE_TOL, TOL
+from ...metrics import RATE_TOL, TOL
 from ..scenarios import Scenario
 from .reference import HOLDS, default_law
 from .solver import (

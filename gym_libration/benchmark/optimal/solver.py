@@ -15,11 +15,11 @@ import numpy as np
 from ... import defaults as D
 from ...checks import finite_or_none
 from ...control import PD, NoControl
+from ...metrics import RATE_TOL, TOL, damping_metrics
 from ...orbit import b_fe_ratio, lift_inverse
 from ...params import P_LIFT, LibrationParams
 from ...propagate import simulate
 from ...reference import samples_per_orbit
-from ..metrics import RATE_TOL, TOL, damping_metrics
 from .reference import DEFAULT_PD, HOLDS, default_law, reference_orbit
 from .shooting import (
     feasible_path,
@@ -68,7 +68,7 @@ class OptimalResult:
         was asked but the uncontrolled satellite has no forced periodic libration (for
         ``e > 0``), so the PD limit cycle is the target.
     :ivar warm_damping_time_orbits: damping time of the warm-start PD law [orbits].
-    :ivar replay: :class:`~gym_libration.benchmark.metrics.DampingMetrics` of the replay, as a dict.
+    :ivar replay: :class:`~gym_libration.metrics.DampingMetrics` of the replay, as a dict.
     :ivar wall_s: wall-clock time of the solve [s]. :ivar solves: local solves (:func:`lm_solve`) run.
     :ivar cached: read from the cache (``wall_s`` is then the original solve's).
     :ivar source: ``"optimizer"``, or the classical policy whose own sequence was faster
@@ -199,7 +199,7 @@ def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: 
     """Replay a deflection sequence through :func:`gym_libration.simulate`, then the hold law.
 
     :returns: ``(theta, states, torques, tumbled)`` over ``orbits`` orbits on the control grid
-        (the inputs of :func:`gym_libration.benchmark.metrics.damping_metrics`).
+        (the inputs of :func:`gym_libration.metrics.damping_metrics`).
     """
     n_orb = samples_per_orbit(step_deg)
     h = math.radians(step_deg)
@@ -309,7 +309,7 @@ def refine_sequence(params: LibrationParams, x0: Any, theta0: float, orbits: int
     on); for a fixed entry sample ``s`` the constraints are ``|x_k − r_k| ≤ 0.45·band`` for
     ``s ≤ k < N`` (so that the new last orbit stays within the band of the old) over the full
     horizon ``N`` without a terminal constraint, and a candidate counts as feasible when its
-    replay settles by ``s`` (:func:`gym_libration.benchmark.metrics.damping_metrics`). ``s`` is bisected
+    replay settles by ``s`` (:func:`gym_libration.metrics.damping_metrics`). ``s`` is bisected
     below the policy's entry.
 
     :returns: ``(replayed damping time [orbits], deflections, replay metrics, solves)`` of the
