@@ -1,5 +1,5 @@
-"""Tune the classical baselines on the training distribution and write
-``gym_libration/data/tuned_gains.json``.
+"""Tune the classical baselines on the training distribution and write the gains file
+(``--out``; the shipped one is ``gym_libration/data/tuned_gains.json``).
 
 Three laws of :mod:`gym_libration.control` are tuned, so that the learned agents are compared
 with baselines tuned as well as we can, not strawmen:
@@ -8,8 +8,9 @@ with baselines tuned as well as we can, not strawmen:
 * the saturated PD law about the moving equilibrium, gains ``(kp1, kd1, kp2, kd2)``;
 * the tracking PD, the same law about the reference motion (:mod:`gym_libration.reference`),
   gains ``(kp1, kd1, kp2, kd2)``. It needs the reference, so its candidates run through the
-  native vector env (:func:`env_damping_times`), the other two through the propagator; both
-  apply the law at the control interval with a zero-order hold, the same RK4 step.
+  native vector env (:func:`env_damping_times`), the other two through the compiled
+  propagator; all three apply the law at the control interval with a zero-order hold, the
+  same RK4 step.
 
 Objective (minimised): the median damping time [orbits] of
 :func:`gym_libration.metrics.damping_time`
@@ -20,8 +21,8 @@ Nelder–Mead from the best grid point (in log-gain coordinates, so gains stay p
 
 The scenarios are the *validation* suite and a seeded sample of 100 draws of the training
 distribution (the env's randomization ranges and disturbance), by default; the standard suite,
-the benchmark, is refused. Every candidate runs through the compiled propagator with the law evaluated at the
-control interval (zero-order hold), exactly what the environment does with the matching policy.
+the benchmark, is refused. Every candidate's law is evaluated at the control interval
+(zero-order hold), exactly what the environment does with the matching policy.
 
 The paper's own gain (the ``"paper"`` entry) is not tuned: see :data:`PAPER_GAIN`.
 
@@ -29,7 +30,8 @@ Usage (from the repository root)::
 
     python -m agents.tune_baselines --scenarios validation,sampled:100 --seed 0 \
         --out gym_libration/data/tuned_gains.json
-    python -m agents.tune_baselines --laws tracking_pd   # re-tune one law, keep the others
+    python -m agents.tune_baselines --laws tracking_pd --out gym_libration/data/tuned_gains.json
+        # re-tune one law, keep the others
 """
 
 from __future__ import annotations
@@ -56,8 +58,6 @@ from gym_libration.params import N_PARAMS
 
 #: Version of the ``tuned_gains.json`` layout.
 GAINS_VERSION = 1
-#: Default output file (inside the package, read by the evaluation's named baselines).
-DEFAULT_OUT = Path(__file__).resolve().parents[1] / "gym_libration" / "data" / "tuned_gains.json"
 
 #: The paper's proportional gain ``μ1 = μ2 = 1``. The OCR of Figs. 9–10 lost their legends, so
 #: the value cannot be read off them; the text says the law is *linearly* proportional
@@ -267,28 +267,36 @@ def _simplex(x0: np.ndarray, step: float) -> np.ndarray:
     return np.vstack([x0] + [x0 + step * np.eye(x0.size)[i] for i in range(x0.size)])
 
 
-def tune_proportional(scenarios: Sequence[Scenario], grid: Sequence[float] = MU_GRID,
+def tune_proportional(scenarios: Sequence[Scenario], grid: Sequence[float] | None = None,
                       maxiter: int = 60) -> TuneResult:
-    """Tune ``(μ1, μ2)`` of the velocity-proportional law (Eq. 24–25): grid then Nelder–Mead."""
+    """Tune ``(μ1, μ2)`` of the velocity-proportional law (Eq. 24–25): grid (default
+    :data:`MU_GRID`, read at the call) then Nelder–Mead."""
+    grid = MU_GRID if grid is None else grid
     tuner = _Tuner(("mu1", "mu2"), Proportional, scenarios)
     return _tune(tuner, list(itertools.product(grid, grid)), maxiter)
 
 
-def tune_pd(scenarios: Sequence[Scenario], kp_grid: Sequence[float] = KP_GRID,
-            kd_grid: Sequence[float] = KD_GRID, maxiter: int = 120) -> TuneResult:
+def _pd_grid(kp_grid: Sequence[float] | None, kd_grid: Sequence[float] | None) -> list:
+    """The PD candidates: :data:`KP_GRID` × :data:`KD_GRID` per axis unless given (read at
+    the call, so that a changed module grid is the one used)."""
+    kp = KP_GRID if kp_grid is None else kp_grid
+    kd = KD_GRID if kd_grid is None else kd_grid
+    return list(itertools.product(kp, kd, kp, kd))
+
+
+def tune_pd(scenarios: Sequence[Scenario], kp_grid: Sequence[float] | None = None,
+            kd_grid: Sequence[float] | None = None, maxiter: int = 120) -> TuneResult:
     """Tune ``(kp1, kd1, kp2, kd2)`` of the saturated PD law: grid then Nelder–Mead."""
     tuner = _Tuner(("kp1", "kd1", "kp2", "kd2"), PD, scenarios)
-    grid = list(itertools.product(kp_grid, kd_grid, kp_grid, kd_grid))
-    return _tune(tuner, grid, maxiter)
+    return _tune(tuner, _pd_grid(kp_grid, kd_grid), maxiter)
 
 
-def tune_tracking_pd(scenarios: Sequence[Scenario], kp_grid: Sequence[float] = KP_GRID,
-                     kd_grid: Sequence[float] = KD_GRID, maxiter: int = 120) -> TuneResult:
+def tune_tracking_pd(scenarios: Sequence[Scenario], kp_grid: Sequence[float] | None = None,
+                     kd_grid: Sequence[float] | None = None, maxiter: int = 120) -> TuneResult:
     """Tune the tracking PD (about the reference motion) exactly as :func:`tune_pd`, its
     candidates run through the vector env (:func:`env_damping_times`)."""
     tuner = _Tuner(("kp1", "kd1", "kp2", "kd2"), TrackingPD, scenarios, env_damping_times)
-    grid = list(itertools.product(kp_grid, kd_grid, kp_grid, kd_grid))
-    return _tune(tuner, grid, maxiter)
+    return _tune(tuner, _pd_grid(kp_grid, kd_grid), maxiter)
 
 
 #: The tuned laws: key in ``tuned_gains.json``, tuner, default Nelder–Mead iterations.
@@ -344,12 +352,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--laws", default=",".join(LAWS),
                    help=f"comma-separated laws to tune, of {list(LAWS)} (default all); the "
                         f"others keep their entries of the existing --out file")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output JSON file")
+    p.add_argument("--out", type=Path, required=True,
+                   help="output JSON file (the shipped one, read by the evaluation's named "
+                        "baselines: gym_libration/data/tuned_gains.json)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point: tune both laws, write the gains file, print a summary."""
+    """Entry point: tune the laws of ``--laws`` (all three by default), write the gains file,
+    print a summary."""
     args = build_parser().parse_args(argv)
     try:
         scenarios = resolve_scenarios(args.scenarios, args.seed)

@@ -1,8 +1,11 @@
-"""Write the per-scenario table of docs/OPTIMAL.md: the minimum-time bound of every scenario of
+"""The per-scenario table of docs/OPTIMAL.md: the minimum-time bound of every scenario of
 a suite next to the tuned baselines, and the ratio of their damping times to it.
 
-    python scripts/optimal_report.py [--scenarios standard] [--solve] [--out docs/OPTIMAL.md]
-        [--marker optimal-table]
+    python scripts/optimal_report.py [--scenarios standard] [--solve]
+        [--out docs/OPTIMAL.md --marker optimal-table]
+
+The table is printed; with ``--out FILE`` it replaces the marker block of FILE instead (no
+file is written without ``--out``).
 
 The bounds are read from the cache of :mod:`gym_libration.benchmark.optimal` (fill it with
 ``libration evaluate --policy optimal --scenarios standard`` or ``--solve``); the baselines are
@@ -87,10 +90,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", default="standard")
     ap.add_argument("--solve", action="store_true", help="solve scenarios missing in the cache")
-    ap.add_argument("--out", default="docs/OPTIMAL.md")
+    ap.add_argument("--out", default=None, metavar="FILE",
+                    help="a Markdown file whose --marker block the table replaces (e.g. "
+                         "docs/OPTIMAL.md); without it the table is only printed")
     ap.add_argument("--marker", default="optimal-table",
                     help="the table lies between <!-- MARKER --> and <!-- /MARKER -->")
     args = ap.parse_args()
+    if args.out is None:
+        print(table(args.scenarios, args.solve))
+        return
     out = Path(args.out)
     begin, end = BEGIN.format(args.marker), END.format(args.marker)
     text = out.read_text() if out.is_file() else f"{begin}\n{end}\n"

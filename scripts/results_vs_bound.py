@@ -9,7 +9,10 @@ are the shipped ones of the suite (``gym_libration/data/bounds_<suite>.json``, w
 ``libration bounds``), or ``--bounds FILE``.
 
     python scripts/results_vs_bound.py [--scenarios standard] [--bounds FILE] [--no-agents]
-        [--out docs/RESULTS.md] [--marker bound-table]   (--out '' prints only)
+        [--out docs/RESULTS.md --marker bound-table]
+
+The table is printed; with ``--out FILE`` it also replaces the block between
+``<!-- MARKER -->`` and ``<!-- /MARKER -->`` of FILE (no file is written without ``--out``).
 """
 
 from __future__ import annotations
@@ -69,24 +72,37 @@ def reach_text(bounds: list[float | None], result: dict) -> str:
             f"{r['n_scenarios']} scenarios have an oracle time above the target.")
 
 
+def render(scenarios: str = "standard", bounds_file: str | None = None,
+           agents: Path = Path("agents/trained"), with_agents: bool = True) -> str:
+    """The table of ``scenarios`` (a suite or a file) as :func:`main` prints it."""
+    scs = load_scenarios(scenarios)
+    given = read_bounds(bounds_file, scs) if bounds_file else None
+    specs = {"none": "none", **policies(agents, with_agents)}
+    result, _ = compare(specs, scs, bounds=given)
+    return table(bounds_for(scs, given), result, scenarios)
+
+
+def block(path: Path, marker: str) -> str:
+    """The text between ``<!-- marker -->`` and ``<!-- /marker -->`` of ``path``, stripped."""
+    doc = path.read_text()
+    return doc.split(BEGIN.format(marker), 1)[1].split(END.format(marker), 1)[0].strip()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", default="standard")
     ap.add_argument("--bounds", help="bounds file {scenario name: bound or null} instead of "
                                      "the shipped / cached bounds")
-    ap.add_argument("--out", default="docs/RESULTS.md", help="'' to print only")
+    ap.add_argument("--out", default=None, metavar="FILE",
+                    help="a Markdown file whose --marker block the table replaces (e.g. "
+                         "docs/RESULTS.md); without it the table is only printed")
     ap.add_argument("--agents", default="agents/trained")
     ap.add_argument("--no-agents", action="store_true", help="classical policies only")
     ap.add_argument("--marker", default="bound-table",
                     help="the table replaced in --out lies between <!-- MARKER --> and "
                          "<!-- /MARKER --> (appended when missing)")
     args = ap.parse_args()
-    scs = load_scenarios(args.scenarios)
-    given = read_bounds(args.bounds, scs) if args.bounds else None
-    bounds = bounds_for(scs, given)
-    specs = {"none": "none", **policies(Path(args.agents), not args.no_agents)}
-    result, _ = compare(specs, scs, bounds=given)
-    text = table(bounds, result, args.scenarios)
+    text = render(args.scenarios, args.bounds, Path(args.agents), not args.no_agents)
     print(text)
     if not args.out:
         return

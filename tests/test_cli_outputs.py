@@ -4,6 +4,7 @@ written reported, one rule for the evaluation horizon, names in messages."""
 import json
 import math
 
+import numpy as np
 import pytest
 
 from gym_libration.benchmark.scenarios import Scenario, dump_scenarios
@@ -109,3 +110,46 @@ def test_every_help_shows_the_defaults():
                 continue
             said = "default" in (action.help or "") and "%(default)" not in action.help
             assert said or f"(default: {action.default})" in text, (name, action.dest)
+
+
+def test_evaluate_plot_band_is_about_the_reference_and_the_title_fits():
+    """0.3.0 drew the band about psi - psi_e = 0 (a settled elliptic run ended outside it) and
+    cut the title off."""
+    import matplotlib.pyplot as plt
+
+    from gym_libration.benchmark.evaluation import rollout
+    from gym_libration.benchmark.scenarios import Scenario
+    from gym_libration.cli.evaluate import plot_figure
+
+    sc = [Scenario(name="elliptic", K=0.9, e=0.1, B_fp=0.1, dpsi0=0.5, dphi0=0.3, orbits=6)]
+    ro = rollout("tuned-tracking-pd", sc)
+    assert not ro.tumbled[0]
+    fig = plot_figure(ro, "tuned-tracking-pd", "a scenario file with a long name.json")
+    try:
+        dev = fig.axes[0].lines[0].get_ydata()
+        assert np.all(np.abs(dev[-120:]) < 0.02)  # settled: inside the band at the end
+        th, xs, _ = ro.member(0)
+        from gym_libration.dynamics import equilibrium_pitch_array
+
+        off = xs[-120:, 0] - equilibrium_pitch_array(th[-120:], sc[0].params().as_array())
+        assert np.max(np.abs(off)) > 0.05  # about psi_e it would not be
+        fig.canvas.draw()
+        box = fig._suptitle.get_window_extent(fig.canvas.get_renderer())
+        width, height = fig.canvas.get_width_height()
+        assert 0 <= box.x0 and box.x1 <= width and box.y1 <= height  # the title fits
+    finally:
+        plt.close(fig)
+
+
+def test_evaluate_help_lists_every_registered_policy(capsys):
+    """0.3.0's help did not list optimal, tracking-pd or tuned-tracking-pd."""
+    from gym_libration.benchmark.policies import policy_prefixes
+    from gym_libration.cli.evaluate import SPEC_FORMS
+
+    assert set(SPEC_FORMS) == set(policy_prefixes())
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for prefix in policy_prefixes():
+        assert f"| {prefix}" in text or f"{prefix} |" in text, prefix
+    assert "about 4 minutes" in text  # --policy optimal solves what is not cached

@@ -72,20 +72,27 @@ def test_bad_scenario_specs(spec: str) -> None:
         tb.resolve_scenarios(spec, 0)
 
 
-def test_cli_bad_input_exits_2(capsys: pytest.CaptureFixture) -> None:
-    assert tb.main(["--scenarios", "standard"]) == 2
+def test_cli_bad_input_exits_2(tmp_path, capsys: pytest.CaptureFixture) -> None:
+    assert tb.main(["--scenarios", "standard", "--out", str(tmp_path / "g.json")]) == 2
     assert "benchmark" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # no default output: the shipped file is not rewritten
+        tb.main(["--scenarios", "sampled:4"])
+    assert exc.value.code == 2 and "--out" in capsys.readouterr().err
 
 
-@pytest.mark.slow
-def test_cli_writes_gains_file(tmp_path, scenarios, monkeypatch) -> None:
+def test_cli_writes_gains_file_with_the_module_grids(tmp_path, monkeypatch) -> None:
+    """The module grids are read at the call: in 0.3.0 they were default arguments, so these
+    patches did nothing and the test ran the full grids (36, 144 and 144 candidates)."""
     monkeypatch.setattr(tb, "MU_GRID", (1.0, 3.0))
     monkeypatch.setattr(tb, "KP_GRID", (1.0,))
     monkeypatch.setattr(tb, "KD_GRID", (3.0,))
     out = tmp_path / "gains.json"
-    assert tb.main(["--scenarios", "sampled:4", "--maxiter", "2", "--out", str(out)]) == 0
+    assert tb.main(["--scenarios", "sampled:4", "--maxiter", "0", "--out", str(out)]) == 0
     doc = json.loads(out.read_text())
     assert doc["version"] == 1 and doc["objective"]["n_scenarios"] == 4
+    assert {k: doc["objective"][k]["evaluations"] for k in tb.LAWS} == {
+        "proportional": 4, "pd": 1, "tracking_pd": 1}  # the patched grids, no optimizer step
+    assert doc["pd"] == {"kp1": 1.0, "kd1": 3.0, "kp2": 1.0, "kd2": 3.0}
 
 
 def test_shipped_gains_file_layout() -> None:

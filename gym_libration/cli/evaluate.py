@@ -9,6 +9,25 @@ from gym_libration.benchmark.evaluation import Rollout, rollout, summarize
 from gym_libration.benchmark.policies import make_policy
 from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 
+#: The SPEC of each registered policy prefix as ``--help`` shows it
+#: (tests/test_cli_outputs.py holds it against ``policy_prefixes()``).
+SPEC_FORMS = {
+    "none": "none",
+    "proportional": "proportional:mu1=..,mu2=..",
+    "pd": "pd:kp1=..,kd1=..,kp2=..,kd2=..",
+    "tracking-pd": "tracking-pd:kp1=..,kd1=..,kp2=..,kd2=..",
+    "tuned-proportional": "tuned-proportional",
+    "tuned-pd": "tuned-pd",
+    "tuned-tracking-pd": "tuned-tracking-pd",
+    "paper-proportional": "paper-proportional",
+    "optimal": "optimal (the minimum-time sequence of each scenario; a scenario not in the "
+               "on-disk cache is solved first, with a progress bar: about 4 minutes for the "
+               "standard suite on a fresh machine)",
+    "sb3": "sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none][,algo=ppo|sac] (PATH a .zip "
+           "or a directory holding model.zip; the run's config.yml and vecnormalize.pkl are "
+           "found beside it, in its training run or in rl_zoo3's layout, else refused)",
+}
+
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser(
@@ -17,14 +36,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                     "rollout) and report damping time [orbits], tumbling, residual amplitude "
                     "[rad], control effort and return.")
     p.add_argument("--policy", required=True, metavar="SPEC",
-                   help="none | proportional:mu1=..,mu2=.. | pd:kp1=..,kd1=..,kp2=..,kd2=.. | "
-                        "tuned-proportional | tuned-pd | paper-proportional | "
-                        "sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none][,algo=ppo|sac] "
-                        "(PATH a .zip or a directory holding model.zip; the run's config.yml "
-                        "and vecnormalize.pkl are found beside it, in its training run or in "
-                        "rl_zoo3's layout, else refused) | any registered prefix. SB3 models "
-                        "and vecnormalize.pkl are pickles: loading one runs its code, load only "
-                        "files you trust")
+                   help=" | ".join(SPEC_FORMS.values()) + " | any registered prefix. SB3 "
+                        "models and vecnormalize.pkl are pickles: loading one runs its code, "
+                        "load only files you trust")
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)}")
     p.add_argument("--horizon", type=float, default=None, metavar="ORBITS",
@@ -36,7 +50,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         "(`libration bounds`), for the optimality score; default: the shipped "
                         "suites' bounds, the optimal cache for other scenarios")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--plot", metavar="FILE", help="draw the responses (psi - psi_e, phi) to FILE")
+    p.add_argument("--plot", metavar="FILE",
+                   help="draw the responses (psi - psi_ref, phi, with the metric's band about "
+                        "the reference motion) to FILE")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -81,31 +97,44 @@ def _table(result: dict) -> str:
     return "\n".join(rows)
 
 
-def _plot(path: str, ro: Rollout, policy: str, scenarios: str) -> None:
+def plot_figure(ro: Rollout, policy: str, scenarios: str):
+    """The responses of every member of ``ro``: ``ψ − ψ_ref`` (the deviation from the reference
+    motion, :mod:`gym_libration.reference`) and ``φ`` [rad] against orbits, with the metric's
+    band (±0.02 rad) about the reference, where a settled run ends; red: tumbled."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from gym_libration.dynamics import equilibrium_pitch_array
+    from gym_libration import defaults as D
+    from gym_libration.reference import reference_motion
 
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     for i, sc in enumerate(ro.scenarios):
         th, xs, _ = ro.member(i)
         orb = (th - th[0]) / (2 * math.pi)
-        psi_e = equilibrium_pitch_array(th, sc.params().as_array())
+        ref = reference_motion(sc.params(), ro.step_deg, float(th[0])).states
+        psi_ref = ref[np.arange(len(th)) % len(ref), 0]
         color = "tab:red" if ro.tumbled[i] else "tab:blue"
-        axes[0].plot(orb, xs[:, 0] - psi_e, color=color, lw=0.6, alpha=0.6)
+        axes[0].plot(orb, xs[:, 0] - psi_ref, color=color, lw=0.6, alpha=0.6)
         axes[1].plot(orb, xs[:, 2], color=color, lw=0.6, alpha=0.6)
-    for ax, label in zip(axes, (r"$\psi - \psi_e$ [rad]", r"$\phi$ [rad]")):
-        ax.axhspan(-0.02, 0.02, color="0.85", zorder=0)
+    for ax, label in zip(axes, (r"$\psi - \psi_{ref}$ [rad]", r"$\phi$ [rad]")):
+        ax.axhspan(-D.TOL, D.TOL, color="0.8", zorder=0)
         ax.set_ylabel(label)
         ax.set_ylim(-np.pi / 2, np.pi / 2)
     axes[1].set_xlabel("orbits")
-    axes[0].set_title(f"{policy} on {scenarios}: {len(ro.scenarios)} scenarios "
-                      f"(red: tumbled; grey band: metric tolerance 0.02 rad)")
+    fig.suptitle(f"{policy} on {scenarios}: {len(ro.scenarios)} scenarios\n"
+                 f"red: tumbled; grey: the metric's band ±{D.TOL:g} rad about the reference "
+                 f"motion", fontsize=10)
     fig.tight_layout()
+    return fig
+
+
+def _plot(path: str, ro: Rollout, policy: str, scenarios: str) -> None:
+    import matplotlib.pyplot as plt
+
+    fig = plot_figure(ro, policy, scenarios)
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
