@@ -6,18 +6,21 @@ Usage (from the repository root, after ``pip install -e ".[train]"``)::
     python -m agents.train --algo sac ... --resume runs/sac-0/checkpoints/rl_model_200000_steps.zip
 
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, keyed by
-env id). Training uses domain randomization over the standard suite's parameter ranges (the
-env's ``randomize=True``; the randomized parameters are in the observation), so one agent serves
+env id), the env keywords from its ``env_kwargs``: for ``Libration-v0``
+``randomize="suite"``, whole scenarios of the benchmark distribution (parameters, θ0 and
+initial state) at every reset (the parameters are in the observation), so one agent serves
 the whole suite. Output directory::
 
     OUT/config.yml args.yml versions.yml   the run's configuration (algo, hyperparameters, seed,
                                            observation layout, env_version, residual base and gains, versions)
     OUT/best/    model.zip + vecnormalize.pkl + the three files + evaluation.json:
-                 the model with the lowest median damping time on the VALIDATION suite
+                 the model with the highest optimality score on the VALIDATION suite
+                 (ties: the lower median damping time, then the higher settled fraction)
     OUT/final/   the model at the end of training (same files)
     OUT/checkpoints/  periodic checkpoints (model, VecNormalize statistics, SAC replay buffer)
     OUT/tb/      TensorBoard logs;  OUT/monitor.csv  episode returns and lengths;
-    OUT/evaluations.csv  the validation history (timesteps, median damping time, tumbles, ...)
+    OUT/evaluations.csv  the validation history (timesteps, optimality score, median damping
+                         time, capped mean, settled fraction, tumbles, ...)
 """
 
 from __future__ import annotations

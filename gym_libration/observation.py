@@ -58,7 +58,7 @@ RATES = (DPSI, DPHI, REF_DPSI, CYC_DPSI, CYC_DPHI)
 
 @njit(cache=True, inline="always")
 def _clip(v: float, b: float) -> float:
-    """``v`` clipped to ``[−b, b]``; a non-finite value maps to the bound of its sign."""
+    """``v`` clipped to ``[−b, b]``: ±inf to the bound of its sign, NaN to ``+b``."""
     if v != v:  # NaN: a blown-up state (it terminates as tumbled)
         return b
     return min(b, max(-b, v))

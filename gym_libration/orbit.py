@@ -72,5 +72,6 @@ def lift_inverse(y: float, code: float) -> float:
 
 
 def b_fe_array(theta: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Vectorised ``B_fE(θ)`` over an array of true anomalies [-]."""
+    """``B_fE(θ)`` of each entry of an array of true anomalies [-] (a Python loop over the
+    compiled :func:`b_fe`; for plots and tests, not hot paths)."""
     return np.array([b_fe(float(t), p) for t in np.ravel(theta)]).reshape(np.shape(theta))

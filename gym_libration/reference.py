@@ -18,8 +18,8 @@ circular orbit. Past the fold of its branch (for example K = 0.52, e = 0.094) no
 exists; the documented fallback is then the moving equilibrium ``(ψ_e(θ_k), 0, 0, 0)``, with
 ``kind = "equilibrium"`` (the env reports it in ``info["reference"]``).
 
-Results are cached per ``(params, θ0 mod 2π, step)``; a solve takes about 0.1 ms anyway, so
-randomized resets stay cheap.
+Results are cached per ``(params, θ0 mod 2π, step)`` (1.5 µs a hit); a solve takes about
+0.7 ms (0.69 ms in ``scripts/benchmark.py``), so randomized resets stay cheap.
 """
 
 from __future__ import annotations

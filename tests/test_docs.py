@@ -98,7 +98,17 @@ def test_doc_block_runs(lang, code, tmp_path):
 
 @pytest.mark.parametrize("target", _helps())
 def test_inline_help_calls_work_after_importing_the_package(target, tmp_path):
-    code = f"import pydoc, gym_libration\nprint(pydoc.render_doc({target}))"
+    """``help(X)`` as the docs write it works after ``import gym_libration`` and shows X's own
+    documentation: every line of its docstring (0.3.0 only looked for X's name)."""
+    code = (f"import inspect, json, pydoc, gym_libration\nobj = {target}\n"
+            f"print(json.dumps([pydoc.render_doc(obj, renderer=pydoc.plaintext), "
+            f"inspect.getdoc(obj) or '']))")
     r = _run([sys.executable, "-c", code], tmp_path)
     assert r.returncode == 0, r.stderr[-3000:]
-    assert target.rsplit(".", 1)[-1] in r.stdout
+    import json
+
+    text, doc = json.loads(r.stdout)
+    lines = [ln.strip() for ln in doc.splitlines() if ln.strip()]
+    assert len(lines) >= 3, f"{target} has next to no docstring"
+    flat = " ".join(text.split())
+    assert all(" ".join(ln.split()) in flat for ln in lines), target

@@ -49,3 +49,67 @@ def test_report_scripts_print_and_write_no_file_without_out(script, tmp_path):
     assert {f: f.stat().st_mtime_ns for f in (ROOT / "docs").glob("*.md")} == docs
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cache", "one.json"] or \
         sorted(p.name for p in tmp_path.iterdir()) == ["one.json"]
+
+
+def test_readme_spearman_is_the_reward_alignment_figure():
+    """0.3.0's README said -0.96 where docs/REWARD_ALIGNMENT.md gives -0.951."""
+    import json
+    import re
+
+    runs = json.loads((ROOT / "docs" / "agents" / "reward_alignment.json").read_text())
+    rho = next(r["spearman_return_vs_damping_time"] for r in runs if r["reward"] == "min_time")
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    said = re.search(r"Spearman correlation of per-scenario return with damping time is (\S+)",
+                     readme).group(1)
+    assert float(said.replace("−", "-")) == round(rho, 3)
+    assert f"**{rho:.3f}**" in (ROOT / "docs" / "REWARD_ALIGNMENT.md").read_text()
+
+
+def test_docs_link_only_files_inside_the_repository():
+    """0.3.0's README linked ../shared/EQUATIONS.md, outside the repository."""
+    import re
+
+    for doc in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = doc.read_text()
+        for target in re.findall(r"\]\(([^)#\s]+)", text) + re.findall(r"`(\.\./[^`]+)`", text):
+            if "://" in target:
+                continue
+            path = (doc.parent / target).resolve()
+            assert path.is_relative_to(ROOT) and path.exists(), f"{doc.name}: {target}"
+    assert "docs/EQUATIONS.md" in (ROOT / "README.md").read_text()
+
+
+def test_docstrings_say_what_the_code_does():
+    """The help texts and docstrings the issue found contradicting the code."""
+    import inspect
+
+    import yaml
+
+    import gym_libration as gl
+    from gym_libration.observation import _clip
+
+    # observation: the clip of a non-finite entry
+    assert _clip(float("nan"), 20.0) == 20.0 and _clip(float("-inf"), 20.0) == -20.0
+    assert "NaN to ``+b``" in _clip.__doc__
+    # propagate: a single trajectory keeps its torques whatever store_history says
+    tr = gl.simulate(gl.LibrationParams(), [0, 1, 0, 0], 1, store_history=False)
+    assert tr.torques is not None and tr.torques.shape == (120, 2)
+    assert "``None`` with" not in gl.Trajectory.__doc__
+    # orbit: b_fe_array is a Python loop, not vectorised
+    from gym_libration import orbit
+
+    assert "for t in" in inspect.getsource(orbit.b_fe_array)
+    assert "Vectorised" not in orbit.b_fe_array.__doc__
+    # agents.train: what it trains on and which model it keeps
+    from agents import callbacks, train
+
+    kwargs = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())
+    assert "randomize='suite'" in kwargs["agents.train"]["Libration-v0"]["env_kwargs"]
+    assert 'randomize="suite"' in train.__doc__ and "randomize=True" not in train.__doc__
+    better = callbacks.selection_key({"optimality_score": 0.6, "median_damping_time_orbits": 2.0})
+    worse = callbacks.selection_key({"optimality_score": 0.5, "median_damping_time_orbits": 1.0})
+    assert better < worse and "highest optimality score" in train.__doc__
+    # tune_baselines: three laws, through the propagator and the vector env
+    from agents import tune_baselines as tb
+
+    assert len(tb.LAWS) == 3 and "both laws" not in inspect.getsource(tb)
