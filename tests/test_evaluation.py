@@ -1,7 +1,6 @@
 """Evaluation: policy SPECs, the registry hook, saved SB3 models, the JSON result, and the
 reward's alignment with fast damping."""
 
-import inspect
 import json
 import math
 
@@ -64,10 +63,19 @@ def test_register_policy_adds_a_prefix():
 
 
 def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
+    import subprocess
+    import sys
+
     import gym_libration.benchmark.optimal as opt
     import gym_libration.benchmark.policies as ev
 
-    assert "register_policy" not in inspect.getsource(opt)  # importing it registers nothing
+    code = ("import gym_libration.benchmark.optimal, gym_libration.benchmark.policies as ev\n"
+            "print('optimal' in ev._FACTORIES, 'optimal' in ev.policy_prefixes())\n"
+            "ev.make_policy('optimal:hold=none')\nprint('optimal' in ev._FACTORIES)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)  # a fresh interpreter: importing registers nothing
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split() == ["False", "True", "True"]
     monkeypatch.delitem(ev._FACTORIES, "optimal", raising=False)
     assert "optimal" in policy_prefixes()
     assert isinstance(make_policy("optimal:hold=none"), opt.OptimalPolicy)
@@ -88,6 +96,24 @@ def test_the_tuned_gains_file_has_one_reader(monkeypatch):
     assert make_policy("tuned-pd").law.kd1 == 2.0
     assert residual_gains("tuned-proportional") == {"mu1": 0.5, "mu2": 0.25}
     assert [n for n, _ in optimal.solver.fallback_laws()] == ["tuned-pd", "tuned-proportional"]
+    # the residual training wrapper itself, built as agents.train builds it, acts with them
+    from agents.wrappers import ResidualActionVecEnv
+    from gym_libration import PDController
+    from gym_libration.benchmark.residual import base_controller
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+
+    venv = LibrationSB3VecEnv(2, max_episode_steps=4)
+    wrapped = ResidualActionVecEnv(venv, base_controller("tuned-pd", residual_gains("tuned-pd")),
+                                   scale=0.25)
+    obs = wrapped.reset()
+    law = PDController(kp1=1.0, kd1=2.0, kp2=3.0, kd2=4.0).predict(obs)[0]
+    for residual in (np.zeros((2, 2)), np.array([[1.0, -1.0], [0.5, 3.0]])):
+        wrapped.step_async(residual)
+        sent = np.array(venv._actions, dtype=np.float64)
+        np.testing.assert_allclose(sent, np.clip(law + 0.25 * np.clip(residual, -1, 1), -1, 1),
+                                   atol=1e-6)
+        obs = wrapped.step_wait()[0]
+        law = PDController(kp1=1.0, kd1=2.0, kp2=3.0, kd2=4.0).predict(obs)[0]
 
 
 def test_result_json_and_metrics_match_simulate():

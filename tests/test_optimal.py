@@ -85,8 +85,11 @@ def suite_results(tmp_path_factory):
     scs = {s.name: s for s in load_scenarios("standard")}
     chosen = [scs["paper-circular-K0.5-B0.3"], scs["std-00-nominal"], scs["std-02-nominal"]]
     # hold "none": the equilibrium (e = 0) / the forced periodic libration (e > 0) as target;
-    # the default "best" also tries the tuned-PD limit cycle for e > 0 and can only be faster
-    return cache, chosen, [solve_scenario(s, "none", directory=cache) for s in chosen]
+    # the default "best" also tries the tuned-PD limit cycle for e > 0 and can only be faster.
+    # laws=(): the optimizer alone, without the classical policies' sequences as a fallback
+    # (with them, "no slower than tuned PD" would hold by construction)
+    return cache, chosen, [solve_scenario(s, "none", directory=cache, laws=())
+                           for s in chosen]
 
 
 @pytest.mark.slow
@@ -95,6 +98,7 @@ def test_replayed_optimum_no_slower_than_tuned_pd(suite_results):
     tuned = summarize(rollout("tuned-pd", scs), "tuned-pd")
     for sc, res, row in zip(scs, results, tuned["scenarios"]):
         assert res.status == "solved", (sc.name, res.message)
+        assert res.source == "optimizer", (sc.name, res.source)  # not a policy's sequence
         assert row["damping_time_orbits"] is not None
         assert res.replayed_damping_time_orbits <= row["damping_time_orbits"] + 1e-9, sc.name
         # the optimizer's own time and the replay agree to one control interval
@@ -201,7 +205,7 @@ def test_a_policy_that_settles_bounds_the_solve():
     res = minimum_time(params, x0, orbits=2, max_nfev=1, laws=[("stand-in", law)])
     assert res.status == "solved" and res.replayed_damping_time_orbits is not None
     tr = simulate(params, np.array(x0), 2.0, controller=law)
-    from gym_libration.metrics import damping_metrics
+    from gym_libration.benchmark.metrics import damping_metrics
 
     m = damping_metrics(tr.theta, tr.states, tr.torques, params, tr.tumbled)
     assert res.replayed_damping_time_orbits <= m.damping_time_orbits + 1e-9

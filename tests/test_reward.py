@@ -127,7 +127,9 @@ def test_legacy_reward_is_kept_and_bounded_on_a_blow_up():
 
 def test_time_term_counts_the_intervals_outside_the_band():
     """Undiscounted, the time term is minus the time spent unsettled [orbits]; with
-    ``shaping_gamma = 1`` the shaping sums to ``Φ(s_T) − Φ(s_0)``."""
+    ``shaping_gamma = 1`` the shaping sums to ``Φ(s_T) − Φ(s_0)``. "Unsettled" is read off the
+    observation (circular orbit: outside the 0.02 band about the reference), not off the
+    reward itself, as 0.3.0's test did."""
     env = gym.make("LibrationCircular-v0", episode_orbits=10)
     env.reset(seed=3)
     law = gym_libration.PDController(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0)
@@ -138,11 +140,12 @@ def test_time_term_counts_the_intervals_outside_the_band():
         obs, r, term, trunc, info = env.step(law.predict(obs)[0])
         time_sum += info["rewards"]["time"]
         shaping_sum += info["rewards"]["shaping"]
-        inside = info["rewards"]["time"] == 0.0
+        inside = all(abs(obs[i]) <= 0.02 for i in (ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI))
+        assert (info["rewards"]["time"] == 0.0) == inside, k
         outside += not inside
         if inside and first_in is None:
             first_in = k
-    assert first_in is not None and time_sum == pytest.approx(-outside / 120)
+    assert first_in is not None and 0 < outside < 1200 and time_sum == pytest.approx(-outside / 120)
     d_end = math.dist(obs[[ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI]], [0, 0, 0, 0])
     assert shaping_sum == pytest.approx(-0.2 * d_end + 0.2 * min(d0, 2.5), abs=1e-5)
 
