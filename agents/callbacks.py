@@ -17,11 +17,10 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from gym_libration.benchmark.bounds import bounds_for
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.sb3_models import SB3Policy
+from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy
 from gym_libration.benchmark.scenarios import load_scenarios
 
 from .bc import policy_parameters
-from .trained_agent import MODEL_FILE, VECNORMALIZE_FILE
 
 #: Scenario suite the evaluation callback selects the best model on (never the standard suite).
 SELECTION_SUITE = "validation"

@@ -29,9 +29,8 @@ import yaml
 
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.sb3_models import load_sb3_policy
 from gym_libration.checks import none_as_inf
-
-from .trained_agent import load_agent
 
 #: Files copied into a shipped model directory.
 SHIPPED_FILES = ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl",
@@ -47,7 +46,7 @@ def run_summary(run: Path, suite: str = "standard") -> dict[str, Any]:
     final_versions = run / "final" / "versions.yml"
     wall = (yaml.safe_load(final_versions.read_text()) or {}).get("train_wall_s") \
         if final_versions.is_file() else None
-    agent = load_agent(best)
+    agent = load_sb3_policy(best)
     res = evaluate(agent, suite)
     val = evaluate(agent, "validation")["summary"]  # today's validation bounds, every run alike
     return {"run": str(run), "algo": cfg["algo"], "seed": cfg["seed"],

@@ -18,7 +18,8 @@ index  name                meaning [unit]
 11     ``BFP``             aerodynamic coefficient at perigee [-]
 12     ``REF_PSI``         pitch deviation from the reference motion ``ψ − ψ_ref(θ)`` [rad]
 13     ``REF_DPSI``        pitch-rate deviation from it ``ψ' − ψ'_ref(θ)`` [rad/rad]
-14–17  ``CYC_*``           change of ``(ψ, ψ', φ, φ')`` over the last orbit,
+14–17  ``CYC_*``           change of ``(ψ, ψ', φ, φ')`` over the last orbit (names
+                           ``cycle_psi_angle``, ``cycle_psi_rate``, ``cycle_phi_*``),
                            ``x(θ) − x(θ − 2π)`` (before one orbit has passed: ``x − x_ref``)
                            [rad, rad/rad]
 =====  ==================  =========================================================
@@ -48,7 +49,24 @@ from .params import P_BFP, P_E, P_K, P_TAU1, P_TAU2
 OBS_DIM = 18
 NAMES = ("psi_minus_psi_e", "dpsi", "phi", "dphi", "cos_theta", "sin_theta", "tau_ratio",
          "tau1_max_p", "tau2_max_p", "K", "e", "B_fp", "psi_minus_psi_ref", "dpsi_minus_dpsi_ref",
-         "cycle_dpsi_angle", "cycle_dpsi_rate", "cycle_phi_angle", "cycle_phi_rate")
+         "cycle_psi_angle", "cycle_psi_rate", "cycle_phi_angle", "cycle_phi_rate")
+#: Names of earlier releases → today's (0.4.0: the change of ψ over the last orbit was
+#: ``cycle_dpsi_*``, "dpsi" being the pitch *rate* of entry 1); a recorded layout is read
+#: through this map (:func:`same_layout`), so models saved before a rename still load.
+RENAMED = {"cycle_dpsi_angle": "cycle_psi_angle", "cycle_dpsi_rate": "cycle_psi_rate"}
+
+
+def layout() -> dict:
+    """The observation layout, as every saved model's ``config.yml`` records it:
+    ``{"dim": OBS_DIM, "names": [...]}``."""
+    return {"dim": OBS_DIM, "names": list(NAMES)}
+
+
+def same_layout(recorded: dict) -> bool:
+    """Whether a recorded layout (``config.yml``'s ``observation``) is this one, names of
+    earlier releases (:data:`RENAMED`) read as today's."""
+    names = [RENAMED.get(n, n) for n in recorded.get("names", [])]
+    return recorded.get("dim") == OBS_DIM and names == list(NAMES)
 #: Bound of the observed rates and rate deviations [rad/rad] (a faster satellite tumbles).
 RATE_BOUND = 20.0
 #: Angle-type and rate-type entries (clipped to ±π and ±RATE_BOUND; roll to ±π/2).

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.trained_agent import load_agent
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import ResidualPolicy, SB3Policy
+from gym_libration.benchmark.sb3_models import load_sb3_policy
 from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.cli import main as cli_main
 from gym_libration.observation import OBS_DIM
@@ -54,7 +54,7 @@ def test_shipped_agent_files_and_config(algo: str) -> None:
 @pytest.mark.parametrize("algo", ALGOS)
 def test_shipped_agent_loads_as_its_config_says(algo: str) -> None:
     cfg = yaml.safe_load((TRAINED / algo / "config.yml").read_text())
-    pol = load_agent(TRAINED / algo)
+    pol = load_sb3_policy(TRAINED / algo)
     assert isinstance(pol, SB3Policy) and not isinstance(pol, ResidualPolicy)  # pure
     assert type(pol.model).__name__.lower() == algo == cfg["algo"]
     a, _ = pol.predict(np.zeros((3, OBS_DIM), np.float32))
@@ -63,7 +63,7 @@ def test_shipped_agent_loads_as_its_config_says(algo: str) -> None:
 
 @pytest.mark.parametrize("algo", ALGOS)
 def test_shipped_agent_settles_faster_than_tuned_proportional(algo: str, handful) -> None:
-    agent = _median(evaluate(load_agent(TRAINED / algo), handful))
+    agent = _median(evaluate(load_sb3_policy(TRAINED / algo), handful))
     prop = _median(evaluate("tuned-proportional", handful))
     assert agent < prop
 

@@ -117,3 +117,13 @@ def test_two_named_physical_default_sets():
     q, s = env.config.params, Scenario(name="a").params()
     assert (q.K, q.e, q.B_fp, q.n, q.tau1_max) == (D.K, D.E, D.B_FP, D.N_EXP, D.TAU_MAX)
     assert (s.K, s.e, s.B_fp) == (D.K, D.E, D.B_FP) == (0.9, 0.05, 0.1)
+
+
+def test_every_extra_installs_something():
+    """0.3.0 kept an empty ``render = []`` extra after pygame-ce became a dependency."""
+    import tomllib
+    from pathlib import Path
+
+    extras = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())[
+        "project"]["optional-dependencies"]
+    assert "render" not in extras and all(extras.values())

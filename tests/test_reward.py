@@ -199,9 +199,9 @@ def test_pure_ppo_learns_to_damp_a_circular_orbit(tmp_path):
     circ = [Scenario(name=f"c{i}", K=float(rng.uniform(0.5, 1)), e=0.0,
                      B_fp=float(rng.uniform(0.05, 0.5)), dpsi0=float(rng.uniform(-1.2, 1.2)),
                      dphi0=float(rng.uniform(-1.2, 1.2)), orbits=10) for i in range(8)]
-    from agents.trained_agent import load_agent
+    from gym_libration.benchmark.sb3_models import load_sb3_policy
 
-    settled = evaluate(load_agent(out / "final"), circ)["summary"]["settled_fraction"]
+    settled = evaluate(load_sb3_policy(out / "final"), circ)["summary"]["settled_fraction"]
     zero = evaluate("none", circ)["summary"]["settled_fraction"]
     assert settled > zero
     rows = (out / "evaluations.csv").read_text().splitlines()[1:]

@@ -142,3 +142,31 @@ def test_corrupt_files_get_one_line(saved, tmp_path, capsys, name, content, frag
     assert main(["evaluate", "--policy", f"sb3:{d}", "--scenarios", "standard"]) == 2
     err = capsys.readouterr().err
     assert fragment in err and len(err.strip().splitlines()) == 1
+
+
+def test_layouts_of_earlier_releases_load_through_the_rename_map(saved, tmp_path):
+    """0.4.0 renamed cycle_dpsi_angle/_rate (Δψ, not the pitch rate "dpsi") to
+    cycle_psi_angle/_rate: a config.yml with the old names, such as the shipped agents' one,
+    still loads; an unknown name is still refused."""
+    from pathlib import Path
+
+    import agents
+
+    old = [{v: k for k, v in ob.RENAMED.items()}.get(n, n) for n in ob.NAMES]
+    assert old != list(ob.NAMES) and "cycle_dpsi_angle" in old
+    assert ob.NAMES[ob.CYC_PSI] == "cycle_psi_angle" and ob.NAMES[ob.CYC_DPSI] == "cycle_psi_rate"
+    assert ob.same_layout({"dim": ob.OBS_DIM, "names": old}) and ob.same_layout(ob.layout())
+    for algo in ("ppo", "sac"):
+        shipped = yaml.safe_load((Path(agents.__file__).parent / "trained" / algo
+                                  / "config.yml").read_text())["observation"]
+        assert ob.same_layout(shipped), algo
+    d = tmp_path / "m"
+    shutil.copytree(saved, d)
+    cfg = yaml.safe_load(_config(residual=None, residual_gains=None))
+    cfg["observation"] = {"dim": ob.OBS_DIM, "names": old}
+    (d / "config.yml").write_text(yaml.safe_dump(cfg))
+    assert isinstance(make_policy(f"sb3:{d}"), SB3Policy)
+    cfg["observation"]["names"] = old[:-1] + ["something_else"]
+    (d / "config.yml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="observation layout"):
+        make_policy(f"sb3:{d}")

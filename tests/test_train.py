@@ -12,11 +12,11 @@ import pytest
 import yaml
 
 from agents import train as tr
-from agents.trained_agent import load_agent
 from agents.wrappers import ResidualActionVecEnv, tuned_gains
 from agents.zoo_config import load_hyperparams, parse_expression, split_hyperparams
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import ResidualPolicy, base_controller
+from gym_libration.benchmark.sb3_models import load_sb3_policy
 from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.envs.version import ENV_VERSION
 from gym_libration.observation import OBS_DIM
@@ -66,6 +66,7 @@ def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, variant: s
             assert (folder / name).is_file(), folder / name
     cfg = yaml.safe_load((out / "best" / "config.yml").read_text())
     assert cfg["algo"] == algo and cfg["seed"] == 3 and cfg["observation"]["dim"] == OBS_DIM
+    assert cfg["observation"]["names"][14:16] == ["cycle_psi_angle", "cycle_psi_rate"]
     assert cfg["env_version"] == ENV_VERSION
     assert yaml.safe_load((out / "best" / "args.yml").read_text())["seed"] == 3
     assert "stable_baselines3" in yaml.safe_load((out / "final" / "versions.yml").read_text())
@@ -76,7 +77,7 @@ def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, variant: s
     assert cfg["pure"] == (SMALL[variant]["residual"] is None)
     if cfg["pure"]:
         assert cfg["warm_start"]["teacher"] == "tuned-tracking-pd" and (out / "bc.json").is_file()
-    pol = load_agent(out / "best")
+    pol = load_sb3_policy(out / "best")
     assert isinstance(pol, ResidualPolicy) == (SMALL[variant]["residual"] is not None)
     res = evaluate(pol, FEW)
     assert len(res["scenarios"]) == 3
@@ -166,9 +167,9 @@ def test_bad_hyperparameter_inputs(tmp_path: Path) -> None:
 
 def test_missing_model_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError, match="has no model.zip"):
-        load_agent(tmp_path)
+        load_sb3_policy(tmp_path)
     with pytest.raises(FileNotFoundError, match="not found"):
-        load_agent(tmp_path / "nothing.zip")
+        load_sb3_policy(tmp_path / "nothing.zip")
 
 
 def test_run_seeds_draw_disjoint_episode_streams() -> None:
@@ -190,7 +191,7 @@ def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -
     cfg["observation"] = {"dim": 11, "names": cfg["observation"]["names"][:-1]}
     cfg_file.write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match="observation layout"):
-        load_agent(tmp_path / "ppo")
+        load_sb3_policy(tmp_path / "ppo")
 
 
 def test_model_of_another_env_version_is_refused(tmp_path: Path) -> None:
@@ -205,10 +206,10 @@ def test_model_of_another_env_version_is_refused(tmp_path: Path) -> None:
         cfg["env_version"] = other
         cfg_file.write_text(yaml.safe_dump(cfg))
         with pytest.raises(ValueError, match=f"version '{re.escape(other)}'.*retrain"):
-            load_agent(tmp_path / "ppo")
+            load_sb3_policy(tmp_path / "ppo")
     del cfg["env_version"]  # not recorded (an rl_zoo3 run): loads
     cfg_file.write_text(yaml.safe_dump(cfg))
-    assert load_agent(tmp_path / "ppo") is not None
+    assert load_sb3_policy(tmp_path / "ppo") is not None
 
 
 def test_residual_gate_scales_the_correction_near_the_equilibrium() -> None:
@@ -250,3 +251,35 @@ def test_residual_wrapper_gates_a_nonzero_correction() -> None:
         outs[name] = ref.step_wait()[0]
     np.testing.assert_allclose(got, outs["gated"], rtol=1e-6, atol=1e-6)
     assert np.abs(got - outs["ungated"]).max() > 1e-4  # the gate changed the action
+
+
+def test_train_is_an_experiment_of_named_steps(tmp_path: Path, monkeypatch) -> None:
+    """train() is a thin entry point over Experiment (rl-baselines3-zoo's shape): the
+    arguments are checked at construction, run() calls the steps in order."""
+    with pytest.raises(ValueError, match="timesteps=0"):
+        tr.Experiment("ppo", "Libration-v0", 0, 0, tmp_path)
+    with pytest.raises(ValueError, match="algo="):
+        tr.Experiment("dqn", "Libration-v0", 10, 0, tmp_path)
+    with pytest.raises(FileNotFoundError, match="resume checkpoint"):
+        tr.Experiment("ppo", "Libration-v0", 10, 0, tmp_path, resume=tmp_path / "no.zip")
+    calls = []
+    steps = ("setup", "write_config", "create_env", "create_model", "warm_start", "learn")
+    for name in steps:
+        monkeypatch.setattr(tr.Experiment, name, lambda self, n=name: calls.append(n))
+    monkeypatch.setattr(tr.Experiment, "save", lambda self: calls.append("save") or self.out)
+    assert tr.train("ppo", "Libration-v0", 10, 0, tmp_path / "run") == tmp_path / "run"
+    assert calls == [*steps, "save"]
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "Disabled", "bogus", 3])
+def test_sb3_adapter_refuses_an_autoreset_mode_it_does_not_run(mode) -> None:
+    """0.3.0 dropped the keyword silently and ran SameStep anyway."""
+    from gymnasium.vector import AutoresetMode
+
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+
+    with pytest.raises(ValueError, match="autoreset_mode=.*SameStep"):
+        LibrationSB3VecEnv(2, autoreset_mode=mode)
+    for ok in ("SameStep", AutoresetMode.SAME_STEP):
+        venv = LibrationSB3VecEnv(2, autoreset_mode=ok)
+        assert venv.venv.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP

@@ -23,6 +23,13 @@ if TYPE_CHECKING:
     from .policies import Policy
 
 
+#: The files of a model directory (written by :mod:`agents.train`, shipped in
+#: ``agents/trained/{ppo,sac}/``): the SB3 zip, the run's configuration (algorithm,
+#: hyperparameters, seed, observation layout, residual base and gains) and the observation
+#: statistics.
+MODEL_FILE = "model.zip"
+CONFIG_FILE = "config.yml"
+VECNORMALIZE_FILE = "vecnormalize.pkl"
 #: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
 SB3_ALGOS = ("ppo", "sac")
 #: Options of the ``sb3:PATH,key=value`` SPEC.
@@ -86,20 +93,20 @@ def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
         if found[key] is None and f.is_file():
             found[key] = f
 
-    take("config", d / "config.yml")
-    take("vecnormalize", d / "vecnormalize.pkl")
+    take("config", d / CONFIG_FILE)
+    take("vecnormalize", d / VECNORMALIZE_FILE)
     take("args", d / "args.yml")
     m = re.fullmatch(r"(.*)_(\d+)_steps\.zip", p.name)
     if m:  # a CheckpointCallback checkpoint
         take("vecnormalize", d / f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
         if d.name == "checkpoints":  # agents.train: OUT/checkpoints/
-            for key, name in (("config", "config.yml"), ("args", "args.yml")):
+            for key, name in (("config", CONFIG_FILE), ("args", "args.yml")):
                 take(key, d.parent / name)
     zoo = re.fullmatch(r"(.+)_(\d+)", d.name)
     for sub in ([d / p.stem] + ([d / zoo.group(1)] if zoo else [])):
         if sub.is_dir():  # rl_zoo3: logs/<algo>/<env>_<i>/<env>/
-            take("config", sub / "config.yml")
-            take("vecnormalize", sub / "vecnormalize.pkl")
+            take("config", sub / CONFIG_FILE)
+            take("vecnormalize", sub / VECNORMALIZE_FILE)
             take("args", sub / "args.yml")
     return found
 
@@ -174,9 +181,9 @@ class SB3Policy:
                  vecnormalize: str | Path | None = None, algo: str | None = None) -> None:
         p = Path(path)
         if p.is_dir():
-            if not (p / "model.zip").is_file():
-                raise FileNotFoundError(f"sb3 model directory {str(path)!r} has no model.zip")
-            p = p / "model.zip"
+            if not (p / MODEL_FILE).is_file():
+                raise FileNotFoundError(f"sb3 model directory {str(path)!r} has no {MODEL_FILE}")
+            p = p / MODEL_FILE
         if not p.is_file() and p.with_suffix(".zip").is_file():
             p = p.with_suffix(".zip")
         if not p.is_file():
@@ -228,9 +235,7 @@ class SB3Policy:
         pol.config = dict(config or {})
         pol.algo = type(model).__name__.lower()
         pol.files = {}
-        if pol.config.get("residual"):
-            return ResidualPolicy.from_config(pol, pol.config)
-        return pol
+        return _with_residual(pol)
 
     def _algo(self, p: Path, algo: str | None, args_file: Path | None) -> str:
         recorded = algo or self.config.get("algo")
@@ -298,20 +303,17 @@ def _load_vecnormalize(path: Path) -> Any:
     return norm
 
 
-def _model_config(model_file: Path, cfg: Path | None = None) -> dict[str, Any]:
-    """The run's ``config.yml`` (``agents/train.py`` or rl_zoo3; default: beside the model),
-    ``{}`` when absent; ValueError when malformed or when it records another observation
-    layout or another ``env_version`` (:mod:`gym_libration.envs.version`) than this package's."""
-    cfg = model_file.parent / "config.yml" if cfg is None else cfg
-    if not cfg.is_file():
-        return {}
-    data = _read_yaml(cfg, "config.yml")
+def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
+    """The run's ``config.yml`` ``cfg`` (``agents/train.py`` or rl_zoo3); ValueError when
+    malformed or when it records another observation layout (names of earlier releases read
+    as today's, :func:`gym_libration.observation.same_layout`) or another ``env_version``
+    (:mod:`gym_libration.envs.version`) than this package's."""
+    data = _read_yaml(cfg, CONFIG_FILE)
     layout = data.get("observation")
     if layout is not None and not isinstance(layout, dict):
         raise ValueError(f"config.yml {str(cfg)!r}: 'observation' must be a mapping with "
                          f"'dim' and 'names', got {layout!r}")
-    if layout is not None and (layout.get("dim") != ob.OBS_DIM
-                               or list(layout.get("names", [])) != list(ob.NAMES)):
+    if layout is not None and not ob.same_layout(layout):
         raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
                          f"{layout}, this package produces {list(ob.NAMES)}; retrain it")
     check_env_version(data.get("env_version"), f"sb3 model {str(model_file)!r}")
@@ -321,13 +323,26 @@ def _model_config(model_file: Path, cfg: Path | None = None) -> dict[str, Any]:
     return data
 
 
+def _with_residual(pol: SB3Policy) -> Policy:
+    """``pol``, or the residual agent (tuned law + learned correction) its config names."""
+    if pol.config.get("residual"):
+        return ResidualPolicy.from_config(pol, pol.config)
+    return pol
+
+
+def load_sb3_policy(path: str | Path, config: str | Path | None = None,
+                    vecnormalize: str | Path | None = None, algo: str | None = None) -> Policy:
+    """A saved model (a model directory or its ``model.zip``, arguments of
+    :class:`SB3Policy`) as the policy it was trained to be: with its residual base when its
+    ``config.yml`` names one. FileNotFoundError for a missing model, ValueError for a file
+    that is not a PPO or SAC model or one trained for another observation layout."""
+    return _with_residual(SB3Policy(path, config=config, vecnormalize=vecnormalize, algo=algo))
+
+
 def from_spec(arg: str) -> Policy:
-    """The policy of the SPEC ``sb3:ARG`` (``ARG = PATH[,key=value...]``): the model, with its
-    residual base when its ``config.yml`` names one."""
+    """The policy of the SPEC ``sb3:ARG`` (``ARG = PATH[,key=value...]``,
+    :func:`load_sb3_policy`)."""
     if not arg:
         raise ValueError("policy 'sb3' needs a path: sb3:PATH")
     path, opts = _sb3_spec(arg)
-    pol = SB3Policy(path, **opts)
-    if pol.config.get("residual"):  # a residual agent: tuned law + learned correction
-        return ResidualPolicy.from_config(pol, pol.config)
-    return pol
+    return load_sb3_policy(path, **opts)

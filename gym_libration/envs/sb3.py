@@ -29,7 +29,8 @@ class LibrationSB3VecEnv(VecEnv):
     :param env_id: the registered id whose vector entry point and keywords
         (``gym.spec(env_id).kwargs``, e.g. ``e = 0`` for ``LibrationCircular-v0``) are used.
     :param kwargs: the keywords of :class:`LibrationVectorEnv` / ``Libration-v0``
-        (``params``, ``randomize``, ``episode_orbits``, reward weights, …), over the spec's.
+        (``params``, ``randomize``, ``episode_orbits``, reward weights, …), over the spec's;
+        ``autoreset_mode`` may only be ``"SameStep"`` (any other value is a ``ValueError``).
 
     The members share one vector env: ``get_attr`` and ``env_method`` read or call it once
     (``env_method`` returns that one result for each selected member), and ``set_attr`` sets
@@ -38,7 +39,11 @@ class LibrationSB3VecEnv(VecEnv):
 
     def __init__(self, num_envs: int = 8, max_episode_steps: int | None = None,
                  env_id: str = "Libration-v0", **kwargs: Any) -> None:
-        kwargs.pop("autoreset_mode", None)
+        mode = kwargs.pop("autoreset_mode", AutoresetMode.SAME_STEP)
+        if mode not in (AutoresetMode.SAME_STEP, AutoresetMode.SAME_STEP.value):
+            raise ValueError(f"autoreset_mode={mode!r} is not supported: the SB3 adapter runs "
+                             f"the vector env in {AutoresetMode.SAME_STEP.value!r} mode (SB3's "
+                             f"own reset rule), the only value it accepts")
         spec = gym.spec(env_id)
         if spec.vector_entry_point is None:
             raise ValueError(f"{env_id!r} has no vector entry point")
