@@ -121,9 +121,9 @@ def test_two_named_physical_default_sets():
 
 def test_every_extra_installs_something():
     """0.3.0 kept an empty ``render = []`` extra after pygame-ce became a dependency."""
-    import tomllib
     from pathlib import Path
 
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
     extras = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())[
         "project"]["optional-dependencies"]
     assert "render" not in extras and all(extras.values())
