@@ -6,14 +6,21 @@ import json
 import pytest
 
 from gym_libration.benchmark.bounds import (
+    STATUSES,
+    BestKnown,
+    beats_best_known,
+    best_known,
     bounds_json,
     capped_mean_damping_time,
     default_bounds,
     optimality_score,
+    parse_bound_records,
     parse_bounds,
+    read_bound_records,
     read_bounds,
     scenario_score,
     shipped_bounds,
+    shipped_records,
 )
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.scenarios import SUITES, Scenario, load_scenarios
@@ -37,6 +44,11 @@ def test_score_of_a_hand_made_evaluation():
         (2.0 + 0.3 + 10 + 10 + 0.7) / 5)
     with pytest.raises(ValueError, match="5 damping times but 2 bounds"):
         optimality_score(times, [1.0, 1.0])
+    # faster than the best known time on the second scenario only (the cap hides it)
+    assert beats_best_known(times, bounds, tumbled) == 1
+    assert beats_best_known([0.1, 0.4 + 1e-12], [0.2, 0.4], [True, False]) == 0  # tumbled; a tie
+    with pytest.raises(ValueError, match="5 damping times but 2 bounds"):
+        beats_best_known(times, [1.0, 1.0])
 
 
 def test_summary_and_rows_carry_the_score(tmp_path, monkeypatch):
@@ -48,6 +60,8 @@ def test_summary_and_rows_carry_the_score(tmp_path, monkeypatch):
     assert [r["bound_orbits"] for r in rows] == [0.1, None]
     assert s["n_bounds"] == 1 and s["optimality_score"] == pytest.approx(min(1.0, 0.1 / t))
     assert s["mean_damping_time_capped_orbits"] == pytest.approx((t + 4) / 2)
+    assert s["beats_best_known"] == 0  # slower than 0.1
+    assert evaluate("tuned-pd", TWO, bounds={"easy": t + 0.1})["summary"]["beats_best_known"] == 1
     both = evaluate("tuned-pd", TWO, bounds={"easy": 0.1, "tumbles": 0.5})["summary"]
     assert both["optimality_score"] == pytest.approx(min(1.0, 0.1 / t) / 2)  # tumbled: 0
     none = evaluate("tuned-pd", TWO)["summary"]  # not shipped, not cached
@@ -76,6 +90,18 @@ def test_shipped_suites_have_bounds_by_default():
     ({"easy": "fast"}, "entry 'easy'.*number of orbits or null, got 'fast'"),
     ({"easy": True}, "entry 'easy'.*number of orbits or null"),
     ({"easy": float("inf")}, "entry 'easy'.*finite"),
+    ({"easy": {"bound_orbits": 0.2, "source": "optimizer"}}, "entry 'easy' must have exactly"),
+    ({"easy": {"bound_orbits": 0.2, "source": "optimizer", "status": "great"}},
+     "entry 'easy': status must be one of"),
+    ({"easy": {"bound_orbits": 0.2, "source": "optimizer", "status": "tumbling_start"}},
+     "entry 'easy': a bound goes with status 'solved'"),
+    ({"easy": {"bound_orbits": None, "source": None, "status": "solved"}},
+     "entry 'easy': a bound goes with status 'solved'"),
+    ({"easy": {"bound_orbits": 0.2, "source": "", "status": "solved"}}, "entry 'easy': source"),
+    ({"easy": {"bound_orbits": None, "source": "tuned-pd", "status": "no_reference"}},
+     "entry 'easy': an entry without a bound has source null"),
+    ({"easy": {"bound_orbits": -1, "source": "optimizer", "status": "solved"}},
+     "entry 'easy'.*finite number >= 0"),
 ])
 def test_bad_bounds_are_one_line_errors(data, match):
     with pytest.raises(ValueError, match=match) as err:
@@ -85,9 +111,18 @@ def test_bad_bounds_are_one_line_errors(data, match):
 
 def test_bounds_file_round_trip_and_cli_errors(tmp_path, capsys):
     f = tmp_path / "b.json"
-    f.write_text(bounds_json({"easy": 0.25, "tumbles": float("nan")}))
-    assert "NaN" not in f.read_text()
+    records = {"easy": best_known(0.25, "tuned-pd+optimizer", "solved"),
+               "tumbles": best_known(float("nan"), "optimizer", "tumbling_start")}
+    assert records == {"easy": BestKnown(0.25, "optimizer", "solved"),  # the optimizer improved it
+                       "tumbles": BestKnown(None, None, "tumbling_start")}
+    f.write_text(bounds_json(records))
+    assert "NaN" not in f.read_text() and len(f.read_text().splitlines()) == 4  # a line each
+    assert json.loads(f.read_text())["easy"] == {"bound_orbits": 0.25, "source": "optimizer",
+                                                 "status": "solved"}
+    assert read_bound_records(f, TWO) == records
     assert read_bounds(f, TWO) == {"easy": 0.25, "tumbles": None}
+    with pytest.raises(ValueError, match="status='solve' must be one of"):
+        best_known(0.2, "optimizer", "solve")
     sc = tmp_path / "s.json"
     sc.write_text(json.dumps([s.to_dict() for s in TWO]))
     assert main(["evaluate", "--policy", "tuned-pd", "--scenarios", str(sc), "--bounds", str(f),
@@ -140,7 +175,9 @@ def test_cli_bounds_reports_a_failing_scenario_and_goes_on(tmp_path, monkeypatch
     io = capsys.readouterr()
     assert "error 1" in io.out and "solved 1" in io.out
     assert "tumbles: ValueError: the hold law cannot hold" in io.err
-    assert json.loads(out.read_text()) == {"easy": 0.5, "tumbles": None}
+    assert json.loads(out.read_text()) == {
+        "easy": {"bound_orbits": 0.5, "source": "optimizer", "status": "solved"},
+        "tumbles": {"bound_orbits": None, "source": None, "status": "error"}}
     assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--workers", "0"]) == 2
     assert "--workers 0 must be at least 1" in capsys.readouterr().err
 
@@ -167,9 +204,31 @@ def test_cli_bounds_caps_the_pool_at_scenarios_and_cpus(tmp_path, monkeypatch, c
     out = tmp_path / "b.json"
     assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--no-progress",
                  "--workers", "10000"]) == 0
-    assert sizes == [2] and json.loads(out.read_text()) == {"easy": 0.5, "tumbles": 0.5}
+    assert sizes == [2] and read_bounds(out) == {"easy": 0.5, "tumbles": 0.5}
     assert "--workers 10000 capped at 2" in capsys.readouterr().err
     monkeypatch.setattr("os.cpu_count", lambda: 1)  # one CPU: no pool at all
     assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--no-progress",
                  "--workers", "2"]) == 0
     assert sizes == [2] and "--workers 2 capped at 1" in capsys.readouterr().err
+
+
+def test_a_bounds_file_of_0_3_0_still_reads():
+    old = {"easy": 0.25, "tumbles": None}
+    assert parse_bound_records(old, TWO) == {"easy": BestKnown(0.25), "tumbles": BestKnown(None)}
+    assert parse_bounds(old, TWO) == old
+
+
+def test_shipped_bounds_name_their_source_and_status():
+    """Every entry of the shipped files is a record: a bound from the optimizer or a law's own
+    time, with status "solved", or no bound and the solver's reason."""
+    from gym_libration.benchmark.optimal.solver import FALLBACK_LAWS
+
+    for suite in SUITES:
+        recs = shipped_records(suite)
+        assert set(recs) == {s.name for s in load_scenarios(suite)}, suite
+        for name, r in recs.items():
+            assert r.status in STATUSES, (suite, name)
+            if r.bound_orbits is None:
+                assert r.source is None and r.status != "solved", (suite, name)
+            else:
+                assert r.status == "solved" and r.source in ("optimizer", *FALLBACK_LAWS), name

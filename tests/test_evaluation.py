@@ -139,7 +139,8 @@ def test_summary_counts_inf_in_the_median_and_horizon_override():
     res = evaluate("none", TWO)
     assert res["summary"] == {"median_damping_time_orbits": None, "settled_fraction": 0.0,
                               "tumbles": 1, "n_scenarios": 2, "optimality_score": None,
-                              "mean_damping_time_capped_orbits": 4.0, "n_bounds": 0}
+                              "mean_damping_time_capped_orbits": 4.0, "n_bounds": 0,
+                              "beats_best_known": 0}
     ro = rollout("none", TWO, horizon_orbits=2)
     assert list(ro.steps) == [240, ro.steps[1]] and ro.steps[1] < 240 and ro.tumbled[1]
 

@@ -1,21 +1,35 @@
-"""Minimum-time bounds per scenario and the optimality score of an evaluation.
+"""Best known damping times per scenario (the "bounds") and the optimality score.
 
-A *bounds file* is a JSON object mapping scenario names to the bound of that scenario in
-orbits (the replayed minimum damping time of :mod:`gym_libration.benchmark.optimal`), or ``null`` where
-no bound is known (tumbling start, no reference, unsolved)::
+The bound of a scenario is the **best damping time known** for it [orbits]: the replayed time
+of the minimum-time optimizer's sequence (:mod:`gym_libration.benchmark.optimal`) or, where a
+classical law's own closed-loop run, replayed open loop, is faster (or the optimizer finds
+nothing), that law's time (:func:`gym_libration.benchmark.optimal.solver.minimum_time`), so
+that the law scores 1.0 there. It is an upper bound on the true minimum time, not a lower
+bound: a policy can beat it (``beats_best_known``).
 
-    {"std-00-nominal": 0.2, "std-33-hard": null, ...}
+A *bounds file* is a JSON object mapping scenario names to a record::
+
+    {"std-00-nominal": {"bound_orbits": 0.2, "source": "optimizer", "status": "solved"},
+     "std-06-nominal": {"bound_orbits": 0.525, "source": "tuned-proportional", "status": "solved"},
+     "std-33-hard": {"bound_orbits": null, "source": null, "status": "tumbling_start"}, ...}
+
+``source`` is ``"optimizer"`` (also when the optimizer improved a law's sequence it started
+from) or the name of the law whose own time it is; ``status`` is the solver's
+(:data:`STATUSES`: ``"solved"`` exactly when there is a bound). The files of 0.3.0, a plain
+``{name: bound or null}``, still read (source and status unknown: ``None``).
 
 The shipped suites ship theirs (``gym_libration/data/bounds_<suite>.json``, written by
 ``libration bounds``). :func:`default_bounds` gives those for the scenarios of a shipped suite
 (matched by their full definition, not only the name) and the cached solutions of
 :mod:`gym_libration.benchmark.optimal` for any other scenario.
 
-**Optimality score** (:func:`optimality_score`): per scenario with a bound ``b``,
-``s = min(1, b / t)`` when the policy settled in ``t`` orbits and ``s = 0`` when it did not
-settle or tumbled; the score is the mean of ``s`` over the scenarios that have a bound (``None``
-when none has). 1 means every scenario damped as fast as the best known sequence. Like D4RL's
-normalised score it weighs every scenario alike, whatever its absolute time scale.
+**Optimality score** (:func:`optimality_score`): the fraction of the best known time a policy
+achieves, capped at 1. Per scenario with a bound ``b``, ``s = min(1, b / t)`` when the policy
+settled in ``t`` orbits and ``s = 0`` when it did not settle or tumbled; the score is the mean
+of ``s`` over the scenarios that have a bound (``None`` when none has). 1 means every scenario
+damped at least as fast as the best known time. Like D4RL's normalised score it weighs every
+scenario alike, whatever its absolute time scale. :func:`beats_best_known` counts the
+scenarios where the policy was strictly faster than the best known time (the cap hides them).
 
 **Capped mean damping time** (:func:`capped_mean_damping_time`): the mean of the damping times,
 an unsettled or tumbled scenario counting as its horizon [orbits].
@@ -26,6 +40,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -37,42 +52,121 @@ from .scenarios import SUITES, Scenario, load_scenarios
 BOUNDS_FILE = "bounds_{suite}.json"
 
 Bounds = Mapping[str, "float | None"]
+#: The solver's statuses (:class:`gym_libration.benchmark.optimal.OptimalResult`), and
+#: ``"error"`` for a scenario the solver could not set up (``libration bounds``).
+STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_reference", "no_solution",
+            "error")
+#: ``source`` of a bound the optimizer found (any other source names a classical law).
+OPTIMIZER = "optimizer"
+#: Slack [orbits] below which a damping time equal to the bound does not count as beating it.
+BEAT_TOL = 1e-9
 
 
-def parse_bounds(data: Any, scenarios: Sequence[Scenario] | None = None,
-                 source: str = "<bounds>") -> dict[str, float | None]:
-    """Validate a decoded bounds document (see the module docstring).
+@dataclass(frozen=True)
+class BestKnown:
+    """One scenario's entry of a bounds file.
+
+    :ivar bound_orbits: the best known damping time [orbits], None when none is known.
+    :ivar source: ``"optimizer"`` or the law whose own time it is; None when unknown (a file of
+        0.3.0) or without a bound.
+    :ivar status: one of :data:`STATUSES`; None when unknown (a file of 0.3.0).
+    """
+
+    bound_orbits: float | None
+    source: str | None = None
+    status: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON record."""
+        return {"bound_orbits": self.bound_orbits, "source": self.source, "status": self.status}
+
+
+def best_known(bound: float | None, source: str | None, status: str) -> BestKnown:
+    """The record of a solve: ``source`` kept only with a bound; a source ``"<law>+optimizer"``
+    (the optimizer improved the law's sequence) is the optimizer's; a non-finite bound is
+    none. ``status`` must be one of :data:`STATUSES`."""
+    if status not in STATUSES:
+        raise ValueError(f"status={status!r} must be one of {list(STATUSES)}")
+    b = float(bound) if bound is not None and math.isfinite(bound) else None
+    if b is None:
+        return BestKnown(None, None, status)
+    src = OPTIMIZER if source is None or source.endswith("+" + OPTIMIZER) else source
+    return BestKnown(b, src, status)
+
+
+def _bound_value(name: str, v: Any, source: str) -> float | None:
+    if v is None:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"{source}: entry {name!r}: the bound must be a number of orbits "
+                         f"or null, got {v!r}")
+    x = float(v)
+    if not math.isfinite(x) or x < 0:
+        raise ValueError(f"{source}: entry {name!r}: the bound must be a finite number "
+                         f">= 0 orbits or null, got {v!r}")
+    return x
+
+
+def _record(name: str, v: Any, source: str) -> BestKnown:
+    """One entry: a record ``{bound_orbits, source, status}`` or a plain number / null."""
+    if not isinstance(v, dict):
+        return BestKnown(_bound_value(name, v, source))
+    keys = {"bound_orbits", "source", "status"}
+    if set(v) != keys:
+        raise ValueError(f"{source}: entry {name!r} must have exactly the keys {sorted(keys)}, "
+                         f"got {sorted(v)}")
+    b = _bound_value(name, v["bound_orbits"], source)
+    status, src = v["status"], v["source"]
+    if status not in STATUSES:
+        raise ValueError(f"{source}: entry {name!r}: status must be one of {list(STATUSES)}, "
+                         f"got {status!r}")
+    if (status == "solved") != (b is not None):
+        raise ValueError(f"{source}: entry {name!r}: a bound goes with status 'solved' and "
+                         f"only with it, got bound {b!r} and status {status!r}")
+    if b is not None and not (isinstance(src, str) and src):
+        raise ValueError(f"{source}: entry {name!r}: source must be 'optimizer' or the name of "
+                         f"a law, got {src!r}")
+    if b is None and src is not None:
+        raise ValueError(f"{source}: entry {name!r}: an entry without a bound has source null, "
+                         f"got {src!r}")
+    return BestKnown(b, src, status)
+
+
+def parse_bound_records(data: Any, scenarios: Sequence[Scenario] | None = None,
+                        source: str = "<bounds>") -> dict[str, BestKnown]:
+    """Validate a decoded bounds document (see the module docstring) into records.
 
     :param scenarios: when given, every name must be one of theirs.
     :raises ValueError: one line naming ``source`` and the offending entry: not an object,
-        a name not in the suite, a value that is not a number or null, negative or not finite.
+        a name not in the suite, a bound that is not a number or null, negative or not finite,
+        a record with other keys, an unknown status, a bound without status "solved" or
+        without a source.
     """
     if not isinstance(data, dict):
         raise ValueError(f"{source}: a bounds file must be a JSON object "
-                         f"{{scenario name: bound in orbits or null}}, got {type(data).__name__}")
+                         f"{{scenario name: {{bound_orbits, source, status}}}}, got "
+                         f"{type(data).__name__}")
     names = None if scenarios is None else {s.name for s in scenarios}
-    out: dict[str, float | None] = {}
+    out: dict[str, BestKnown] = {}
     for name, v in data.items():
         if names is not None and name not in names:
             raise ValueError(f"{source}: entry {name!r} names no scenario of the suite "
                              f"({len(names)} scenarios)")
-        if v is None:
-            out[name] = None
-            continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ValueError(f"{source}: entry {name!r}: the bound must be a number of orbits "
-                             f"or null, got {v!r}")
-        x = float(v)
-        if not math.isfinite(x) or x < 0:
-            raise ValueError(f"{source}: entry {name!r}: the bound must be a finite number "
-                             f">= 0 orbits or null, got {v!r}")
-        out[name] = x
+        out[name] = _record(name, v, source)
     return out
 
 
-def read_bounds(path: str | Path, scenarios: Sequence[Scenario] | None = None
-                ) -> dict[str, float | None]:
-    """Read and validate a bounds file (:func:`parse_bounds`); FileNotFoundError if absent."""
+def parse_bounds(data: Any, scenarios: Sequence[Scenario] | None = None,
+                 source: str = "<bounds>") -> dict[str, float | None]:
+    """The bounds of a decoded bounds document, ``{name: bound or None}``
+    (:func:`parse_bound_records`, which validates it); the mapping of bounds that
+    :func:`bounds_for` takes passes through unchanged."""
+    return {k: r.bound_orbits for k, r in parse_bound_records(data, scenarios, source).items()}
+
+
+def read_bound_records(path: str | Path, scenarios: Sequence[Scenario] | None = None
+                       ) -> dict[str, BestKnown]:
+    """Read and validate a bounds file into records; FileNotFoundError if absent."""
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"bounds file {str(path)!r} not found")
@@ -82,7 +176,13 @@ def read_bounds(path: str | Path, scenarios: Sequence[Scenario] | None = None
         raise ValueError(f"{path}: invalid JSON: {exc}") from None
     except _NonFinite as exc:
         raise ValueError(f"{path}: the bound {exc} is not a finite number (use null)") from None
-    return parse_bounds(data, scenarios, str(path))
+    return parse_bound_records(data, scenarios, str(path))
+
+
+def read_bounds(path: str | Path, scenarios: Sequence[Scenario] | None = None
+                ) -> dict[str, float | None]:
+    """The bounds of a bounds file, ``{name: bound or None}`` (:func:`read_bound_records`)."""
+    return {k: r.bound_orbits for k, r in read_bound_records(path, scenarios).items()}
 
 
 class _NonFinite(ValueError):
@@ -93,28 +193,33 @@ def _reject_constant(token: str) -> float:
     raise _NonFinite(token)
 
 
-def bounds_json(bounds: Mapping[str, float | None]) -> str:
-    """A bounds file's text: one entry per line, non-finite values written as null."""
-    clean = {k: (float(v) if v is not None and math.isfinite(v) else None)
-             for k, v in bounds.items()}
-    return json.dumps(clean, indent=1, allow_nan=False) + "\n"
+def bounds_json(records: Mapping[str, BestKnown]) -> str:
+    """A bounds file's text: one record per line."""
+    lines = [f" {json.dumps(k)}: {json.dumps(r.to_dict(), allow_nan=False)}"
+             for k, r in records.items()]
+    return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
 @lru_cache(maxsize=None)
-def _shipped(suite: str) -> tuple[tuple[Scenario, float | None], ...]:
+def _shipped(suite: str) -> tuple[tuple[Scenario, BestKnown], ...]:
     f = resources.files("gym_libration").joinpath("data", BOUNDS_FILE.format(suite=suite))
     if not f.is_file():
         return ()
     scs = load_scenarios(suite)
-    b = parse_bounds(json.loads(f.read_text()), scs, f"gym_libration/data/{f.name}")
-    return tuple((s, b.get(s.name)) for s in scs)
+    b = parse_bound_records(json.loads(f.read_text()), scs, f"gym_libration/data/{f.name}")
+    return tuple((s, b.get(s.name, BestKnown(None))) for s in scs)
+
+
+def shipped_records(suite: str) -> dict[str, BestKnown]:
+    """The shipped bounds file of suite ``suite`` as records (``{}`` when none is shipped)."""
+    if suite not in SUITES:
+        raise ValueError(f"no shipped suite {suite!r}; known: {list(SUITES)}")
+    return {s.name: r for s, r in _shipped(suite)}
 
 
 def shipped_bounds(suite: str) -> dict[str, float | None]:
     """The shipped bounds of suite ``suite`` (``{}`` when none are shipped)."""
-    if suite not in SUITES:
-        raise ValueError(f"no shipped suite {suite!r}; known: {list(SUITES)}")
-    return {s.name: b for s, b in _shipped(suite)}
+    return {k: r.bound_orbits for k, r in shipped_records(suite).items()}
 
 
 def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
@@ -123,7 +228,7 @@ def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
     shipped suite (identical definition), else the cached solution of
     :func:`gym_libration.benchmark.optimal.cached_result` (``cache=True``; nothing is solved), else None.
     """
-    known = {s: b for suite in SUITES for s, b in _shipped(suite)}
+    known = {s: r.bound_orbits for suite in SUITES for s, r in _shipped(suite)}
     out: list[float | None] = []
     missing: list[int] = []
     for i, sc in enumerate(scenarios):
@@ -174,6 +279,17 @@ def optimality_score(times: Sequence[float | None], bounds: Sequence[float | Non
     s = [scenario_score(t, b, k) for t, b, k in zip(times, bounds, tumbled)]
     s = [v for v in s if v is not None]
     return sum(s) / len(s) if s else None
+
+
+def beats_best_known(times: Sequence[float | None], bounds: Sequence[float | None],
+                     tumbled: Sequence[bool] | None = None) -> int:
+    """How many scenarios the policy settled strictly faster than their best known time
+    (by more than :data:`BEAT_TOL` orbits, not tumbled)."""
+    if len(times) != len(bounds):
+        raise ValueError(f"{len(times)} damping times but {len(bounds)} bounds")
+    tumbled = [False] * len(times) if tumbled is None else list(tumbled)
+    return sum(b is not None and t is not None and not k and math.isfinite(t)
+               and t < b - BEAT_TOL for t, b, k in zip(times, bounds, tumbled))
 
 
 def capped_mean_damping_time(times: Sequence[float | None], horizons: Sequence[float],

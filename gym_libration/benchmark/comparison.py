@@ -14,9 +14,10 @@ Aggregates of one policy over the suite:
 * ``median_residual_psi`` / ``median_residual_phi`` [rad]: medians of the residual amplitudes
   over the scenarios the policy did not tumble in;
 * ``median_control_effort`` [-]: median of ``∫(|u1| + |u2|) dθ`` over all scenarios;
-* ``optimality_score``: mean over the scenarios with a minimum-time bound of
-  ``min(1, bound / damping time)``, 0 when unsettled or tumbled (:mod:`gym_libration.benchmark.bounds`;
-  null without bounds), with ``n_bounds``;
+* ``optimality_score``: the fraction of the best known time, capped at 1: mean over the
+  scenarios with a bound (best known damping time) of ``min(1, bound / damping time)``, 0 when
+  unsettled or tumbled (:mod:`gym_libration.benchmark.bounds`; null without bounds), with
+  ``n_bounds`` and ``beats_best_known`` (scenarios settled strictly faster than the bound);
 * ``mean_damping_time_capped_orbits``: mean damping time, unsettled or tumbled counting as the
   horizon.
 """
@@ -69,6 +70,7 @@ def aggregate(result: dict[str, Any]) -> dict[str, Any]:
         "optimality_score": s.get("optimality_score"),
         "mean_damping_time_capped_orbits": s.get("mean_damping_time_capped_orbits"),
         "n_bounds": s.get("n_bounds", 0),
+        "beats_best_known": s.get("beats_best_known", 0),
         "n_scenarios": s["n_scenarios"],
     }
 

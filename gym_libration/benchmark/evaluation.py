@@ -141,17 +141,19 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
     (null if infinite), "tumbled", "residual_psi", "residual_phi", "control_effort",
     "return", "bound_orbits"}], "summary": {"median_damping_time_orbits" (inf counted as inf,
     null if the median is infinite), "settled_fraction", "tumbles", "n_scenarios",
-    "optimality_score", "mean_damping_time_capped_orbits", "n_bounds"}}``.
+    "optimality_score", "mean_damping_time_capped_orbits", "n_bounds", "beats_best_known"}}``.
 
-    ``bound_orbits`` is the scenario's minimum-time bound (null: none known), from ``bounds``
+    ``bound_orbits`` is the scenario's best known damping time (null: none known), from ``bounds``
     (scenario name → bound or None, validated: names outside the suite, negative or
     non-numeric values are a ValueError) or, without it, :func:`gym_libration.benchmark.bounds.
     default_bounds` (shipped suites: their shipped bounds; other scenarios: the cache).
-    ``optimality_score`` (:func:`gym_libration.benchmark.bounds.optimality_score`) is null when no
-    scenario has a bound; ``mean_damping_time_capped_orbits`` counts an unsettled or tumbled
-    scenario as its horizon.
+    ``optimality_score`` (:func:`gym_libration.benchmark.bounds.optimality_score`, the fraction of
+    the best known time, capped at 1) is null when no scenario has a bound;
+    ``beats_best_known`` counts the scenarios settled strictly faster than their best known
+    time (:func:`gym_libration.benchmark.bounds.beats_best_known`);
+    ``mean_damping_time_capped_orbits`` counts an unsettled or tumbled scenario as its horizon.
     """
-    from .bounds import bounds_for, capped_mean_damping_time, optimality_score
+    from .bounds import beats_best_known, bounds_for, capped_mean_damping_time, optimality_score
 
     bound_list = bounds_for(ro.scenarios, bounds)
     rows = []
@@ -183,5 +185,6 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
                     "optimality_score": optimality_score(times, bound_list, tumbled),
                     "mean_damping_time_capped_orbits": capped_mean_damping_time(times, horizons,
                                                                                 tumbled),
-                    "n_bounds": sum(b is not None for b in bound_list)},
+                    "n_bounds": sum(b is not None for b in bound_list),
+                    "beats_best_known": beats_best_known(times, bound_list, tumbled)},
     }

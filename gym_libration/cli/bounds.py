@@ -4,7 +4,8 @@ Each scenario is solved by :func:`gym_libration.benchmark.optimal.solve_scenario
 read from / written to the on-disk cache, so an interrupted run resumes where it stopped.
 Scenarios run in ``--workers N`` processes, or as Ray tasks (``--backend ray``, on the cluster
 of ``RAY_ADDRESS`` or a local one). The file written is a JSON object
-``{scenario name: bound [orbits] or null}`` (:mod:`gym_libration.benchmark.bounds`), read by
+``{scenario name: {"bound_orbits": best known time [orbits] or null, "source": "optimizer" or
+the law's name, "status": the solver's}}`` (:mod:`gym_libration.benchmark.bounds`), read by
 ``libration evaluate --bounds FILE``.
 """
 
@@ -29,8 +30,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "bounds", help="minimum-time bounds of every scenario of a suite (a bounds file)",
         description="Solve the minimum-time damping problem of every scenario (`libration "
                     "optimal`), in parallel, with a progress bar on stderr, and write the "
-                    "bounds file {scenario name: bound in orbits or null} for `libration "
-                    f"evaluate --bounds`. Solutions are cached in {cache_dir()} "
+                    "bounds file {scenario name: {bound_orbits, source, status}} (the best "
+                    "known damping time, from the optimizer or a classical law's own run) for "
+                    f"`libration evaluate --bounds`. Solutions are cached in {cache_dir()} "
                     "($GYM_LIBRATION_CACHE/optimal when set): rerunning an interrupted run "
                     "resumes it.")
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
@@ -144,7 +146,7 @@ def compute(scenarios: list[Scenario], hold: str = "best", workers: int = 1,
 
 
 def run(args: argparse.Namespace) -> int:
-    from gym_libration.benchmark.bounds import bounds_json
+    from gym_libration.benchmark.bounds import best_known, bounds_json
     from gym_libration.cli import output_file
 
     scenarios = load_scenarios(args.scenarios)
@@ -156,7 +158,8 @@ def run(args: argparse.Namespace) -> int:
         print("libration bounds: interrupted; the scenarios solved so far are cached, run the "
               "same command again to resume", file=sys.stderr)
         return 130
-    bounds = {scenarios[r["index"]].name: r["bound"] for r in recs}
+    bounds = {scenarios[r["index"]].name: best_known(r["bound"], r["source"], r["status"])
+              for r in recs}
     for r in recs:
         if r["status"] == "error":
             print(f"libration bounds: {scenarios[r['index']].name}: {r['message']}",

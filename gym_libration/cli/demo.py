@@ -1,8 +1,8 @@
 """``libration demo``: the paper's controller, the tuned baselines (proportional, PD, tracking
 PD) and the shipped pure PPO and SAC agents on the standard suite, one table, a JSON file, a
 figure and a video of one controlled episode. The table has the median
-damping time and, against the shipped minimum-time bounds (:mod:`gym_libration.benchmark.bounds`), the
-optimality score and the mean damping time capped at the horizon.
+damping time and, against the shipped best known damping times (the bounds,
+:mod:`gym_libration.benchmark.bounds`), the optimality score and the mean damping time capped at the horizon.
 
 Every policy runs through :func:`gym_libration.benchmark.comparison.compare` (the evaluation's batched
 rollout and damping metrics). The agents (``ppo/`` and ``sac/`` model directories) are looked
@@ -132,8 +132,9 @@ def run(args: argparse.Namespace) -> int:
           f"{scenarios[0].orbits}-orbit horizon")
     print(table(result))
     nb = next(iter(result["policies"].values()))["aggregate"]["n_bounds"]
-    print(f"optimality: mean of min(1, bound / damping time) over the {nb} scenarios with a "
-          f"minimum-time bound (0 if unsettled or tumbled); capped mean: mean damping time, "
+    print(f"optimality: fraction of the best known time, capped at 1: mean of min(1, bound / "
+          f"damping time) over the {nb} scenarios with a bound (0 if unsettled or tumbled); "
+          f"capped mean: mean damping time, "
           f"unsettled or tumbled counted as the horizon")
     if learned:
         print(f"best classical law: {result['targets']['best_classical']}")

@@ -46,9 +46,11 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         "[2, 1000] as the scenario files' 'orbits' (default: each scenario's "
                         "'orbits', 10)")
     p.add_argument("--bounds", metavar="FILE",
-                   help="minimum-time bounds, a JSON object {scenario name: orbits or null} "
-                        "(`libration bounds`), for the optimality score; default: the shipped "
-                        "suites' bounds, the optimal cache for other scenarios")
+                   help="best known damping times, a bounds file {scenario name: "
+                        "{bound_orbits, source, status}} (`libration bounds`; the plain "
+                        "{name: orbits or null} of 0.3.0 reads too), for the optimality score; "
+                        "default: the shipped suites' bounds, the optimal cache for other "
+                        "scenarios")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--plot", metavar="FILE",
                    help="draw the responses (psi - psi_ref, phi, with the metric's band about "
@@ -91,9 +93,10 @@ def _table(result: dict) -> str:
                 f"{_fmt(s['median_damping_time_orbits'])} orbits, settled "
                 f"{100 * s['settled_fraction']:.0f}%, tumbles {s['tumbles']}/{s['n_scenarios']}")
     score = "none" if s["optimality_score"] is None else f"{s['optimality_score']:.3f}"
-    rows.append(f"optimality score {score} ({s['n_bounds']} of "
-                f"{s['n_scenarios']} scenarios with a bound), mean damping time capped at the "
-                f"horizon {_fmt(s['mean_damping_time_capped_orbits'])} orbits")
+    rows.append(f"optimality score {score} (fraction of the best known time, capped at 1; "
+                f"{s['n_bounds']} of {s['n_scenarios']} scenarios with a bound, faster than "
+                f"it on {s['beats_best_known']}), mean damping time capped at the horizon "
+                f"{_fmt(s['mean_damping_time_capped_orbits'])} orbits")
     return "\n".join(rows)
 
 
