@@ -113,3 +113,33 @@ def test_docstrings_say_what_the_code_does():
     from agents import tune_baselines as tb
 
     assert len(tb.LAWS) == 3 and "both laws" not in inspect.getsource(tb)
+
+
+def _rows(text: str) -> dict[str, list[str]]:
+    """Markdown table rows ``| name | a | b | ... |`` as {name: [a, b, ...]} (bold stripped)."""
+    out = {}
+    for line in text.splitlines():
+        cells = [c.strip().replace("*", "") for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and len(cells) > 3 and not set(cells[1]) <= set("-") \
+                and cells[0] != "policy":
+            out[cells[0]] = cells[1:]
+    return out
+
+
+def test_demo_table_and_readme_standing_agree_with_the_generated_bound_table():
+    """The hand-placed copies (docs/RESULTS.md's demo table, the README's standing) hold the
+    generated table's figures: median damping, optimality score, capped mean."""
+    gen = _rows(rvb.block(ROOT / "docs" / "RESULTS.md", "bound-table"))
+    demo = _rows(rvb.block(ROOT / "docs" / "RESULTS.md", "demo-table"))
+    assert set(demo) <= set(gen) and len(demo) == 6
+    for name, cells in demo.items():
+        assert cells[:3] == gen[name][:3], name
+    readme = _rows((ROOT / "README.md").read_text().split("<!-- agents-standing -->")[1]
+                   .split("<!-- /agents-standing -->")[0])
+    names = {"paper": "paper", "tuned proportional": "tuned-proportional", "tuned PD": "tuned-pd",
+             "tuned tracking PD (best classical)": "tuned-tracking-pd", "PPO (pure)": "ppo",
+             "SAC (pure)": "sac"}
+    assert set(readme) == set(names)
+    for label, cells in readme.items():
+        score, median, capped = cells[:3]
+        assert [median, score, capped] == gen[names[label]][:3], label
