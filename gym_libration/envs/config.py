@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -81,13 +80,17 @@ def records_given(init: Callable) -> Callable:
     return wrapper
 
 
+def env_keywords(values: Mapping[str, Any]) -> dict[str, Any]:
+    """The keywords of :data:`gym_libration.defaults.ENV_KWARGS` out of ``values`` (an env's
+    ``locals()``), for :meth:`EnvConfig.build`."""
+    return {k: values[k] for k in D.ENV_KWARGS}
+
+
 def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> int:
     """Control intervals in ``episode_orbits`` orbits of ``step_deg`` intervals (600 for
     5 orbits at 3°); ValueError unless it is a whole number >= 1."""
-    if isinstance(episode_orbits, bool) or not isinstance(episode_orbits, numbers.Real) \
-            or not math.isfinite(episode_orbits) or episode_orbits <= 0:
-        raise ValueError(f"episode_orbits must be a number > 0, got {episode_orbits!r}")
-    steps = float(episode_orbits) * samples_per_orbit(step_deg)
+    orbits = check_number("episode_orbits", episode_orbits, 0.0, lo_open=True)
+    steps = orbits * samples_per_orbit(step_deg)
     if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
         raise ValueError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
                          f"whole number of control intervals ({steps:g})")

@@ -17,7 +17,7 @@ from .. import defaults as D
 from .. import observation as ob
 from ..integrators import AXIS_NAMES
 from ..params import LibrationParams
-from .config import EnvConfig, episode_steps, observation_space, records_given
+from .config import EnvConfig, env_keywords, episode_steps, observation_space, records_given
 from .step import (
     N_OUT,
     O_AXIS,
@@ -234,14 +234,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
         self.render_mode = render_mode
-        self.config = EnvConfig.build(
-            K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km, tau_max=tau_max,
-            tau1_max=tau1_max, tau2_max=tau2_max, lift_curve=lift_curve, step_deg=step_deg,
-            disturbance=disturbance, randomize=randomize, reward=reward,
-            tumble_penalty=tumble_penalty, action_cost=action_cost,
-            shaping_weight=shaping_weight, shaping_gamma=shaping_gamma, shaping_cap=shaping_cap,
-            band_tol=band_tol, band_rate_tol=band_rate_tol, w_angle=w_angle, w_rate=w_rate,
-            huber_delta=huber_delta).keeping(self._given)
+        self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
         #: Truncation after this many control intervals: ``episode_orbits`` orbits.
         self.max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)

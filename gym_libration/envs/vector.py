@@ -17,7 +17,14 @@ from .. import observation as ob
 from ..dynamics import equilibrium_pitch
 from ..integrators import AXIS_NAMES
 from ..params import N_PARAMS, LibrationParams
-from .config import RESET_OPTIONS, EnvConfig, episode_steps, observation_space, records_given
+from .config import (
+    RESET_OPTIONS,
+    EnvConfig,
+    env_keywords,
+    episode_steps,
+    observation_space,
+    records_given,
+)
 from .step import (
     N_OUT,
     O_AXIS,
@@ -166,14 +173,7 @@ class LibrationVectorEnv(VectorEnv):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.config = EnvConfig.build(
-            K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km, tau_max=tau_max,
-            tau1_max=tau1_max, tau2_max=tau2_max, lift_curve=lift_curve, step_deg=step_deg,
-            disturbance=disturbance, randomize=randomize, reward=reward,
-            tumble_penalty=tumble_penalty, action_cost=action_cost,
-            shaping_weight=shaping_weight, shaping_gamma=shaping_gamma, shaping_cap=shaping_cap,
-            band_tol=band_tol, band_rate_tol=band_rate_tol, w_angle=w_angle, w_rate=w_rate,
-            huber_delta=huber_delta).keeping(self._given)
+        self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
         if max_episode_steps is None:
             max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
         if isinstance(max_episode_steps, bool) or not isinstance(
