@@ -88,12 +88,24 @@ def test_the_extractor_sees_languages_and_slow_markers():
     assert any(c.values[0] == "python" for c in _cases())  # the README has runnable blocks
 
 
+def _tracked_files() -> dict[Path, int]:
+    """Modification times of the files in the folders a block sees through its links."""
+    return {f: f.stat().st_mtime_ns for d in LINKED for f in (ROOT / d).rglob("*")
+            if f.is_file() and "__pycache__" not in f.parts}
+
+
 @pytest.mark.parametrize("lang,code", _cases())
 def test_doc_block_runs(lang, code, tmp_path):
+    """Each block exits 0 and, run as documented, rewrites no file of the repository (no
+    command writes a tracked file unless given an explicit output path)."""
     argv = ([sys.executable, "-c", code] if lang == "python"
             else ["bash", "-euo", "pipefail", "-c", code])
+    before = _tracked_files()
     r = _run(argv, tmp_path)
     assert r.returncode == 0, f"exit {r.returncode}\n--- code\n{code}--- stderr\n{r.stderr[-3000:]}"
+    changed = sorted(str(f.relative_to(ROOT)) for f, t in _tracked_files().items()
+                     if before.get(f) != t)
+    assert not changed, f"the block rewrote {changed}"
 
 
 @pytest.mark.parametrize("target", _helps())
