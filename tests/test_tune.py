@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from agents import tune_baselines as tb
-from gym_libration.benchmark.bounds import bounds_json, shipped_bounds
+from gym_libration.benchmark.bounds import shipped_bounds
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.laws import ProportionalController
 from gym_libration.benchmark.policies import tuned_gains
@@ -110,7 +110,7 @@ def test_cli_writes_gains_file_with_the_module_grids(tmp_path, tiny, monkeypatch
     scen, bfile, out = tmp_path / "s.json", tmp_path / "b.json", tmp_path / "gains.json"
     two = {s.name: bounds[s.name] for s in scs[:2]}
     dump_scenarios(scs[:2], scen)
-    bfile.write_text(bounds_json(two))  # as `libration bounds` writes it
+    bfile.write_text(json.dumps(two))  # a plain bounds file {name: bound}
     assert tb.main(["--scenarios", str(scen), "--bounds", str(bfile), "--maxiter", "0",
                     "--out", str(out)]) == 0
     doc = json.loads(out.read_text())
