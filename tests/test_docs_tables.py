@@ -143,3 +143,34 @@ def test_demo_table_and_readme_standing_agree_with_the_generated_bound_table():
     for label, cells in readme.items():
         score, median, capped = cells[:3]
         assert [median, score, capped] == gen[names[label]][:3], label
+
+
+def test_demo_and_targets_tables_are_demo_json_and_target_check():
+    """docs/RESULTS.md's demo table (settled, tumbles, effort) is docs/agents/demo.json (what
+    ``libration demo --out docs/agents`` writes), its figures are the generated bound table's,
+    and the targets table says met / missed as ``comparison.target_check`` does on it."""
+    import json
+
+    from gym_libration.benchmark.comparison import target_check
+
+    demo = json.loads((ROOT / "docs" / "agents" / "demo.json").read_text())
+    gen = _rows(rvb.block(ROOT / "docs" / "RESULTS.md", "bound-table"))
+    for name, cells in _rows(rvb.block(ROOT / "docs" / "RESULTS.md", "demo-table")).items():
+        a = demo["policies"][name]["aggregate"]
+        assert cells == [f"{a['median_damping_time_orbits']:.3f}", f"{a['optimality_score']:.3f}",
+                         f"{a['mean_damping_time_capped_orbits']:.3f}",
+                         f"{100 * a['settled_fraction']:.0f} %", str(a["tumbles"]),
+                         f"{a['median_control_effort']:.2f}"], name
+        assert cells[:3] == gen[name][:3], name
+    classical = ["paper", "tuned-proportional", "tuned-pd", "tuned-tracking-pd"]
+    check = target_check(demo, ["ppo", "sac"], "paper", "tuned-proportional", classical)
+    assert check == demo["targets"]
+    rows = [r for r in rvb.block(ROOT / "docs" / "RESULTS.md", "targets-table").splitlines()
+            if r.startswith("| tier")]
+    keys = [*check["ppo"]["tier1"], *check["ppo"]["tier2"]]
+    assert len(rows) == len(keys) == 10
+    for row, key in zip(rows, keys):
+        tier = "tier1" if key in check["ppo"]["tier1"] else "tier2"
+        for agent, cell in zip(("ppo", "sac"), row.strip("|").split("|")[1:]):
+            assert cell.strip().endswith("met") != cell.strip().endswith("missed**"), row
+            assert cell.strip().endswith(" met") == check[agent][tier][key], (row, agent)
