@@ -23,16 +23,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from gym_libration import (
-    LibrationParams,
-    Proportional,
-    butenin,
-    claims,
-    figures,
-    linear,
-    periodic,
-    simulate,
-)
+from gym_libration import LibrationParams, Proportional, simulate
+from gym_libration.analysis import butenin, claims, figures, linear, periodic
 from gym_libration.analysis.stability import fig3_param_sets, sweep
 from gym_libration.dynamics import equilibrium_pitch_array
 from gym_libration.orbit import b_fe_array
