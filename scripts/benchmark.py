@@ -15,11 +15,14 @@ Rows (targets from the issues):
   vector env at N = 1024 (target ≥ 2e6 env-steps/s) against ``SyncVectorEnv`` (from
   ``bench_env.py``);
 * optionally (``--stability``) the full Fig. 3 set of stability maps (target < 3 min);
+* optionally (``--spin``) the vector env on a busy machine: N = 8, 256, 1024, idle and with 2
+  competing busy processes, the default against ``OMP_WAIT_POLICY=PASSIVE`` and 0.3.0's kernel
+  path (``bench_spin.py``, about 2 minutes);
 * optionally (``--training``) the training throughput, env-steps/s of PPO's and SAC's whole
   ``learn`` loop with the shipped configurations against the 16-member ones, and the
   reference motion's cost per reset (``bench_training.py``).
 
-Usage: ``python scripts/benchmark.py [--json] [--stability] [--training] [--quick]``.
+Usage: ``python scripts/benchmark.py [--json] [--stability] [--spin] [--training] [--quick]``.
 """
 
 from __future__ import annotations
@@ -141,6 +144,9 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     ap.add_argument("--stability", action="store_true", help="also time the Fig. 3 set (~1-2 min)")
+    ap.add_argument("--spin", action="store_true",
+                    help="also the vector env idle and beside 2 busy processes, default against "
+                         "OMP_WAIT_POLICY=PASSIVE and 0.3.0's kernel path (bench_spin.py, ~2 min)")
     ap.add_argument("--training", action="store_true",
                     help="also the training throughput (PPO's and SAC's whole learn loop, the "
                          "shipped configurations against 16 members) and the reference motion's "
@@ -182,6 +188,10 @@ def main() -> None:
         t = time.perf_counter()
         sweep(sets, backend="process", orbits=20.0, grid=(201, 101))
         rows["fig3_set_s"] = time.perf_counter() - t
+    if a.spin:
+        import bench_spin
+
+        rows["spin"] = bench_spin.rows()
     if a.training:
         import bench_training
 
@@ -212,6 +222,10 @@ def main() -> None:
         (f"native vector env N={nv}", f"{native:.3g} env-steps/s", ">= 2e6",
          f"{native / sync:.0f}x SyncVectorEnv ({sync:,.0f})"),
     ]
+    if "spin" in rows:
+        import bench_spin
+
+        table.extend(bench_spin.table(rows["spin"]))
     if "training" in rows:
         import bench_training
 

@@ -3,8 +3,10 @@
 One call of :func:`step_member` advances one satellite by one control interval ``h`` with the
 flap deflections held (RK4, :func:`gym_libration.integrators.rk4_step`, the same step
 ``simulate`` takes), checks for tumbling (the propagator's criterion), fills the observation
-(:func:`gym_libration.observation.observe`) and the reward components. :func:`step_batch` does
-it for N satellites in one parallel call (the native vector env). Nothing here restates the
+(:func:`gym_libration.observation.observe`) and the reward components. :func:`step_chunk` does
+it for up to one chunk of satellites in one compiled call without the GIL, :func:`step_chunks`
+for several chunks (the native vector env runs them on its threads,
+:mod:`gym_libration.envs.threads`). Nothing here restates the
 equations of motion.
 
 Each member carries its reference motion ``ref`` (n, 2) on the control grid
@@ -42,7 +44,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..dynamics import (
     EQ_MAX_ITER,
@@ -70,7 +72,8 @@ from ..observation import (
 from ..orbit import b_fe_ratio, lift
 from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
 
-__all__ = ["RATE_BOUND", "REWARDS", "start_batch", "start_member", "step_batch", "step_member"]
+__all__ = ["RATE_BOUND", "REWARDS", "start_batch", "start_member", "step_chunk", "step_chunks",
+           "step_member"]
 
 #: Reward forms (``reward=`` keyword of the envs).
 REWARDS = ("min_time", "legacy")
@@ -84,7 +87,7 @@ N_RW = 11
 #: Output layout of one step: reward components, torques applied over the interval,
 #: τ_max at the start of the interval, ψ_e at its end, tumble axis and sign, the reward (the
 #: sum of the form's components in the order of ``REWARD_COMPONENTS``), and, written by
-#: :func:`step_batch` only, θ [rad] and the orbits since the episode start at the end.
+#: :func:`step_chunk` only, θ [rad] and the orbits since the episode start at the end.
 (O_R_TIME, O_R_SHAPING, O_R_STATE, O_R_ACTION, O_R_TUMBLE, O_U1, O_U2, O_TAU1, O_TAU2, O_PSI_E,
  O_AXIS, O_SIGN, O_REWARD, O_THETA, O_ORBIT) = range(15)
 N_OUT = 15
@@ -227,7 +230,7 @@ def start_member(theta0: float, x: np.ndarray, p: np.ndarray, ref: np.ndarray, b
 def start_batch(idx: np.ndarray, theta0: np.ndarray, X: np.ndarray, P: np.ndarray,
                 rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray, PHI: np.ndarray,
                 OBS: np.ndarray, PSI_E0: np.ndarray) -> None:
-    """:func:`start_member` for the rows ``idx`` of :func:`step_batch`'s arrays (their
+    """:func:`start_member` for the rows ``idx`` of :func:`step_chunk`'s arrays (their
     ``theta0``, ``X``, ``P`` and ``REF`` set); ``PSI_E0`` (N,) gets ``ψ_e(θ0)`` [rad] and
     ``PHI`` (N,) the potential of the start state."""
     for i in idx:
@@ -235,19 +238,21 @@ def start_batch(idx: np.ndarray, theta0: np.ndarray, X: np.ndarray, P: np.ndarra
         PHI[i] = potential(X[i, 0], X[i, 1], X[i, 2], X[i, 3], REF[i, 0, 0], REF[i, 0, 1], rw)
 
 
-@njit(cache=True, parallel=True)
-def step_batch(theta0: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray, A: np.ndarray,
-               h: float, rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray, PHI: np.ndarray,
-               skip: np.ndarray, OBS: np.ndarray, OUT: np.ndarray) -> None:
-    """:func:`step_member` for every row ``i`` with ``skip[i]`` false, in parallel chunks.
+@njit(cache=True, nogil=True)
+def step_chunk(lo: int, m: int, theta0: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray,
+               A: np.ndarray, h: float, rw: np.ndarray, REF: np.ndarray, BUF: np.ndarray,
+               PHI: np.ndarray, skip: np.ndarray, OBS: np.ndarray, OUT: np.ndarray) -> None:
+    """:func:`step_member` for the rows ``lo .. lo + m - 1`` with ``skip[i]`` false, on the
+    calling thread (without the GIL).
 
     ``theta0`` (N,) episode starts [rad] and ``ks`` (N,) steps since them (member ``i`` steps
     from ``θ = θ0 + k h``), ``X`` (N, 4) updated in place, ``P`` (N, N_PARAMS), ``A`` (N, 2),
     ``REF`` (N, n, 2), ``BUF`` (N, n, 4) and ``PHI`` (N,) (the potential of each state, from
     :func:`start_batch` and the previous step) updated, ``OBS`` (N, OBS_DIM) and ``OUT``
-    (N, N_OUT) written; a skipped row of ``OUT`` is all zeros.
+    (N, N_OUT) written; a skipped row of ``OUT`` is all zeros. ``m`` is at most
+    :data:`~gym_libration.integrators.CHUNK` (the work arrays fit in L1/L2).
 
-    Within a chunk: one pass gathers each member's reference and last-orbit state at the
+    One pass gathers each member's reference and last-orbit state at the
     phase it reaches (independent loads, so the cache misses overlap), a scalar pass
     computes the torques and the orbit factors, then the RK4 step
     (:func:`gym_libration.integrators.rk4_scalar`) and the Newton iteration of ψ_e at the
@@ -256,65 +261,76 @@ def step_batch(theta0: np.ndarray, ks: np.ndarray, X: np.ndarray, P: np.ndarray,
     members (SIMD), before a scalar pass for the observation and reward; the result equals
     :func:`step_member` bit for bit.
     """
-    n = X.shape[0]
     nph = REF.shape[1]
-    for j in prange((n + CHUNK - 1) // CHUNK):
+    fac = np.empty((9, m))  # sin θ, q, r at θ, θ + h/2, θ + h
+    st = np.empty((4, m))
+    pk = np.empty((8, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2
+    mem = np.empty((6, m))  # reference and state one orbit earlier at the next phase
+    eq = np.empty((3, m))  # ψ_e iterate, B_fE(1 + e cos θ), 2e sin θ at θ + h
+    newton = np.empty(m, dtype=np.bool_)  # ψ_e's Newton iteration still running
+    for k in range(m):
+        i = lo + k
+        ph = (ks[i] + 1) % nph
+        mem[0, k], mem[1, k] = REF[i, ph, 0], REF[i, ph, 1]
+        mem[2, k], mem[3, k] = BUF[i, ph, 0], BUF[i, ph, 1]
+        mem[4, k], mem[5, k] = BUF[i, ph, 2], BUF[i, ph, 3]
+    for k in range(m):
+        i = lo + k
+        p = P[i]
+        theta = theta0[i] + ks[i] * h
+        fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta, p)
+        fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta + 0.5 * h, p)
+        fac[6, k], fac[7, k], fac[8, k] = orbit_factors(theta + h, p)
+        pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(fac[2, k], p, A[i, 0], A[i, 1],
+                                                        OUT[i])
+        pk[0, k], pk[1, k], pk[2, k], pk[3, k] = p[P_K], p[P_E], p[P_C1], p[P_BFP]
+        st[0, k], st[1, k], st[2, k], st[3, k] = X[i, 0], X[i, 1], X[i, 2], X[i, 3]
+        eq[0, k], eq[1, k], eq[2, k] = equilibrium_start(theta + h, p)
+        newton[k] = p[P_E] != 0.0 and not skip[i]
+    for k in range(m):  # vectorised RK4
+        st[0, k], st[1, k], st[2, k], st[3, k] = rk4_scalar(
+            fac[0, k], fac[1, k], fac[2, k], fac[3, k], fac[4, k], fac[5, k], fac[6, k],
+            fac[7, k], fac[8, k], st[0, k], st[1, k], st[2, k], st[3, k], h, pk[0, k],
+            pk[1, k], pk[2, k], pk[3, k], pk[4, k], pk[5, k])
+    for _ in range(EQ_MAX_ITER):  # vectorised Newton for ψ_e(θ + h)
+        running = 0
+        for k in range(m):
+            step = equilibrium_newton_step(eq[0, k], pk[0, k], pk[2, k], eq[1, k], eq[2, k])
+            go = newton[k]
+            eq[0, k] = eq[0, k] - step if go else eq[0, k]
+            go = go and not abs(step) < EQ_STEP_TOL
+            newton[k] = go
+            running += go
+        if running == 0:
+            break
+    for k in range(m):
+        i = lo + k
+        if skip[i]:
+            OUT[i, :] = 0.0
+            continue
+        X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
+        out = OUT[i]
+        PHI[i] = _finish_terms(eq[0, k], math.cos(theta0[i] + ks[i] * h + h), fac[6, k],
+                               fac[8, k], X[i], P[i], pk[6, k], pk[7, k], h, rw, mem[0, k],
+                               mem[1, k], mem[2, k], mem[3, k], mem[4, k], mem[5, k],
+                               PHI[i], OBS[i], out)
+        out[O_THETA] = theta0[i] + (ks[i] + 1) * h  # the env's θ0 + k h (k counted after)
+        out[O_ORBIT] = (ks[i] + 1) * (h / _TWO_PI)
+        ph = (ks[i] + 1) % nph
+        BUF[i, ph, 0], BUF[i, ph, 1] = st[0, k], st[1, k]
+        BUF[i, ph, 2], BUF[i, ph, 3] = st[2, k], st[3, k]
+
+
+@njit(cache=True, nogil=True)
+def step_chunks(c0: int, c1: int, theta0: np.ndarray, ks: np.ndarray, X: np.ndarray,
+                P: np.ndarray, A: np.ndarray, h: float, rw: np.ndarray, REF: np.ndarray,
+                BUF: np.ndarray, PHI: np.ndarray, skip: np.ndarray, OBS: np.ndarray,
+                OUT: np.ndarray) -> None:
+    """:func:`step_chunk` for the chunks ``c0 .. c1 - 1`` of
+    :data:`~gym_libration.integrators.CHUNK` members (same arrays), without the GIL: the share
+    of one thread of :func:`gym_libration.envs.threads.step_members`."""
+    n = X.shape[0]
+    for j in range(c0, c1):
         lo = j * CHUNK
-        m = min(n, lo + CHUNK) - lo
-        fac = np.empty((9, m))  # sin θ, q, r at θ, θ + h/2, θ + h
-        st = np.empty((4, m))
-        pk = np.empty((8, m))  # K, e, C1, B_fp, t1, t2, clipped a1, a2
-        mem = np.empty((6, m))  # reference and state one orbit earlier at the next phase
-        eq = np.empty((3, m))  # ψ_e iterate, B_fE(1 + e cos θ), 2e sin θ at θ + h
-        newton = np.empty(m, dtype=np.bool_)  # ψ_e's Newton iteration still running
-        for k in range(m):
-            i = lo + k
-            ph = (ks[i] + 1) % nph
-            mem[0, k], mem[1, k] = REF[i, ph, 0], REF[i, ph, 1]
-            mem[2, k], mem[3, k] = BUF[i, ph, 0], BUF[i, ph, 1]
-            mem[4, k], mem[5, k] = BUF[i, ph, 2], BUF[i, ph, 3]
-        for k in range(m):
-            i = lo + k
-            p = P[i]
-            theta = theta0[i] + ks[i] * h
-            fac[0, k], fac[1, k], fac[2, k] = orbit_factors(theta, p)
-            fac[3, k], fac[4, k], fac[5, k] = orbit_factors(theta + 0.5 * h, p)
-            fac[6, k], fac[7, k], fac[8, k] = orbit_factors(theta + h, p)
-            pk[6, k], pk[7, k], pk[4, k], pk[5, k] = _begin(fac[2, k], p, A[i, 0], A[i, 1],
-                                                            OUT[i])
-            pk[0, k], pk[1, k], pk[2, k], pk[3, k] = p[P_K], p[P_E], p[P_C1], p[P_BFP]
-            st[0, k], st[1, k], st[2, k], st[3, k] = X[i, 0], X[i, 1], X[i, 2], X[i, 3]
-            eq[0, k], eq[1, k], eq[2, k] = equilibrium_start(theta + h, p)
-            newton[k] = p[P_E] != 0.0 and not skip[i]
-        for k in range(m):  # vectorised RK4
-            st[0, k], st[1, k], st[2, k], st[3, k] = rk4_scalar(
-                fac[0, k], fac[1, k], fac[2, k], fac[3, k], fac[4, k], fac[5, k], fac[6, k],
-                fac[7, k], fac[8, k], st[0, k], st[1, k], st[2, k], st[3, k], h, pk[0, k],
-                pk[1, k], pk[2, k], pk[3, k], pk[4, k], pk[5, k])
-        for _ in range(EQ_MAX_ITER):  # vectorised Newton for ψ_e(θ + h)
-            running = 0
-            for k in range(m):
-                step = equilibrium_newton_step(eq[0, k], pk[0, k], pk[2, k], eq[1, k], eq[2, k])
-                go = newton[k]
-                eq[0, k] = eq[0, k] - step if go else eq[0, k]
-                go = go and not abs(step) < EQ_STEP_TOL
-                newton[k] = go
-                running += go
-            if running == 0:
-                break
-        for k in range(m):
-            i = lo + k
-            if skip[i]:
-                OUT[i, :] = 0.0
-                continue
-            X[i, 0], X[i, 1], X[i, 2], X[i, 3] = st[0, k], st[1, k], st[2, k], st[3, k]
-            out = OUT[i]
-            PHI[i] = _finish_terms(eq[0, k], math.cos(theta0[i] + ks[i] * h + h), fac[6, k],
-                                   fac[8, k], X[i], P[i], pk[6, k], pk[7, k], h, rw, mem[0, k],
-                                   mem[1, k], mem[2, k], mem[3, k], mem[4, k], mem[5, k],
-                                   PHI[i], OBS[i], out)
-            out[O_THETA] = theta0[i] + (ks[i] + 1) * h  # the env's θ0 + k h (k counted after)
-            out[O_ORBIT] = (ks[i] + 1) * (h / _TWO_PI)
-            ph = (ks[i] + 1) % nph
-            BUF[i, ph, 0], BUF[i, ph, 1] = st[0, k], st[1, k]
-            BUF[i, ph, 2], BUF[i, ph, 3] = st[2, k], st[3, k]
+        step_chunk(lo, min(n, lo + CHUNK) - lo, theta0, ks, X, P, A, h, rw, REF, BUF, PHI, skip,
+                   OBS, OUT)

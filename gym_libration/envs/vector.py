@@ -39,8 +39,8 @@ from .step import (
     O_U2,
     REWARD_COMPONENTS,
     start_batch,
-    step_batch,
 )
+from .threads import step_members
 
 #: ``info["tumble_axis"]`` by the kernel's axis code.
 _AXIS_NAMES = np.array(AXIS_NAMES, dtype=object)
@@ -52,12 +52,12 @@ def passive_openmp_wait() -> None:
     """Set ``OMP_WAIT_POLICY=PASSIVE`` unless the user has set it (called by the ``libration``
     CLI and the training script; the library itself leaves the process environment alone).
 
-    numba's OpenMP workers spin-wait between parallel regions by default; the vector env enters
-    one region per step, and on a loaded or shared machine (2 cores) the spinning threads
-    starve the working ones (measured 1.2 ms instead of 19.6 ms per N = 1024 step under load).
-    libgomp reads the variable when the first parallel region starts, so call this before
-    the first step; in your own programs, set it in the shell (``export
-    OMP_WAIT_POLICY=PASSIVE``) or call this first.
+    numba's OpenMP workers spin-wait between parallel regions by default, and on a loaded or
+    shared machine (2 cores) the spinning threads starve the working ones. The vector env does
+    not use them (its own threads sleep between steps, :mod:`gym_libration.envs.threads`); the
+    batch propagator (``simulate`` of a batch, stability maps) does. libgomp reads the variable
+    when the first parallel region starts, so call this before it; in your own programs, set
+    it in the shell (``export OMP_WAIT_POLICY=PASSIVE``) or call this first.
     """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
@@ -329,8 +329,8 @@ class LibrationVectorEnv(VectorEnv):
         next_step = self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
         skip = self._prev_done if next_step else self._no_skip
         out = np.empty((self.num_envs, N_OUT))  # this step's: the info's arrays are views
-        step_batch(self._theta0, self._steps, self._X, self._P, A, self._h, self._rw, self._REF,
-                   self._BUF, self._phi, skip, self._obs, out)
+        step_members(self._theta0, self._steps, self._X, self._P, A, self._h, self._rw, self._REF,
+                     self._BUF, self._phi, skip, self._obs, out)
         self._steps += 1
         if self.render_mode is not None:
             self._last_action[:] = np.clip(A, -1.0, 1.0)
