@@ -3,16 +3,17 @@
 #               table, a figure and a video
 #   make test   create .venv, install, run the test suite
 #   (make test-fast: the same without the slow training, optimizer and sweep tests;
-#    make lint: ruff check, which CI runs before the tests)
+#    make lint: ruff check, which CI runs before the tests;
+#    make docs: the documentation site in site/, strict: a broken reference fails)
 VENV ?= .venv
 PY := $(VENV)/bin/python
-EXTRAS ?= train,plots,dev,optimal,ray,zoo,video
+EXTRAS ?= train,plots,dev,optimal,ray,zoo,video,docs
 # Index to install torch from. Empty (default): pip's own index, whose Linux x86_64 torch wheel
 # is the CUDA build (several GB, with the nvidia-* wheels); on macOS and Windows it is CPU-only.
 # For the CPU-only Linux wheel: make TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu
 TORCH_INDEX_URL ?=
 
-.PHONY: install lint demo test test-fast bench figures
+.PHONY: install lint demo test test-fast bench figures docs
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -42,3 +43,8 @@ bench: install
 
 figures: install
 	$(PY) scripts/reproduce_figures.py --out docs/figures
+
+# the documentation site (README, docs/*.md, CHANGELOG, the env manual, the API reference from the
+# docstrings) in site/; strict: a warning or a broken reference fails (tests/test_docs_site.py too)
+docs: install
+	$(VENV)/bin/mkdocs build --strict
