@@ -172,7 +172,7 @@ def test_cli_bounds_matches_optimal_on_each_scenario(tmp_path, monkeypatch, caps
     assert main(["bounds", "--scenarios", str(f), "--out", str(out), "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "solved 2" in text and "0 from the cache" in text
-    bounds = json.loads(out.read_text())
+    bounds = {k: r["bound_orbits"] for k, r in json.loads(out.read_text()).items()}  # records
     assert list(bounds) == ["c1", "c2"] and all(v > 0 for v in bounds.values())
     for i, name in enumerate(bounds):  # the solver of `libration optimal`, without the cache
         assert main(["optimal", "--scenario", str(f), "--index", str(i), "--json",
