@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from .. import defaults as D
+from ..reference import samples_per_orbit
 from .policies import Policy, make_policy
 from .scenarios import Scenario
 
@@ -48,11 +49,12 @@ def record_episode(policy: Policy | str, scenario: Scenario, path: str | Path,
     if isinstance(fps, bool) or not isinstance(fps, int) or not 1 <= fps <= 240:
         raise ValueError(f"fps={fps!r} must be an integer in [1, 240]")
     pol = make_policy(policy) if isinstance(policy, str) else policy
-    steps = max(1, int(round(orbits * 360.0 / D.STEP_DEG)))
+    per_orbit = samples_per_orbit(D.STEP_DEG)
+    steps = max(1, int(round(orbits * per_orbit)))
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=path.parent, prefix=".video-") as tmp:
         env: Any = gym.make("Libration-v0", render_mode="rgb_array",
-                            episode_orbits=steps * D.STEP_DEG / 360.0)
+                            episode_orbits=steps / per_orbit)
         env = gym.wrappers.RecordVideo(env, str(Path(tmp) / "video"), episode_trigger=lambda _: True,
                                        name_prefix="episode", fps=fps)
         try:
