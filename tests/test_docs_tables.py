@@ -174,3 +174,39 @@ def test_demo_and_targets_tables_are_demo_json_and_target_check():
         for agent, cell in zip(("ppo", "sac"), row.strip("|").split("|")[1:]):
             assert cell.strip().endswith("met") != cell.strip().endswith("missed**"), row
             assert cell.strip().endswith(" met") == check[agent][tier][key], (row, agent)
+
+
+def _reward_alignment():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import reward_alignment
+    finally:
+        sys.path.pop(0)
+    return reward_alignment
+
+
+def test_reward_alignment_page_is_its_generators_markdown_of_the_recorded_figures():
+    import json
+
+    ra = _reward_alignment()
+    runs = json.loads((ROOT / "docs" / "agents" / "reward_alignment.json").read_text())
+    assert ra.markdown(runs) == (ROOT / "docs" / "REWARD_ALIGNMENT.md").read_text()
+
+
+@pytest.mark.slow
+def test_reward_alignment_figures_are_current_for_the_classical_policies():
+    """The recorded returns and damping times of the classical policies, run again (the
+    minimum-time replay needs the solver's cache and is left out)."""
+    import json
+
+    ra = _reward_alignment()
+    runs = json.loads((ROOT / "docs" / "agents" / "reward_alignment.json").read_text())
+    for run in runs:
+        recorded = {r["policy"]: r for r in run["policies"] if r["policy"] != "optimal"}
+        now = ra.alignment(run["suite"], tuple(recorded), reward=run["reward"])
+        for r in now["policies"]:
+            want = recorded[r["policy"]]
+            assert r["mean_return"] == pytest.approx(want["mean_return"], abs=1e-6), r["policy"]
+            assert r["mean_damping_time_capped_orbits"] == pytest.approx(
+                want["mean_damping_time_capped_orbits"], abs=1e-9)
+            assert r["tumbles"] == want["tumbles"]
