@@ -91,6 +91,33 @@ def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> N
     assert (tmp_path / "out" / "demo.mp4").stat().st_size > 10_000
 
 
+def test_demo_adds_your_own_policies(tmp_path: Path, handful, capsys) -> None:
+    scen = tmp_path / "few.json"
+    scen.write_text(json.dumps([s.to_dict() for s in handful[:3]]))
+    mine = ["proportional:mu1=0.5,mu2=0.5", f"sb3:{TRAINED / 'ppo' / 'model.zip'}"]
+    argv = ["demo", "--out", str(tmp_path / "out"), "--scenarios", str(scen), "--no-agents"]
+    assert cli_main(argv + ["--policy", mine[0], "--policy", mine[1]]) == 0
+    out = capsys.readouterr().out
+    doc = json.loads((tmp_path / "out" / "demo.json").read_text())
+    assert list(doc["policies"])[-2:] == mine  # after the baselines, in the order given
+    alone = evaluate(mine[0], handful[:3])["summary"]
+    for spec in mine:
+        agg = doc["policies"][spec]["aggregate"]
+        for key in ("optimality_score", "tumbles", "median_damping_time_orbits",
+                    "mean_damping_time_capped_orbits", "beats_best_known"):
+            assert key in agg, key
+        assert spec in out  # a row of the table
+    agg = doc["policies"][mine[0]]["aggregate"]
+    assert agg["optimality_score"] == alone["optimality_score"]
+    assert agg["median_damping_time_orbits"] == alone["median_damping_time_orbits"]
+    assert (tmp_path / "out" / "demo.png").stat().st_size > 10_000
+    # a duplicate row or a bad SPEC is refused before any work
+    assert cli_main(argv + ["--policy", "tuned-pd"]) == 2
+    assert "already has a row 'tuned-pd'" in capsys.readouterr().err
+    assert cli_main(argv + ["--policy", "pd:kp1=oops"]) == 2
+    assert "kp1" in capsys.readouterr().err
+
+
 def test_demo_missing_agent_is_a_clear_error(tmp_path: Path, capsys) -> None:
     assert cli_main(["demo", "--out", str(tmp_path), "--agents", str(tmp_path)]) == 2
     assert "not found" in capsys.readouterr().err

@@ -4,15 +4,16 @@
 re-exported),
 ``policies`` (the SPEC registry), ``laws`` (the control laws' policies), ``tuned`` (the tuned
 baselines: the gains file and the table of tuned laws), ``sb3_models`` (saved SB3 models as
-policies), ``residual`` (residual agents),
-``evaluation`` (the batched rollout through the vector env), ``optimal`` (the minimum-time
-bound of a scenario), ``bounds`` (shipped bounds, the optimality score) and ``comparison``
-(the demo's table and the published targets), ``video`` (one controlled episode as an MP4).
+policies), ``residual`` (residual agents), ``callables`` (any callable ``obs -> action`` as a
+policy), ``evaluation`` (the batched rollout through the vector env, ``evaluate``),
+``optimal`` (the minimum-time bound of a scenario), ``bounds`` (shipped bounds, the optimality
+score) and ``comparison`` (the demo's table and the published targets), ``video`` (one
+controlled episode as an MP4).
 The submodules load on first attribute access.
 """
 
 from .._lazy import lazy_submodules
 
-_SUBMODULES = ("bounds", "comparison", "evaluation", "laws", "metrics", "optimal", "policies",
-               "residual", "sb3_models", "scenarios", "tuned", "video")
+_SUBMODULES = ("bounds", "callables", "comparison", "evaluation", "laws", "metrics", "optimal",
+               "policies", "residual", "sb3_models", "scenarios", "tuned", "video")
 __getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())

@@ -204,7 +204,8 @@ def hard_scenario(result: dict[str, Any], scenarios: Sequence[Scenario]) -> int:
 
 def table(result: dict[str, Any]) -> str:
     """The one table: a row per policy with the aggregates."""
-    head = (f"{'policy':20s} {'median damp [orb]':>17s} {'settled':>8s} {'tumbles':>8s} "
+    w = max([20] + [len(name) for name in result["policies"]])
+    head = (f"{'policy':{w}s} {'median damp [orb]':>17s} {'settled':>8s} {'tumbles':>8s} "
             f"{'res psi [rad]':>13s} {'res phi [rad]':>13s} {'effort':>8s} "
             f"{'optimality':>10s} {'capped mean [orb]':>17s}")
     lines = [head, "-" * len(head)]
@@ -217,7 +218,7 @@ def table(result: dict[str, Any]) -> str:
     for name, p in result["policies"].items():
         a = p["aggregate"]
         score = "-" if a.get("optimality_score") is None else format(a["optimality_score"], ".3f")
-        lines.append(f"{name:20s} {f(a['median_damping_time_orbits'], '.3f'):>17s} "
+        lines.append(f"{name:{w}s} {f(a['median_damping_time_orbits'], '.3f'):>17s} "
                      f"{100 * a['settled_fraction']:7.0f}% {a['tumbles']:>4d}/{a['n_scenarios']:<3d} "
                      f"{f(a['median_residual_psi'], '.4f'):>13s} "
                      f"{f(a['median_residual_phi'], '.4f'):>13s} "

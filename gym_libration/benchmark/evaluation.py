@@ -7,7 +7,11 @@ call per control interval): same dynamics (RK4 over the 3° control interval, de
 same observation, same horizon (the scenario's ``orbits``, default 10). A policy only sees
 observations (layout of :mod:`gym_libration.observation`) and returns flap deflections.
 
-The policies and their SPEC strings are those of :mod:`gym_libration.benchmark.policies`.
+The policies and their SPEC strings are those of :mod:`gym_libration.benchmark.policies`; any
+callable ``obs -> action`` is one too (:mod:`gym_libration.benchmark.callables`), so a policy
+trained elsewhere (CleanRL, RLlib, a hand-written law) is scored by :func:`evaluate` exactly
+as the baselines are: damping times, tumbles, the optimality score against the shipped best
+known times and ``beats_best_known``.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from ..checks import finite_or_none
 from ..envs.vector import LibrationVectorEnv
 from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
+from .callables import CallablePolicy
 from .policies import Policy, make_policy
 from .scenarios import Scenario, load_scenarios
 
@@ -51,19 +56,31 @@ class Rollout:
         return self.theta[i, :m + 1], self.states[i, :m + 1], self.torques[i, :m]
 
 
+def as_policy(policy: Policy | str | Callable[[np.ndarray], Any], batched: bool = True) -> Policy:
+    """A policy of the rollout: a SPEC string (:func:`make_policy`), an object with SB3's
+    ``predict`` as it is, or a callable ``obs -> action`` (:class:`CallablePolicy`, ``batched``
+    as there)."""
+    if isinstance(policy, str):
+        return make_policy(policy)
+    if hasattr(policy, "predict"):
+        return policy
+    return CallablePolicy(policy, batched)
+
+
 def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
             horizon_orbits: float | None = None,
             progress: Callable[[int, int], None] | None = None, **env_kwargs: Any) -> Rollout:
     """Run ``policy`` on every scenario in one batched vector env.
 
-    :param policy: a policy (``predict``) or a SPEC string.
+    :param policy: a policy (``predict``), a SPEC string or a callable ``obs (N, 18) ->
+        action (N, 2)`` (:func:`as_policy`).
     :param scenarios: scenarios, or a suite name / JSON path for :func:`load_scenarios`.
     :param horizon_orbits: horizon [orbits] for all scenarios; default each scenario's ``orbits``.
     :param progress: called as ``progress(step, total)`` after every control interval.
     :param env_kwargs: environment keywords (reward weights, ``step_deg``); the parameters and
         initial states come from the scenarios.
     """
-    pol = make_policy(policy) if isinstance(policy, str) else policy
+    pol = as_policy(policy)
     scs = load_scenarios(scenarios) if isinstance(scenarios, str) else list(scenarios)
     if not scs:
         raise ValueError("no scenarios to evaluate")
@@ -121,15 +138,30 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
                    steps=steps, tumbled=tumbled, step_deg=step_deg)
 
 
-def evaluate(policy: Policy | str, scenarios: Sequence[Scenario] | str,
+def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
+             scenarios: Sequence[Scenario] | str = "standard",
              horizon_orbits: float | None = None,
              progress: Callable[[int, int], None] | None = None,
-             bounds: Mapping[str, float | None] | None = None,
+             bounds: Mapping[str, float | None] | None = None, batched: bool = True,
              **env_kwargs: Any) -> dict[str, Any]:
-    """Evaluate ``policy`` on ``scenarios`` (:func:`rollout`, then :func:`summarize`; ``bounds``
-    as there)."""
-    ro = rollout(policy, scenarios, horizon_orbits, progress, **env_kwargs)
-    return summarize(ro, policy if isinstance(policy, str) else repr(policy), horizon_orbits,
+    """Evaluate ``policy`` on ``scenarios`` (:func:`rollout`, then :func:`summarize`).
+
+    The one entry point for a policy of your own: ``policy`` is a SPEC string, an object with
+    SB3's ``predict``, or any callable ``obs -> action`` (``batched=True``: ``(N, 18) -> (N, 2)``
+    for all scenarios at once; ``batched=False``: ``(18,) -> (2,)``, :mod:`.callables`).
+
+    :param scenarios: scenarios, or a shipped suite's name (default ``"standard"``) or a
+        scenario JSON file.
+    :param bounds: scenario name → best known damping time [orbits]; default the shipped
+        bounds of the suites (:func:`summarize`).
+    :returns: :func:`summarize`'s JSON: per scenario ``damping_time_orbits``, ``tumbled``,
+        ``bound_orbits``...; ``summary`` with ``median_damping_time_orbits``, ``tumbles``,
+        ``optimality_score`` (the fraction of the best known time, capped at 1), ``n_bounds``,
+        ``beats_best_known`` and ``mean_damping_time_capped_orbits``.
+    """
+    pol = as_policy(policy, batched)
+    ro = rollout(pol, scenarios, horizon_orbits, progress, **env_kwargs)
+    return summarize(ro, policy if isinstance(policy, str) else repr(pol), horizon_orbits,
                      bounds=bounds)
 
 

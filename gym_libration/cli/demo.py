@@ -10,8 +10,9 @@ up, first found wins (:func:`agents_dir`): ``--agents DIR``, the environment var
 ``GYM_LIBRATION_AGENTS``, ``agents/trained`` under the current directory (a clone, whatever
 the install), and ``agents/trained`` beside the package (an editable install). The models are
 not package data: a regular ``pip install .`` runs the demo from the clone's root or with one
-of the first two. An agent directory that is missing is an error, not a silently shorter
-table.
+of the first two. ``--policy SPEC`` (repeatable) adds a row and its curves for a policy of your
+own, scored the same way (median, tumbles, optimality score, capped mean). An agent directory
+that is missing is an error, not a silently shorter table.
 
 The video (``OUT/demo.mp4``, :func:`gym_libration.benchmark.video.record_episode`) films the row
 with the highest optimality score on the scenario the figure overlays. It needs MoviePy (the
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from gymnasium.error import DependencyNotInstalled
@@ -34,6 +36,7 @@ from gym_libration.benchmark.comparison import (
     table,
     target_check,
 )
+from gym_libration.benchmark.policies import make_policy
 from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 from gym_libration.benchmark.video import record_episode
 from gym_libration.cli import dumps_json, output_dir
@@ -66,6 +69,11 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         f"${AGENTS_ENV}, else ./{REPO_AGENTS}, else the {REPO_AGENTS} of the "
                         f"repository the package is installed from in editable mode)")
     p.add_argument("--no-agents", action="store_true", help="baselines only")
+    p.add_argument("--policy", action="append", default=[], metavar="SPEC",
+                   help="add a row (and its curves) for your own policy, repeatable: any SPEC of "
+                        "`libration evaluate --policy` (sb3:PATH, a law with gains such as "
+                        "pd:kp1=..,kd1=..,kp2=..,kd2=.., a registered prefix); the row is named "
+                        "by the SPEC")
     return p
 
 
@@ -83,8 +91,11 @@ def agents_dir(given: Path | None = None) -> Path:
     return DEFAULT_AGENTS
 
 
-def policies(agents_dir: Path, with_agents: bool = True) -> dict[str, str]:
-    """The demo's rows: name → SPEC (agents as ``sb3:DIR/<algo>/model.zip``)."""
+def policies(agents_dir: Path, with_agents: bool = True,
+             extra: Sequence[str] = ()) -> dict[str, str]:
+    """The demo's rows: name → SPEC (agents as ``sb3:DIR/<algo>/model.zip``), then one row per
+    SPEC of ``extra`` (``--policy``), named by it; each is made once here, so a bad SPEC fails
+    before any rollout."""
     out = dict(BASELINES)
     if with_agents:
         for algo in AGENTS:
@@ -96,6 +107,12 @@ def policies(agents_dir: Path, with_agents: bool = True) -> dict[str, str]:
                                         f"{REPO_AGENTS}), train one with python -m "
                                         f"agents.train, or pass --no-agents")
             out[algo] = f"sb3:{model}"
+    for spec in extra:
+        if spec in out:
+            raise ValueError(f"--policy {spec!r}: the table already has a row {spec!r} "
+                             f"(rows: {list(out)})")
+        make_policy(spec)  # checked before any work (ValueError naming the SPEC)
+        out[spec] = spec
     return out
 
 
@@ -107,7 +124,7 @@ def best_row(result: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     out_dir = Path(output_dir(args.out, "--out"))  # checked before any work
-    specs = policies(agents_dir(args.agents), not args.no_agents)
+    specs = policies(agents_dir(args.agents), not args.no_agents, args.policy)
     scenarios = load_scenarios(args.scenarios)
     result, rollouts = compare(specs, scenarios)
     learned = [a for a in AGENTS if a in specs]

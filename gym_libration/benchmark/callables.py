@@ -1,0 +1,54 @@
+"""Any callable ``obs -> action`` as a policy of the evaluation: a CleanRL or RLlib network, a
+hand-written law. :func:`gym_libration.benchmark.evaluation.evaluate` takes one directly.
+
+The callable gets observations of the env's layout (:mod:`gym_libration.observation`, float32,
+18 entries) and returns flap deflections in [-1, 1] (clipped by the env, as any action):
+
+* ``batched=True`` (default): one call per control interval with the observations of every
+  scenario, ``(N, 18) -> (N, 2)`` (a torch module wrapped to take and give numpy arrays);
+* ``batched=False``: one call per scenario and interval, ``(18,) -> (2,)``.
+
+A result of another shape, or one that is not finite, is a ``ValueError`` naming the shape
+expected.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+
+class CallablePolicy:
+    """A callable ``obs -> action`` behind SB3's ``predict`` (what the rollout calls)."""
+
+    def __init__(self, fn: Callable[[np.ndarray], Any], batched: bool = True) -> None:
+        if not callable(fn):
+            raise TypeError(f"policy must be a SPEC string, an object with predict() or a "
+                            f"callable obs -> action, got {type(fn).__name__}")
+        if not isinstance(batched, bool):
+            raise ValueError(f"batched must be True or False, got {batched!r}")
+        self.fn = fn
+        self.batched = batched
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=np.float32)
+        n = obs.shape[0]
+        if self.batched:
+            a = np.asarray(self.fn(obs), dtype=np.float64)
+            want = f"({n}, 2) for observations ({n}, {obs.shape[1]}) (batched=True)"
+        else:
+            a = np.array([np.asarray(self.fn(o), dtype=np.float64).reshape(-1) for o in obs])
+            want = f"(2,) for one observation ({obs.shape[1]},) (batched=False)"
+        if a.shape != (n, 2):
+            raise ValueError(f"policy {self!r} returned actions of shape "
+                             f"{a.shape if self.batched else a.shape[1:]}, expected {want}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"policy {self!r} returned a non-finite action (NaN or inf)")
+        return a, state
+
+    def __repr__(self) -> str:
+        name = getattr(self.fn, "__qualname__", None) or type(self.fn).__name__
+        return f"callable:{name}"
