@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_number
 from ..params import LibrationParams
 from ..propagate import simulate
 from ..reference import samples_per_orbit
@@ -69,10 +70,8 @@ class Rates:
 
 def _check(K: float, e: float) -> tuple[float, float, float]:
     """``(n1, n2, c)``; ValueError outside ``0 < K ≤ 1``, ``0 ≤ e < 1`` or at ``3K = 1``."""
-    if not (0.0 < K <= 1.0):
-        raise ValueError(f"K={K!r} is outside the allowed range (0, 1]")
-    if not (0.0 <= e < 1.0):
-        raise ValueError(f"e={e!r} is outside the allowed range [0, 1)")
+    K = check_number("K", K, 0.0, 1.0, lo_open=True)
+    e = check_number("e", e, 0.0, 1.0, hi_open=True)
     if abs(3 * K - 1) < 1e-9:
         raise ValueError("K = 1/3 is the resonance n1 = 1: the forced term 2e/(3K-1) is infinite")
     return math.sqrt(3 * K), math.sqrt(1 + 3 * K), 2 * e / (3 * K - 1)

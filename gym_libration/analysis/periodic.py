@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_number
 from ..params import LibrationParams
 from ..propagate import simulate
 from ..reference import samples_per_orbit
@@ -204,8 +205,7 @@ def continue_in_e(params: LibrationParams, e_values: Sequence[float], de_max: fl
         raise ValueError(f"e values must lie in [0, 1), got {targets}")
     if targets != sorted(targets):
         raise ValueError("e values must be ascending")
-    if not (0 < de_max <= 0.1):
-        raise ValueError(f"de_max={de_max!r} is outside the allowed range (0, 0.1]")
+    check_number("de_max", de_max, 0.0, 0.1, lo_open=True)
     out: list[PeriodicSolution | None] = []
     prev: list[tuple[float, np.ndarray]] = [(0.0, np.zeros(2))]
     e_now = 0.0

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_number
 from ..params import LibrationParams
 from ..propagate import simulate
 
@@ -134,17 +135,14 @@ def _check_range(name: str, rng: Sequence[float]) -> tuple[float, float]:
 
 def _check_settings(orbits: float, grid: Sequence[int], n_rays: int, tol: float
                     ) -> tuple[float, int, int, int, float]:
-    orbits = float(orbits)
-    if not (math.isfinite(orbits) and 0 < orbits <= 1e4):
-        raise ValueError(f"orbits={orbits!r} is outside the allowed range (0, 1e4]")
+    orbits = check_number("orbits", orbits, 0.0, 1e4, lo_open=True)
     if len(grid) != 2 or any(int(g) != g or not 3 <= int(g) <= 4001 for g in grid):
         raise ValueError(f"grid must be two integers in [3, 4001] (dpsi points, dphi points), "
                          f"got {grid!r}")
     if int(n_rays) != n_rays or n_rays < 4 or n_rays % 4 or n_rays > 100000:
         raise ValueError(f"n_rays={n_rays!r} must be a multiple of 4 in [4, 100000]")
-    if not (math.isfinite(tol) and 0 < tol < 1):
-        raise ValueError(f"tol={tol!r} is outside the allowed range (0, 1)")
-    return orbits, int(grid[0]), int(grid[1]), int(n_rays), float(tol)
+    tol = check_number("tol", tol, 0.0, 1.0, lo_open=True, hi_open=True)
+    return orbits, int(grid[0]), int(grid[1]), int(n_rays), tol
 
 
 def stable_disturbances(params: LibrationParams, dpsi0: np.ndarray, dphi0: np.ndarray,

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from gym_libration import defaults as D
+from gym_libration.checks import check_number
 from gym_libration.cli import CliError, dumps_json, output_file, report_written
 from gym_libration.control import PD, NoControl, Proportional
 from gym_libration.dynamics import equilibrium_pitch, jacobi_integral
@@ -79,8 +80,11 @@ def _gains(args: argparse.Namespace) -> dict[str, float]:
         if v is not None and law != args.controller:
             raise CliError(f"--{name} is a gain of --controller {law} and would be ignored "
                            f"with --controller {args.controller}; add --controller {law}")
-        if v is not None and not (math.isfinite(v) and v >= 0):
-            raise CliError(f"--{name}={v!r} is outside the allowed range [0, inf)")
+        if v is not None:
+            try:
+                check_number(f"--{name}", v, 0.0)  # the laws' rule for a gain
+            except ValueError as exc:
+                raise CliError(str(exc)) from None
         if law == args.controller:
             out[name] = default if v is None else v
     return out
