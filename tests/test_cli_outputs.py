@@ -152,4 +152,4 @@ def test_evaluate_help_lists_every_registered_policy(capsys):
     text = " ".join(capsys.readouterr().out.split())
     for prefix in policy_prefixes():
         assert f"| {prefix}" in text or f"{prefix} |" in text, prefix
-    assert "about 4 minutes" in text  # --policy optimal solves what is not cached
+    assert "4 to 8 minutes" in text  # --policy optimal solves what is not cached

@@ -21,8 +21,8 @@ SPEC_FORMS = {
     "tuned-tracking-pd": "tuned-tracking-pd",
     "paper-proportional": "paper-proportional",
     "optimal": "optimal (the minimum-time sequence of each scenario; a scenario not in the "
-               "on-disk cache is solved first, with a progress bar: about 4 minutes for the "
-               "standard suite on a fresh machine)",
+               "on-disk cache is solved first, with a progress bar: 4 to 8 minutes for the "
+               "standard suite on a fresh 2-core machine, then read from the cache)",
     "sb3": "sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none][,algo=ppo|sac] (PATH a .zip "
            "or a directory holding model.zip; the run's config.yml and vecnormalize.pkl are "
            "found beside it, in its training run or in rl_zoo3's layout, else refused)",
