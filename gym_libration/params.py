@@ -54,7 +54,7 @@ def c1_from_K(K: float) -> float:
 class _Derived(float):
     """A field's value derived from the defining fields (``C1`` from ``K``). Every path that
     builds a parameter set from the stored values (``dataclasses.replace``, ``copy``,
-    pickle, ``LibrationParams(**p.to_dict())``) passes this marker back, and
+    pickle, ``LibrationParams(**vars(p))``) passes this marker back, and
     ``__post_init__`` derives the value again from the new defining fields instead of taking
     the old number as given."""
 
@@ -135,8 +135,12 @@ class LibrationParams:
         return replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain dict of every field (JSON-serialisable)."""
-        return asdict(self)
+        """Plain dict of every field (JSON- and YAML-serialisable): the defining fields, with
+        ``C1`` ``None`` where it is derived from ``K``, so that ``LibrationParams(**d)`` with
+        another ``K`` derives it again (read ``p.C1`` for its value)."""
+        d = asdict(self)
+        d["C1"] = None if isinstance(self.C1, _Derived) else float(self.C1)
+        return d
 
     # -- constructors from physical quantities -------------------------------------------
     @classmethod

@@ -121,7 +121,7 @@ def test_c1_from_K():
     assert LibrationParams(K=0.5).replace(K=1.0).C1 == 0.0
 
 
-@pytest.mark.parametrize("path", ["method", "dataclasses.replace", "copy", "init"])
+@pytest.mark.parametrize("path", ["method", "dataclasses.replace", "copy", "init", "to_dict"])
 def test_derived_c1_follows_K_on_every_construction_path(path):
     """0.3.0 kept the stale C1 = 0.5236 of K = 0.5 through dataclasses.replace (0.2081 built
     fresh), and the satellite tumbled where the fresh one did not."""
@@ -131,7 +131,8 @@ def test_derived_c1_follows_K_on_every_construction_path(path):
     q = {"method": lambda: p.replace(K=0.9),
          "dataclasses.replace": lambda: dataclasses.replace(p, K=0.9),
          "copy": lambda: copy.copy(p).replace(K=0.9),
-         "init": lambda: LibrationParams(**dict(p.to_dict(), K=0.9))}[path]()
+         "init": lambda: LibrationParams(**dict(vars(p), K=0.9)),
+         "to_dict": lambda: LibrationParams(**dict(p.to_dict(), K=0.9))}[path]()
     fresh = LibrationParams(K=0.9, e=0.05, B_fp=0.3)
     assert q.C1 == pytest.approx(0.2081, abs=1e-4) and q == fresh
     np.testing.assert_array_equal(q.as_array(), fresh.as_array())
@@ -145,6 +146,21 @@ def test_copy_and_pickle_keep_C1_derived_or_given(clone):
     assert derived.replace(K=0.9).C1 == LibrationParams(K=0.9).C1  # still derived
     given = clone(LibrationParams(K=0.5, C1=0.1))
     assert given.C1 == 0.1 and given.replace(K=0.9).C1 == 0.1  # a given C1 is kept
+
+
+def test_to_dict_is_plain_and_rebuilds_derived_or_given_c1():
+    import json
+
+    import yaml
+
+    derived, given = LibrationParams(K=0.5), LibrationParams(K=0.5, C1=0.1)
+    for p in (derived, given):
+        d = p.to_dict()
+        assert all(type(v) in (float, str, type(None)) for v in d.values()), d
+        assert yaml.safe_load(yaml.safe_dump(d)) == d == json.loads(json.dumps(d))
+        assert LibrationParams(**d) == p
+    assert derived.to_dict()["C1"] is None and given.to_dict()["C1"] == 0.1
+    assert LibrationParams(**dict(given.to_dict(), K=0.9)).C1 == 0.1
 
 
 @pytest.mark.parametrize("field,value,fragment", [

@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         "max_abs_psi": traj.max_abs_psi, "max_abs_phi": traj.max_abs_phi,
         "final_state": [float(v) for v in traj.final_state], "jacobi_drift": drift,
         "psi0": float(psi0), "orbits": args.orbits, "method": args.method,
-        "step_deg": args.step_deg, "params": params.to_dict(),
+        "step_deg": args.step_deg, "params": {**params.to_dict(), "C1": params.C1},
     }
     if gains:
         out["gains"] = gains
