@@ -27,7 +27,7 @@ from gym_libration.benchmark.scenarios import Scenario, draw_scenario, dump_scen
 
 #: Recorded seeds of the two suites.
 SEEDS = {"standard": 20260101, "validation": 20260202}
-SIZES = {"standard": 50, "validation": 20}
+SIZES = {"standard": 50, "validation": 200}
 DATA = Path(__file__).resolve().parents[1] / "gym_libration" / "data"
 
 

@@ -1,0 +1,492 @@
+"""Distil the minimum-time optimizer into pure PPO and SAC policies (DAgger on optimizer labels).
+
+The teacher is :mod:`gym_libration.benchmark.optimal` (guided policy search in its simplest
+form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
+
+1. **Scenarios.** ``n_scenarios`` draws of :func:`~gym_libration.benchmark.scenarios.sample_scenario`
+   (the benchmark distribution) from ``seed``, disjoint from the shipped suites' seeds
+   (``scripts/make_suites.py``), with a horizon of ``horizon`` orbits.
+2. **Teacher solves.** Every scenario start (round 0), and in round ``r > 0`` ``states_per_scenario``
+   states the current learner visits in its first ``visit_orbits`` orbits, is solved by
+   :func:`~gym_libration.benchmark.optimal.solve_scenario` with ``hold="none"`` (the reference is
+   the forced periodic libration the env's observation tracks: one target for every label), in
+   parallel and cached on disk through the ``libration bounds`` machinery
+   (:func:`gym_libration.cli.bounds.compute`, processes or Ray), so an interrupted run resumes.
+3. **Labels.** Each solve is replayed in the vector env from the scenario start: the learner's
+   own actions up to the visited state (so the observation's last-orbit entries are those the
+   learner saw), then the optimizer's deflections up to its band entry, then the tuned
+   tracking PD (one consistent holding law after entry). The (observation, executed action)
+   pairs of the ``label_orbits`` orbits after the visited state are the data; each is weighted
+   by the flap authority ``τ_max(θ)/τ_max,p`` (observation entry 6): near apogee the flaps
+   cannot act, and the optimizer's deflections there are arbitrary.
+4. **Fit.** The actor of an SB3 PPO model (Gaussian mean) and of an SB3 SAC model (squashed
+   mean), a ``hidden`` tanh MLP, is fitted by weighted mean-squared error on standardised
+   observations; the standardisation is then folded into the first layer
+   (:func:`agents.fold.fold_normalization`), so the saved model acts on raw observations
+   under plain ``PPO.load`` / ``SAC.load`` with no ``vecnormalize.pkl``.
+5. **Selection.** After every round both models are scored on the validation suite (optimality
+   score against its shipped bounds); the best round of each algorithm is kept.
+
+The evaluated action is the network's output alone: no classical law at run time.
+
+``python -m agents.distill --out runs/distill --workers 2`` (settings: ``--config``,
+default ``agents/hyperparams/distill.yml``, keyed by env id).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gym_libration import defaults as D
+from gym_libration import observation as ob
+from gym_libration.benchmark.scenarios import Scenario, sample_scenario
+
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "distill.yml"
+ALGOS = ("ppo", "sac")
+#: Seeds of the shipped suites (``scripts/make_suites.py``); training draws must differ.
+SUITE_SEEDS = (20260101, 20260202)
+
+
+@dataclass(frozen=True)
+class DistillConfig:
+    """Settings of :func:`distill` (the ``agents/hyperparams/distill.yml`` entry).
+
+    :ivar n_scenarios: training scenarios drawn by ``sample_scenario``.
+    :ivar seed: seed of the draws, the DAgger states and the networks.
+    :ivar horizon: horizon of the training scenarios and solves [orbits].
+    :ivar rounds: DAgger rounds after round 0.
+    :ivar states_per_scenario: learner states solved from per scenario and round.
+    :ivar visit_orbits: the visited states are drawn from the first ``visit_orbits`` orbits.
+    :ivar label_orbits: orbits labelled after each solved state.
+    :ivar hidden: widths of the tanh MLP (actor and critic).
+    :ivar epochs: passes over the aggregated data per fit. :ivar batch_size: minibatch.
+    :ivar learning_rate: Adam step (cosine-decayed to 5 % over the fit).
+    :ivar teacher_hold: SPEC of the holding law after band entry.
+    :ivar validation: suite or scenario file for selection. :ivar validation_bounds: its
+        bounds file (``None``: the suite's shipped bounds).
+    """
+
+    n_scenarios: int = 400
+    seed: int = 31337
+    horizon: int = 6
+    rounds: int = 1
+    states_per_scenario: int = 2
+    visit_orbits: float = 1.5
+    label_orbits: float = 2.0
+    hidden: tuple[int, ...] = (256, 256)
+    epochs: int = 30
+    batch_size: int = 1024
+    learning_rate: float = 1e-3
+    teacher_hold: str = "tuned-tracking-pd"
+    validation: str = "validation"
+    validation_bounds: str | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("n_scenarios", "horizon", "states_per_scenario", "epochs", "batch_size"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"distill config: {name}={v!r} must be a whole number >= 1")
+        if isinstance(self.rounds, bool) or not isinstance(self.rounds, int) or self.rounds < 0:
+            raise ValueError(f"distill config: rounds={self.rounds!r} must be a whole number >= 0")
+        if self.horizon < 2:
+            raise ValueError(f"distill config: horizon={self.horizon} must be >= 2 orbits (the "
+                             f"metric compares the last orbit with the one before)")
+        if self.seed in SUITE_SEEDS:
+            raise ValueError(f"distill config: seed={self.seed} is a shipped suite's seed "
+                             f"{SUITE_SEEDS}; training draws must be disjoint from the suites")
+        for name in ("visit_orbits", "label_orbits", "learning_rate"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"distill config: {name}={v!r} must be a number > 0")
+        if not self.hidden or any(not isinstance(h, int) or h < 1 for h in self.hidden):
+            raise ValueError(f"distill config: hidden={self.hidden!r} must be a list of "
+                             f"widths >= 1")
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
+                  **overrides: Any) -> DistillConfig:
+        """The entry ``env_id`` of a YAML file, with ``overrides`` (None values ignored)."""
+        import yaml
+
+        data = yaml.safe_load(Path(path).read_text()) or {}
+        if env_id not in data:
+            raise ValueError(f"{path}: no entry for env id {env_id!r} (has {sorted(data)})")
+        entry = dict(data[env_id])
+        unknown = sorted(set(entry) - {f.name for f in dataclasses.fields(cls)})
+        if unknown:
+            raise ValueError(f"{path}: {env_id}: unknown key(s) {unknown}")
+        entry.update({k: v for k, v in overrides.items() if v is not None})
+        if "hidden" in entry:
+            entry["hidden"] = tuple(entry["hidden"])
+        return cls(**entry)
+
+
+def training_scenarios(cfg: DistillConfig) -> list[Scenario]:
+    """The ``n_scenarios`` training draws (names ``train-0000`` …, horizon ``cfg.horizon``)."""
+    rng = np.random.default_rng(cfg.seed)
+    return [dataclasses.replace(sample_scenario(rng, f"train-{i:04d}"), orbits=cfg.horizon)
+            for i in range(cfg.n_scenarios)]
+
+
+def scenario_class(sc: Scenario) -> str:
+    """``circular``, ``eccentric`` (nominal impulses, e > 0), ``offset`` or ``hard``: the
+    classes the score is reported by (the kinds of ``draw_scenario``, circular split off)."""
+    for kind in ("offset", "hard"):
+        if sc.name.endswith(kind):
+            return kind
+    return "circular" if sc.e == 0.0 else "eccentric"
+
+
+# --------------------------------------------------------------------------------------------
+# Rollouts: the learner, and the teacher's replays (one vector-env member per job)
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class Play:
+    """A batched rollout sampled per control interval: ``obs`` (N, T, 18), ``actions``
+    (N, T, 2) executed, ``states`` (N, T, 4) and ``theta`` (N, T) before each step, ``alive``
+    (N, T) not yet tumbled."""
+
+    obs: np.ndarray
+    actions: np.ndarray
+    states: np.ndarray
+    theta: np.ndarray
+    alive: np.ndarray
+
+
+def play(scenarios: list[Scenario], policy: Any, steps: int,
+         open_loop: np.ndarray | None = None) -> Play:
+    """Run ``policy`` (``predict``) on ``scenarios`` for ``steps`` intervals; where
+    ``open_loop`` (N, steps, 2) is finite its deflections are applied instead."""
+    from gym_libration.envs.vector import LibrationVectorEnv
+
+    n = len(scenarios)
+    env = LibrationVectorEnv(n, max_episode_steps=steps + 1, params=[s.params() for s in scenarios])
+    obs, _ = env.reset(seed=0, options={"theta0": [s.theta0 for s in scenarios],
+                                        "state": [s.initial_state() for s in scenarios]})
+    out = Play(obs=np.zeros((n, steps, ob.OBS_DIM), np.float32),
+               actions=np.zeros((n, steps, 2), np.float32), states=np.zeros((n, steps, 4)),
+               theta=np.zeros((n, steps)), alive=np.zeros((n, steps), bool))
+    live = np.ones(n, bool)
+    for t in range(steps):
+        a = np.asarray(policy.predict(obs, deterministic=True)[0], np.float32).reshape(n, 2)
+        if open_loop is not None:
+            given = np.isfinite(open_loop[:, t, 0])
+            a[given] = open_loop[given, t]
+        a = np.clip(a, -1.0, 1.0)
+        out.obs[:, t], out.actions[:, t], out.alive[:, t] = obs, a, live
+        out.states[:, t], out.theta[:, t] = env.states, env.theta
+        obs, _, term, _, _ = env.step(a.astype(np.float64))
+        live &= ~term
+    env.close()
+    return out
+
+
+@dataclass(frozen=True)
+class Job:
+    """One teacher solve: training scenario ``index``, from its step ``k`` (0: the start)."""
+
+    index: int
+    k: int
+    scenario: Scenario  # the solve's scenario: the visited state as the start
+
+
+def visited_jobs(scs: list[Scenario], learner: Play, cfg: DistillConfig, rnd: int,
+                 rng: np.random.Generator) -> list[Job]:
+    """``states_per_scenario`` states of each learner rollout in its first ``visit_orbits``
+    orbits (alive, rates within the scenario files' ±10), as solve jobs."""
+    per_orbit = int(round(360.0 / D.STEP_DEG))
+    hi = max(2, int(cfg.visit_orbits * per_orbit))
+    jobs = []
+    for i, sc in enumerate(scs):
+        ok = np.flatnonzero(learner.alive[i, 1:hi]) + 1
+        x = learner.states[i]
+        ok = ok[(np.abs(x[ok, 1]) <= 10) & (np.abs(x[ok, 3]) <= 10)
+                & (np.abs(x[ok, 0]) < 0.5 * math.pi - 0.1) & (np.abs(x[ok, 2]) < 0.5 * math.pi - 0.1)]
+        for k in np.sort(rng.choice(ok, size=min(len(ok), cfg.states_per_scenario), replace=False)):
+            s = x[k]
+            start = dataclasses.replace(sc, name=f"{sc.name}-r{rnd}-k{k}",
+                                        theta0=float(np.mod(learner.theta[i, k], 2 * math.pi)),
+                                        psi0=float(s[0]), dpsi0=float(s[1]), phi0=float(s[2]),
+                                        dphi0=float(s[3]))
+            jobs.append(Job(i, int(k), start))
+    return jobs
+
+
+def solve_jobs(jobs: list[Job], workers: int, backend: str, progress: bool) -> list[Any]:
+    """The cached ``hold="none"`` :class:`OptimalResult` of every job (solved in parallel by
+    :func:`gym_libration.cli.bounds.compute` first; ``None`` where not solved)."""
+    from gym_libration.benchmark.optimal import cached_result
+    from gym_libration.cli.bounds import compute
+
+    scs = [j.scenario for j in jobs]
+    compute(scs, hold="none", workers=workers, backend=backend, progress=progress)
+    out = []
+    for sc in scs:
+        r = cached_result(sc, hold="none")
+        out.append(r if r is not None and r.status == "solved" and r.entry_step is not None else None)
+    return out
+
+
+def label(scs: list[Scenario], jobs: list[Job], results: list[Any], prefix: Play | None,
+          cfg: DistillConfig) -> dict[str, np.ndarray]:
+    """Replay every solved job (learner prefix, optimizer to band entry, holding law) and
+    return the labelled pairs ``{"obs", "actions", "weights", "job"}`` of its ``label_orbits``
+    orbits after the solved state (see the module docstring)."""
+    from gym_libration.benchmark.policies import make_policy
+
+    per_orbit = int(round(360.0 / D.STEP_DEG))
+    window = int(round(cfg.label_orbits * per_orbit))
+    keep = [(j, r) for j, r in zip(jobs, results) if r is not None]
+    if not keep:
+        raise ValueError("no teacher solve succeeded: nothing to label")
+    steps = max(j.k for j, _ in keep) + window
+    n = len(keep)
+    U = np.full((n, steps, 2), np.nan, np.float32)
+    for m, (j, r) in enumerate(keep):
+        if j.k > 0:
+            U[m, :j.k] = prefix.actions[j.index, :j.k]
+        s = min(int(r.entry_step), len(r.deflections), steps - j.k)
+        U[m, j.k:j.k + s] = r.deflections[:s]
+    rep = play([scs[j.index] for j, _ in keep], make_policy(cfg.teacher_hold), steps, U)
+    X, Y, W, J = [], [], [], []
+    for m, (j, _) in enumerate(keep):
+        sl = slice(j.k, j.k + window)
+        a = rep.alive[m, sl]
+        X.append(rep.obs[m, sl][a])
+        Y.append(rep.actions[m, sl][a])
+        W.append(rep.obs[m, sl, ob.TAU_RATIO][a])
+        J.append(np.full(int(a.sum()), m))
+    return {"obs": np.concatenate(X), "actions": np.concatenate(Y),
+            "weights": np.concatenate(W).astype(np.float32), "job": np.concatenate(J)}
+
+
+# --------------------------------------------------------------------------------------------
+# Fitting the SB3 actors
+# --------------------------------------------------------------------------------------------
+
+def new_model(algo: str, hidden: tuple[int, ...], seed: int) -> Any:
+    """An untrained SB3 PPO or SAC model for ``Libration-v0`` with a tanh MLP of ``hidden``."""
+    import gymnasium as gym
+    import torch.nn as nn
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    import gym_libration  # noqa: F401 (registers the ids)
+
+    venv = DummyVecEnv([lambda: gym.make("Libration-v0")])
+    if algo == "ppo":
+        return PPO("MlpPolicy", venv, seed=seed, device="cpu", gamma=0.995,
+                   policy_kwargs=dict(activation_fn=nn.Tanh, log_std_init=-2.0,
+                                      net_arch=dict(pi=list(hidden), vf=list(hidden))))
+    if algo == "sac":
+        return SAC("MlpPolicy", venv, seed=seed, device="cpu", gamma=0.995, buffer_size=1,
+                   policy_kwargs=dict(activation_fn=nn.Tanh, net_arch=list(hidden)))
+    raise ValueError(f"algo={algo!r} must be one of {list(ALGOS)}")
+
+
+def fit(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int,
+        log: Any = print) -> tuple[Any, float]:
+    """A new ``algo`` model whose deterministic action fits ``data`` (weighted MSE on
+    standardised observations, the standardisation folded into the first layers after).
+
+    :returns: the model (acting on raw observations) and the last epoch's weighted MSE.
+    """
+    import torch
+
+    from agents.bc import policy_parameters
+    from agents.fold import fold_normalization
+
+    torch.manual_seed(seed)
+    model = new_model(algo, cfg.hidden, seed)
+    X = data["obs"].astype(np.float64)
+    mean = X.mean(axis=0)
+    std = X.std(axis=0)
+    std = np.where(std > 1e-6, std, 1.0)  # constant entries (e.g. tau_max): only centred
+    Xn = torch.as_tensor(((X - mean) / std).astype(np.float32))
+    Y = torch.as_tensor(data["actions"])
+    w = torch.as_tensor(data["weights"] / data["weights"].mean())
+    params = policy_parameters(model)
+    opt = torch.optim.Adam(params, lr=cfg.learning_rate)
+    n_batches = math.ceil(len(Xn) / cfg.batch_size)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.epochs * n_batches,
+                                                       eta_min=0.05 * cfg.learning_rate)
+    gen = torch.Generator().manual_seed(seed)
+    for epoch in range(cfg.epochs):
+        perm = torch.randperm(len(Xn), generator=gen)
+        total = 0.0
+        for b in range(n_batches):
+            idx = perm[b * cfg.batch_size:(b + 1) * cfg.batch_size]
+            pred = model.policy._predict(Xn[idx], deterministic=True)
+            loss = torch.mean(w[idx, None] * (pred - Y[idx]) ** 2)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            total += float(loss.detach()) * len(idx)
+        if epoch == cfg.epochs - 1 or epoch % 10 == 0:
+            log(f"  fit {algo} epoch {epoch}: weighted mse {total / len(Xn):.4g}")
+    fold_normalization(model, mean, std)
+    return model, total / len(Xn)
+
+
+# --------------------------------------------------------------------------------------------
+# Scoring and the run
+# --------------------------------------------------------------------------------------------
+
+def score(policy: Any, scenarios: list[Scenario], bounds: dict[str, float | None] | None
+          ) -> dict[str, Any]:
+    """The evaluation summary of ``policy`` on ``scenarios`` with the optimality score per
+    :func:`scenario_class` (``summary["by_class"]``)."""
+    from gym_libration.benchmark.bounds import optimality_score
+    from gym_libration.benchmark.evaluation import evaluate
+
+    res = evaluate(policy, scenarios, bounds=bounds)
+    by: dict[str, dict[str, Any]] = {}
+    for sc, row in zip(scenarios, res["scenarios"]):
+        c = by.setdefault(scenario_class(sc), {"times": [], "bounds": [], "tumbled": []})
+        c["times"].append(row["damping_time_orbits"])
+        c["bounds"].append(row["bound_orbits"])
+        c["tumbled"].append(row["tumbled"])
+    res["summary"]["by_class"] = {
+        k: {"n": len(v["times"]), "optimality_score": optimality_score(v["times"], v["bounds"],
+                                                                       v["tumbled"]),
+            "tumbles": int(sum(v["tumbled"]))} for k, v in sorted(by.items())}
+    return res
+
+
+def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dict[str, Any]
+               ) -> None:
+    """``out/model.zip`` with ``config.yml`` (no normalisation: folded into the network),
+    ``versions.yml`` and ``evaluation.json`` beside it."""
+    import yaml
+
+    from agents.train import package_versions
+
+    out.mkdir(parents=True, exist_ok=True)
+    model.save(out / "model.zip")
+    config = {"algo": algo, "env_id": "Libration-v0", "seed": cfg.seed,
+              "normalize": False, "pure": True, "residual": None,
+              "observation": {"dim": ob.OBS_DIM, "names": list(ob.NAMES)},
+              "training": {"method": "DAgger distillation of the minimum-time optimizer "
+                                     "(agents.distill)", **_plain(dataclasses.asdict(cfg))},
+              "selection": "highest optimality score on the validation suite over the rounds"}
+    (out / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (out / "versions.yml").write_text(yaml.safe_dump(package_versions(), sort_keys=False))
+    (out / "evaluation.json").write_text(json.dumps(record, indent=1))
+
+
+def _plain(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+
+def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "process",
+            algos: tuple[str, ...] = ALGOS, progress: bool = True, log: Any = print
+            ) -> dict[str, Any]:
+    """The whole procedure of the module docstring; writes ``out/{algo}/`` (the best round of
+    each algorithm) and ``out/distill.json`` (the record of every round)."""
+    import torch
+
+    from gym_libration.benchmark.bounds import read_bounds
+    from gym_libration.benchmark.policies import SB3Policy
+    from gym_libration.benchmark.scenarios import load_scenarios
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    scs = training_scenarios(cfg)
+    val = load_scenarios(cfg.validation)
+    val_bounds = (read_bounds(cfg.validation_bounds, val) if cfg.validation_bounds else None)
+    rng = np.random.default_rng(cfg.seed)
+    steps = cfg.horizon * int(round(360.0 / D.STEP_DEG))
+    jobs = [Job(i, 0, sc) for i, sc in enumerate(scs)]
+    data: dict[str, list[np.ndarray]] = {"obs": [], "actions": [], "weights": []}
+    record: dict[str, Any] = {"config": _plain(dataclasses.asdict(cfg)), "rounds": []}
+    best: dict[str, tuple[float, Any, dict]] = {}
+    learner = prefix = None
+    for rnd in range(cfg.rounds + 1):
+        t_solve = time.perf_counter()
+        results = solve_jobs(jobs, workers, backend, progress)
+        solve_s = time.perf_counter() - t_solve
+        new = label(scs, jobs, results, prefix, cfg)
+        for k in data:
+            data[k].append(new[k])
+        agg = {k: np.concatenate(v) for k, v in data.items()}
+        rec: dict[str, Any] = {"round": rnd, "jobs": len(jobs),
+                               "solved": sum(r is not None for r in results),
+                               "solve_wall_s": round(solve_s, 1), "pairs": int(len(agg["obs"]))}
+        log(f"round {rnd}: {rec}")
+        for algo in algos:
+            model, mse = fit(algo, agg, cfg, cfg.seed + rnd, log)
+            s = score(SB3Policy.live(model), val, val_bounds)["summary"]
+            rec[algo] = {"fit_mse": mse, "validation": s}
+            log(f"  {algo}: validation score {s['optimality_score']:.3f}, median "
+                f"{s['median_damping_time_orbits']}, tumbles {s['tumbles']}")
+            if algo not in best or (s["optimality_score"] or 0) > best[algo][0]:
+                best[algo] = (s["optimality_score"] or 0, model, {"round": rnd, "validation": s})
+        record["rounds"].append(rec)
+        (out / "distill.json").write_text(json.dumps(record, indent=1))
+        if rnd == cfg.rounds:
+            break
+        learner = best[algos[0]][1]  # DAgger visits the states of the best learner so far
+        prefix = play(scs, SB3Policy.live(learner), steps)
+        jobs = visited_jobs(scs, prefix, cfg, rnd + 1, rng)
+    for algo, (_, model, sel) in best.items():
+        save_model(model, algo, out / algo, cfg, sel)
+    record["wall_s"] = round(time.perf_counter() - t0, 1)
+    record["selected"] = {a: b[2]["round"] for a, b in best.items()}
+    (out / "distill.json").write_text(json.dumps(record, indent=1))
+    return record
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="python -m agents.distill", description=__doc__.splitlines()[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("--out", type=Path, required=True, help="run directory (models, distill.json)")
+    ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="distill YAML")
+    ap.add_argument("--env", default="Libration-v0", help="entry of the YAML")
+    ap.add_argument("--rounds", type=int, default=None, help="DAgger rounds after round 0")
+    ap.add_argument("--scenarios", type=int, default=None, dest="n_scenarios",
+                    help="training scenarios drawn by sample_scenario")
+    ap.add_argument("--seed", type=int, default=None, help="seed of draws and networks")
+    ap.add_argument("--validation", default=None, help="selection suite or scenario file")
+    ap.add_argument("--validation-bounds", default=None, help="bounds file of --validation")
+    ap.add_argument("--workers", type=int, default=1, help="solver processes")
+    ap.add_argument("--backend", choices=("process", "ray"), default="process")
+    ap.add_argument("--algo", choices=ALGOS, action="append", help="default: both")
+    ap.add_argument("--no-progress", action="store_true")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        cfg = DistillConfig.from_yaml(args.config, args.env, rounds=args.rounds,
+                                      n_scenarios=args.n_scenarios, seed=args.seed,
+                                      validation=args.validation,
+                                      validation_bounds=args.validation_bounds)
+    except (ValueError, TypeError, OSError) as exc:
+        print(f"distill: error: {exc}", file=sys.stderr)
+        return 2
+    from gym_libration.envs.vector import passive_openmp_wait
+
+    passive_openmp_wait()
+    rec = distill(cfg, args.out, args.workers, args.backend,
+                  tuple(args.algo) if args.algo else ALGOS, not args.no_progress)
+    print(json.dumps({"selected": rec["selected"], "wall_s": rec["wall_s"]}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,19 @@
+# Settings of `python -m agents.distill` (agents/distill.py: DAgger distillation of the
+# minimum-time optimizer into pure PPO and SAC actors), keyed by env id.
+# Every key is a field of agents.distill.DistillConfig; the command line overrides
+# n_scenarios (--scenarios), rounds, seed, validation and validation_bounds.
+Libration-v0:
+  n_scenarios: 400          # draws of sample_scenario (the benchmark distribution)
+  seed: 31337               # disjoint from the suites' seeds (scripts/make_suites.py)
+  horizon: 6                # orbits of each training scenario and solve
+  rounds: 1                 # DAgger rounds after round 0 (teacher solves from the starts)
+  states_per_scenario: 2    # learner states re-solved per scenario and round
+  visit_orbits: 1.5         # ... drawn from the first 1.5 orbits
+  label_orbits: 2.0         # orbits labelled after each solved state
+  hidden: [256, 256]        # tanh MLP
+  epochs: 30
+  batch_size: 1024
+  learning_rate: 0.001
+  teacher_hold: tuned-tracking-pd   # the one holding law after the optimizer's band entry
+  validation: validation    # selection suite (its shipped bounds)
+  validation_bounds: null
