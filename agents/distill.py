@@ -140,10 +140,17 @@ def training_scenarios(cfg: DistillConfig) -> list[Scenario]:
 
 def scenario_class(sc: Scenario) -> str:
     """``circular``, ``eccentric`` (nominal impulses, e > 0), ``offset`` or ``hard``: the
-    classes the score is reported by (the kinds of ``draw_scenario``, circular split off)."""
+    classes the score is reported by (the kinds of ``draw_scenario``, circular split off).
+    A name ending in a kind (the suites') decides; otherwise the fields do: an offset start
+    has a pitch offset, a hard one impulses of at least 1.5 in both rates in an elliptic orbit."""
     for kind in ("offset", "hard"):
         if sc.name.endswith(kind):
             return kind
+    if not sc.name.endswith("nominal"):
+        if sc.psi0 != "equilibrium":
+            return "offset"
+        if sc.e > 0.0 and min(abs(sc.dpsi0), abs(sc.dphi0)) >= 1.5:
+            return "hard"
     return "circular" if sc.e == 0.0 else "eccentric"
 
 

@@ -33,9 +33,7 @@ hyperparams:
   eval_freq: 500000
 env_kwargs:
   randomize: suite
-normalize:
-  norm_obs: true
-  norm_reward: false
+normalize: false
 observation:
   dim: 18
   names:
@@ -76,3 +74,6 @@ actor_freeze_steps: 1000000
 bc_anchor_steps: 5
 selection: highest optimality score on the 'validation' suite (its shipped minimum-time
   bounds), ties and suites without bounds by the lowest median damping time
+normalization_folded:
+  from: vecnormalize.pkl
+  clip_obs_dropped: 10.0

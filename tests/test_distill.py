@@ -1,0 +1,164 @@
+"""Distillation of the minimum-time optimizer (agents.distill) and models that act on raw
+observations under plain SB3 (agents.fold, the shipped agents)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import gym_libration  # noqa: E402,F401
+from agents import distill as dist  # noqa: E402
+from agents.fold import fold_normalization  # noqa: E402
+from gym_libration import observation as ob  # noqa: E402
+from gym_libration.benchmark.policies import make_policy  # noqa: E402
+from gym_libration.benchmark.scenarios import dump_scenarios, load_scenarios  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+TRAINED = ROOT / "agents" / "trained"
+
+
+def _raw_observations(n: int = 300, seed: int = 3) -> np.ndarray:
+    """Observations of a randomized episode under random actions (raw, unnormalised)."""
+    env = gym.make("Libration-v0", randomize="suite")
+    obs, _ = env.reset(seed=seed)
+    out = []
+    for _ in range(n):
+        out.append(obs)
+        obs, _, term, trunc, _ = env.step(env.action_space.sample())
+        if term or trunc:
+            obs, _ = env.reset()
+    return np.array(out, dtype=np.float32)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_folding_the_standardisation_keeps_the_function(algo: str) -> None:
+    """A network fed (x - mu)/sigma acts the same on raw x once folded (actor and critics)."""
+    import torch
+
+    model = dist.new_model(algo, (32, 32), seed=0)
+    X = _raw_observations(200)
+    rng = np.random.default_rng(0)
+    mean = X.mean(axis=0) + rng.normal(0, 0.1, ob.OBS_DIM)
+    std = X.std(axis=0) + rng.uniform(0.5, 2.0, ob.OBS_DIM)
+    Z = ((X - mean) / std).astype(np.float32)
+    before = model.predict(Z, deterministic=True)[0]
+    with torch.no_grad():
+        if algo == "ppo":
+            v_before = model.policy.predict_values(torch.as_tensor(Z)).numpy()
+    fold_normalization(model, mean, std)
+    after = model.predict(X, deterministic=True)[0]
+    assert np.abs(after - before).max() < 1e-4
+    assert np.abs(before).max() > 1e-3  # the network is not trivially zero
+    if algo == "ppo":
+        with torch.no_grad():
+            v_after = model.policy.predict_values(torch.as_tensor(X)).numpy()
+        assert np.abs(v_after - v_before).max() < 1e-4
+
+
+def test_fold_refuses_bad_statistics() -> None:
+    model = dist.new_model("ppo", (8,), seed=0)
+    with pytest.raises(ValueError, match="std > 0"):
+        fold_normalization(model, np.zeros(ob.OBS_DIM), np.zeros(ob.OBS_DIM))
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_shipped_model_acts_in_plain_sb3_as_the_evaluation(algo: str) -> None:
+    """PPO.load / SAC.load and predict on raw observations = `libration evaluate`'s policy."""
+    from stable_baselines3 import PPO, SAC
+
+    model = {"ppo": PPO, "sac": SAC}[algo].load(TRAINED / algo / "model.zip", device="cpu")
+    X = _raw_observations()
+    plain = model.predict(X, deterministic=True)[0]
+    project = make_policy(f"sb3:{TRAINED / algo}").predict(X)[0]
+    assert np.abs(plain - project).max() <= 1e-6
+    assert np.ptp(plain, axis=0).min() > 0.05  # it acts, not a constant
+    assert not (TRAINED / algo / "vecnormalize.pkl").exists()
+
+
+def test_distill_config_rules(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="seed=20260202 is a shipped suite's seed"):
+        dist.DistillConfig(seed=20260202)
+    with pytest.raises(ValueError, match="horizon=1 must be >= 2"):
+        dist.DistillConfig(horizon=1)
+    with pytest.raises(ValueError, match="n_scenarios=0"):
+        dist.DistillConfig(n_scenarios=0)
+    f = tmp_path / "d.yml"
+    f.write_text("Libration-v0:\n  n_scenarios: 3\n  epoch: 2\n")
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['epoch'\]"):
+        dist.DistillConfig.from_yaml(f)
+    assert dist.main(["--config", str(f), "--out", str(tmp_path / "o")]) == 2
+
+
+def test_training_draws_are_the_benchmark_distribution_and_disjoint() -> None:
+    cfg = dist.DistillConfig(n_scenarios=50)
+    scs = dist.training_scenarios(cfg)
+    assert {s.orbits for s in scs} == {cfg.horizon}
+    classes = {dist.scenario_class(s) for s in scs}
+    assert classes == {"circular", "eccentric", "offset", "hard"}
+    shipped = {(s.K, s.e, s.B_fp, s.dpsi0, s.dphi0) for suite in ("standard", "validation")
+               for s in load_scenarios(suite)}
+    assert not shipped & {(s.K, s.e, s.B_fp, s.dpsi0, s.dphi0) for s in scs}
+
+
+def test_scenario_class_from_fields_agrees_with_the_suites_names() -> None:
+    import dataclasses
+
+    for suite in ("standard", "validation"):
+        for s in load_scenarios(suite):
+            by_fields = dist.scenario_class(dataclasses.replace(s, name="unnamed"))
+            assert by_fields == dist.scenario_class(s), s.name
+            kind = s.name.rsplit("-", 1)[-1]
+            if kind in ("offset", "hard"):
+                assert by_fields == kind
+
+
+@pytest.mark.slow
+def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two scenarios, one DAgger round: solve, label, fit, save, reload, evaluate."""
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
+    val = [s for s in load_scenarios("standard") if s.e == 0.0][:2]
+    dump_scenarios(val, tmp_path / "val.json")
+    (tmp_path / "bounds.json").write_text(json.dumps({s.name: 1.0 for s in val}))
+    cfg = dist.DistillConfig(n_scenarios=2, seed=5, horizon=3, rounds=1, states_per_scenario=1,
+                             epochs=2, hidden=(16, 16), validation=str(tmp_path / "val.json"),
+                             validation_bounds=str(tmp_path / "bounds.json"))
+    rec = dist.distill(cfg, tmp_path / "run", progress=False, log=lambda *_: None)
+    assert [r["round"] for r in rec["rounds"]] == [0, 1]
+    r0, r1 = rec["rounds"]
+    assert r0["jobs"] == 2 and r1["jobs"] <= 2 and r1["pairs"] > r0["pairs"] > 0
+    for algo in ("ppo", "sac"):
+        run = tmp_path / "run" / algo
+        assert (run / "model.zip").is_file() and not (run / "vecnormalize.pkl").exists()
+        pol = make_policy(f"sb3:{run}")
+        assert pol.config["pure"] is True and pol.config["normalize"] is False
+        s = dist.score(pol, val, {s.name: 1.0 for s in val})["summary"]
+        assert s["n_bounds"] == 2 and 0.0 <= s["optimality_score"] <= 1.0
+        assert set(s["by_class"]) == {"circular"}
+    assert json.loads((tmp_path / "run" / "distill.json").read_text())["selected"].keys() \
+        == {"ppo", "sac"}
+
+
+@pytest.mark.slow
+def test_labels_follow_the_optimizer_then_the_holding_law(tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """The labelled actions are the optimizer's deflections up to its band entry, then the
+    tracking PD's; each weighted by the flap authority (observation entry 6)."""
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
+    cfg = dist.DistillConfig(n_scenarios=1, seed=11, horizon=3)
+    scs = dist.training_scenarios(cfg)
+    jobs = [dist.Job(0, 0, scs[0])]
+    (res,) = dist.solve_jobs(jobs, 1, "process", False)
+    assert res is not None
+    data = dist.label(scs, jobs, [res], None, cfg)
+    s = int(res.entry_step)
+    np.testing.assert_allclose(data["actions"][:s], np.clip(res.deflections[:s], -1, 1), atol=1e-6)
+    pd = make_policy(cfg.teacher_hold).predict(data["obs"][s:])[0]
+    np.testing.assert_allclose(data["actions"][s:], pd, atol=1e-6)
+    np.testing.assert_array_equal(data["weights"], data["obs"][:, ob.TAU_RATIO])
+    assert len(data["obs"]) == int(round(cfg.label_orbits * 120))
