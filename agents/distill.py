@@ -50,6 +50,7 @@ import numpy as np
 from gym_libration import defaults as D
 from gym_libration import observation as ob
 from gym_libration.benchmark.scenarios import Scenario, sample_scenario
+from gym_libration.envs.version import ENV_VERSION
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "distill.yml"
 ALGOS = ("ppo", "sac")
@@ -136,22 +137,6 @@ def training_scenarios(cfg: DistillConfig) -> list[Scenario]:
     rng = np.random.default_rng(cfg.seed)
     return [dataclasses.replace(sample_scenario(rng, f"train-{i:04d}"), orbits=cfg.horizon)
             for i in range(cfg.n_scenarios)]
-
-
-def scenario_class(sc: Scenario) -> str:
-    """``circular``, ``eccentric`` (nominal impulses, e > 0), ``offset`` or ``hard``: the
-    classes the score is reported by (the kinds of ``draw_scenario``, circular split off).
-    A name ending in a kind (the suites') decides; otherwise the fields do: an offset start
-    has a pitch offset, a hard one impulses of at least 1.5 in both rates in an elliptic orbit."""
-    for kind in ("offset", "hard"):
-        if sc.name.endswith(kind):
-            return kind
-    if not sc.name.endswith("nominal"):
-        if sc.psi0 != "equilibrium":
-            return "offset"
-        if sc.e > 0.0 and min(abs(sc.dpsi0), abs(sc.dphi0)) >= 1.5:
-            return "hard"
-    return "circular" if sc.e == 0.0 else "eccentric"
 
 
 # --------------------------------------------------------------------------------------------
@@ -353,23 +338,11 @@ def fit(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int,
 
 def score(policy: Any, scenarios: list[Scenario], bounds: dict[str, float | None] | None
           ) -> dict[str, Any]:
-    """The evaluation summary of ``policy`` on ``scenarios`` with the optimality score per
-    :func:`scenario_class` (``summary["by_class"]``)."""
-    from gym_libration.benchmark.bounds import optimality_score
+    """The evaluation of ``policy`` on ``scenarios`` against ``bounds`` (its summary holds the
+    score per scenario class, ``by_class``)."""
     from gym_libration.benchmark.evaluation import evaluate
 
-    res = evaluate(policy, scenarios, bounds=bounds)
-    by: dict[str, dict[str, Any]] = {}
-    for sc, row in zip(scenarios, res["scenarios"]):
-        c = by.setdefault(scenario_class(sc), {"times": [], "bounds": [], "tumbled": []})
-        c["times"].append(row["damping_time_orbits"])
-        c["bounds"].append(row["bound_orbits"])
-        c["tumbled"].append(row["tumbled"])
-    res["summary"]["by_class"] = {
-        k: {"n": len(v["times"]), "optimality_score": optimality_score(v["times"], v["bounds"],
-                                                                       v["tumbled"]),
-            "tumbles": int(sum(v["tumbled"]))} for k, v in sorted(by.items())}
-    return res
+    return evaluate(policy, scenarios, bounds=bounds)
 
 
 def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dict[str, Any]
@@ -382,7 +355,7 @@ def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dic
 
     out.mkdir(parents=True, exist_ok=True)
     model.save(out / "model.zip")
-    config = {"algo": algo, "env_id": "Libration-v0", "seed": cfg.seed,
+    config = {"algo": algo, "env_id": "Libration-v0", "env_version": ENV_VERSION, "seed": cfg.seed,
               "normalize": False, "pure": True, "residual": None,
               "observation": {"dim": ob.OBS_DIM, "names": list(ob.NAMES)},
               "training": {"method": "DAgger distillation of the minimum-time optimizer "

@@ -17,7 +17,7 @@ from agents import distill as dist  # noqa: E402
 from agents.fold import fold_normalization  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
-from gym_libration.benchmark.scenarios import dump_scenarios, load_scenarios  # noqa: E402
+from gym_libration.benchmark.scenarios import dump_scenarios, load_scenarios, scenario_class  # noqa: E402,E501
 
 ROOT = Path(__file__).resolve().parents[1]
 TRAINED = ROOT / "agents" / "trained"
@@ -99,7 +99,7 @@ def test_training_draws_are_the_benchmark_distribution_and_disjoint() -> None:
     cfg = dist.DistillConfig(n_scenarios=50)
     scs = dist.training_scenarios(cfg)
     assert {s.orbits for s in scs} == {cfg.horizon}
-    classes = {dist.scenario_class(s) for s in scs}
+    classes = {scenario_class(s) for s in scs}
     assert classes == {"circular", "eccentric", "offset", "hard"}
     shipped = {(s.K, s.e, s.B_fp, s.dpsi0, s.dphi0) for suite in ("standard", "validation")
                for s in load_scenarios(suite)}
@@ -111,8 +111,8 @@ def test_scenario_class_from_fields_agrees_with_the_suites_names() -> None:
 
     for suite in ("standard", "validation"):
         for s in load_scenarios(suite):
-            by_fields = dist.scenario_class(dataclasses.replace(s, name="unnamed"))
-            assert by_fields == dist.scenario_class(s), s.name
+            by_fields = scenario_class(dataclasses.replace(s, name="unnamed"))
+            assert by_fields == scenario_class(s), s.name
             kind = s.name.rsplit("-", 1)[-1]
             if kind in ("offset", "hard"):
                 assert by_fields == kind

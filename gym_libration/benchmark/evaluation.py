@@ -30,7 +30,7 @@ from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
 from .callables import CallablePolicy
 from .policies import Policy, make_policy
-from .scenarios import Scenario, load_scenarios
+from .scenarios import CLASSES, Scenario, load_scenarios, scenario_class
 
 
 @dataclass
@@ -173,7 +173,8 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
     (null if infinite), "tumbled", "residual_psi", "residual_phi", "control_effort",
     "return", "bound_orbits"}], "summary": {"median_damping_time_orbits" (inf counted as inf,
     null if the median is infinite), "settled_fraction", "tumbles", "n_scenarios",
-    "optimality_score", "mean_damping_time_capped_orbits", "n_bounds", "beats_best_known"}}``.
+    "optimality_score", "mean_damping_time_capped_orbits", "n_bounds", "beats_best_known",
+    "by_class"}}``; ``by_class`` gives the score and tumbles per scenario class (:func:`_by_class`).
 
     ``bound_orbits`` is the scenario's best known damping time (null: none known), from ``bounds``
     (scenario name → bound or None, validated: names outside the suite, negative or
@@ -218,5 +219,24 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
                     "mean_damping_time_capped_orbits": capped_mean_damping_time(times, horizons,
                                                                                 tumbled),
                     "n_bounds": sum(b is not None for b in bound_list),
-                    "beats_best_known": beats_best_known(times, bound_list, tumbled)},
+                    "beats_best_known": beats_best_known(times, bound_list, tumbled),
+                    "by_class": _by_class(ro.scenarios, times, bound_list, tumbled)},
     }
+
+
+def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
+              bounds: Sequence[float | None], tumbled: Sequence[bool]) -> dict[str, Any]:
+    """``{class: {"n_scenarios", "optimality_score", "tumbles"}}`` over the classes of
+    :func:`~gym_libration.benchmark.scenarios.scenario_class` present: where the score is lost."""
+    from .bounds import optimality_score
+
+    out: dict[str, Any] = {}
+    for c in CLASSES:
+        idx = [i for i, s in enumerate(scenarios) if scenario_class(s) == c]
+        if idx:
+            out[c] = {"n_scenarios": len(idx),
+                      "optimality_score": optimality_score([times[i] for i in idx],
+                                                           [bounds[i] for i in idx],
+                                                           [tumbled[i] for i in idx]),
+                      "tumbles": int(sum(tumbled[i] for i in idx))}
+    return out

@@ -234,3 +234,24 @@ def sample_scenario(rng: np.random.Generator, name: str = "sample") -> Scenario:
     kinds = list(KIND_SHARES)
     kind = kinds[int(rng.choice(len(kinds), p=list(KIND_SHARES.values())))]
     return draw_scenario(kind, rng, name)
+
+
+#: The classes scores are reported by (:func:`scenario_class`).
+CLASSES = ("circular", "eccentric", "offset", "hard")
+
+
+def scenario_class(sc: Scenario) -> str:
+    """One of :data:`CLASSES`: ``circular``, ``eccentric`` (nominal impulses, e > 0),
+    ``offset`` or ``hard``, the classes scores are reported by (the kinds of
+    :func:`draw_scenario`, circular split off).
+    A name ending in a kind (the suites') decides; otherwise the fields do: an offset start
+    has a pitch offset, a hard one impulses of at least 1.5 in both rates in an elliptic orbit."""
+    for kind in ("offset", "hard"):
+        if sc.name.endswith(kind):
+            return kind
+    if not sc.name.endswith("nominal"):
+        if sc.psi0 != "equilibrium":
+            return "offset"
+        if sc.e > 0.0 and min(abs(sc.dpsi0), abs(sc.dphi0)) >= 1.5:
+            return "hard"
+    return "circular" if sc.e == 0.0 else "eccentric"
