@@ -137,6 +137,10 @@ def test_result_json_and_metrics_match_simulate():
 
 def test_summary_counts_inf_in_the_median_and_horizon_override():
     res = evaluate("none", TWO)
+    by_class = res["summary"].pop("by_class")
+    assert sum(c["n_scenarios"] for c in by_class.values()) == 2
+    assert sum(c["tumbles"] for c in by_class.values()) == 1
+    assert all(c["optimality_score"] is None for c in by_class.values())  # no bounds
     assert res["summary"] == {"median_damping_time_orbits": None, "settled_fraction": 0.0,
                               "tumbles": 1, "n_scenarios": 2, "optimality_score": None,
                               "mean_damping_time_capped_orbits": 4.0, "n_bounds": 0,
@@ -248,3 +252,15 @@ def test_reachability_takes_the_best_known_time_per_scenario():
         reachability([0.1, 0.2], {"a": [0.1]}, target=1.0)
     with pytest.raises(ValueError, match=r"target=0.0 is outside the allowed range \(0, inf\)"):
         reachability([0.1], {}, target=0.0)
+
+
+def test_score_by_class_recombines_to_the_total():
+    """The per-class scores are the total's terms: their n-weighted mean is the total."""
+    res = evaluate("tuned-pd", "standard")["summary"]
+    by = res["by_class"]
+    assert set(by) == {"circular", "eccentric", "offset", "hard"}
+    assert sum(c["n_scenarios"] for c in by.values()) == 50
+    assert sum(c["tumbles"] for c in by.values()) == res["tumbles"]
+    assert sum(c["n_bounds"] for c in by.values()) == res["n_bounds"]
+    total = sum(c["optimality_score"] * c["n_bounds"] for c in by.values()) / res["n_bounds"]
+    assert total == pytest.approx(res["optimality_score"], rel=1e-9)

@@ -226,7 +226,7 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
 
 def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
               bounds: Sequence[float | None], tumbled: Sequence[bool]) -> dict[str, Any]:
-    """``{class: {"n_scenarios", "optimality_score", "tumbles"}}`` over the classes of
+    """``{class: {"n_scenarios", "optimality_score", "n_bounds", "tumbles"}}`` over the classes of
     :func:`~gym_libration.benchmark.scenarios.scenario_class` present: where the score is lost."""
     from .bounds import optimality_score
 
@@ -238,5 +238,6 @@ def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
                       "optimality_score": optimality_score([times[i] for i in idx],
                                                            [bounds[i] for i in idx],
                                                            [tumbled[i] for i in idx]),
+                      "n_bounds": sum(bounds[i] is not None for i in idx),
                       "tumbles": int(sum(tumbled[i] for i in idx))}
     return out
