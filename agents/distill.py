@@ -81,7 +81,7 @@ class DistillConfig:
     seed: int = 31337
     horizon: int = 6
     rounds: int = 1
-    states_per_scenario: int = 2
+    states_per_scenario: int = 1
     visit_orbits: float = 1.5
     label_orbits: float = 2.0
     hidden: tuple[int, ...] = (256, 256)

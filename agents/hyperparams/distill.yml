@@ -7,7 +7,7 @@ Libration-v0:
   seed: 31337               # disjoint from the suites' seeds (scripts/make_suites.py)
   horizon: 6                # orbits of each training scenario and solve
   rounds: 1                 # DAgger rounds after round 0 (teacher solves from the starts)
-  states_per_scenario: 2    # learner states re-solved per scenario and round
+  states_per_scenario: 1    # learner states re-solved per scenario and round
   visit_orbits: 1.5         # ... drawn from the first 1.5 orbits
   label_orbits: 2.0         # orbits labelled after each solved state
   hidden: [256, 256]        # tanh MLP
