@@ -370,11 +370,22 @@ def _plain(d: dict[str, Any]) -> dict[str, Any]:
     return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
 
 
+def _load(algo: str, path: Path) -> Any:
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo].load(path, device="cpu")
+
+
 def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "process",
             algos: tuple[str, ...] = ALGOS, progress: bool = True, log: Any = print
             ) -> dict[str, Any]:
     """The whole procedure of the module docstring; writes ``out/{algo}/`` (the best round of
-    each algorithm) and ``out/distill.json`` (the record of every round)."""
+    each algorithm), ``out/distill.json`` (the record of every round) and every round's fitted
+    models (``out/rounds/r{R}/{algo}``).
+
+    Rerunning with the same ``out`` resumes: the solves come from the cache and the fitted
+    rounds from ``out/rounds``, so only what is missing is computed (with more ``rounds``, the
+    further rounds), and the result is the one a run from scratch gives."""
     import torch
 
     from gym_libration.benchmark.bounds import read_bounds
@@ -407,7 +418,16 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
                                "solve_wall_s": round(solve_s, 1), "pairs": int(len(agg["obs"]))}
         log(f"round {rnd}: {rec}")
         for algo in algos:
-            model, mse = fit(algo, agg, cfg, cfg.seed + rnd, log)
+            saved = out / "rounds" / f"r{rnd}" / algo
+            if (saved / "model.zip").is_file():  # a run resumed: the round's fit is on disk
+                model = _load(algo, saved / "model.zip")
+                mse = json.loads((saved / "fit.json").read_text())["fit_mse"]
+                log(f"  {algo}: round {rnd}'s model read from {saved}")
+            else:
+                model, mse = fit(algo, agg, cfg, cfg.seed + rnd, log)
+                saved.mkdir(parents=True, exist_ok=True)
+                model.save(saved / "model.zip")
+                (saved / "fit.json").write_text(json.dumps({"fit_mse": mse}))
             s = score(SB3Policy.live(model), val, val_bounds)["summary"]
             rec[algo] = {"fit_mse": mse, "validation": s}
             log(f"  {algo}: validation score {s['optimality_score']:.3f}, median "
