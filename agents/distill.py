@@ -345,10 +345,10 @@ def score(policy: Any, scenarios: list[Scenario], bounds: dict[str, float | None
     return evaluate(policy, scenarios, bounds=bounds)
 
 
-def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dict[str, Any]
-               ) -> None:
+def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dict[str, Any],
+               args: dict[str, Any] | None = None) -> None:
     """``out/model.zip`` with ``config.yml`` (no normalisation: folded into the network),
-    ``versions.yml`` and ``evaluation.json`` beside it."""
+    ``args.yml`` (the command line), ``versions.yml`` and ``evaluation.json`` beside it."""
     import yaml
 
     from agents.train import package_versions
@@ -362,6 +362,7 @@ def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dic
                                      "(agents.distill)", **_plain(dataclasses.asdict(cfg))},
               "selection": "highest optimality score on the validation suite over the rounds"}
     (out / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (out / "args.yml").write_text(yaml.safe_dump(_plain(args or {}), sort_keys=False))
     (out / "versions.yml").write_text(yaml.safe_dump(package_versions(), sort_keys=False))
     (out / "evaluation.json").write_text(json.dumps(record, indent=1))
 
@@ -370,22 +371,35 @@ def _plain(d: dict[str, Any]) -> dict[str, Any]:
     return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
 
 
-def _load(algo: str, path: Path) -> Any:
+def _fitted(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int, saved: Path,
+            log: Any) -> tuple[Any, float]:
+    """:func:`fit`, or the model a previous run saved in ``saved`` (a resumed run)."""
     from stable_baselines3 import PPO, SAC
 
-    return {"ppo": PPO, "sac": SAC}[algo].load(path, device="cpu")
+    if (saved / "model.zip").is_file():
+        log(f"  {algo}: model read from {saved}")
+        return ({"ppo": PPO, "sac": SAC}[algo].load(saved / "model.zip", device="cpu"),
+                json.loads((saved / "fit.json").read_text())["fit_mse"])
+    model, mse = fit(algo, data, cfg, seed, log)
+    saved.mkdir(parents=True, exist_ok=True)
+    model.save(saved / "model.zip")
+    (saved / "fit.json").write_text(json.dumps({"fit_mse": mse, "seed": seed}))
+    return model, mse
 
 
 def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "process",
-            algos: tuple[str, ...] = ALGOS, progress: bool = True, log: Any = print
-            ) -> dict[str, Any]:
+            algos: tuple[str, ...] = ALGOS, progress: bool = True, log: Any = print,
+            args: dict[str, Any] | None = None, fit_seeds: int = 1) -> dict[str, Any]:
     """The whole procedure of the module docstring; writes ``out/{algo}/`` (the best round of
     each algorithm), ``out/distill.json`` (the record of every round) and every round's fitted
     models (``out/rounds/r{R}/{algo}``).
 
     Rerunning with the same ``out`` resumes: the solves come from the cache and the fitted
     rounds from ``out/rounds``, so only what is missing is computed (with more ``rounds``, the
-    further rounds), and the result is the one a run from scratch gives."""
+    further rounds), and the result is the one a run from scratch gives. With ``fit_seeds``
+    > 1 the selected round's data is fitted again with other network seeds, and the spread of
+    their validation scores is recorded (``fit_seeds`` in ``distill.json``); the shipped model
+    stays the first seed's."""
     import torch
 
     from gym_libration.benchmark.bounds import read_bounds
@@ -404,6 +418,7 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
     data: dict[str, list[np.ndarray]] = {"obs": [], "actions": [], "weights": []}
     record: dict[str, Any] = {"config": _plain(dataclasses.asdict(cfg)), "rounds": []}
     best: dict[str, tuple[float, Any, dict]] = {}
+    aggs: list[dict[str, np.ndarray]] = []  # the aggregated data after each round
     learner = prefix = None
     for rnd in range(cfg.rounds + 1):
         t_solve = time.perf_counter()
@@ -417,17 +432,10 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
                                "solved": sum(r is not None for r in results),
                                "solve_wall_s": round(solve_s, 1), "pairs": int(len(agg["obs"]))}
         log(f"round {rnd}: {rec}")
+        aggs.append(agg)
         for algo in algos:
-            saved = out / "rounds" / f"r{rnd}" / algo
-            if (saved / "model.zip").is_file():  # a run resumed: the round's fit is on disk
-                model = _load(algo, saved / "model.zip")
-                mse = json.loads((saved / "fit.json").read_text())["fit_mse"]
-                log(f"  {algo}: round {rnd}'s model read from {saved}")
-            else:
-                model, mse = fit(algo, agg, cfg, cfg.seed + rnd, log)
-                saved.mkdir(parents=True, exist_ok=True)
-                model.save(saved / "model.zip")
-                (saved / "fit.json").write_text(json.dumps({"fit_mse": mse}))
+            model, mse = _fitted(algo, agg, cfg, cfg.seed + rnd, out / "rounds" / f"r{rnd}" / algo,
+                                 log)
             s = score(SB3Policy.live(model), val, val_bounds)["summary"]
             rec[algo] = {"fit_mse": mse, "validation": s}
             log(f"  {algo}: validation score {s['optimality_score']:.3f}, median "
@@ -442,7 +450,18 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
         prefix = play(scs, SB3Policy.live(learner), steps)
         jobs = visited_jobs(scs, prefix, cfg, rnd + 1, rng)
     for algo, (_, model, sel) in best.items():
-        save_model(model, algo, out / algo, cfg, sel)
+        r = sel["round"]
+        scores = [sel["validation"]["optimality_score"]]
+        for k in range(1, fit_seeds):  # the selected round's data, other network seeds
+            m, _ = _fitted(algo, aggs[r], cfg, cfg.seed + r + 1000 * k,
+                           out / "rounds" / f"r{r}" / f"{algo}-seed{k}", log)
+            scores.append(score(SB3Policy.live(m), val, val_bounds)["summary"]["optimality_score"])
+        sel["fit_seeds"] = {"validation_scores": scores, "mean": float(np.mean(scores)),
+                            "std": float(np.std(scores))}
+        record.setdefault("fit_seeds", {})[algo] = sel["fit_seeds"]
+        log(f"  {algo}: round {r} over {fit_seeds} network seeds: validation score "
+            f"{np.mean(scores):.3f} +- {np.std(scores):.3f}")
+        save_model(model, algo, out / algo, cfg, sel, args)
     record["wall_s"] = round(time.perf_counter() - t0, 1)
     record["selected"] = {a: b[2]["round"] for a, b in best.items()}
     (out / "distill.json").write_text(json.dumps(record, indent=1))
@@ -465,6 +484,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--workers", type=int, default=1, help="solver processes")
     ap.add_argument("--backend", choices=("process", "ray"), default="process")
     ap.add_argument("--algo", choices=ALGOS, action="append", help="default: both")
+    ap.add_argument("--fit-seeds", type=int, default=1,
+                    help="network seeds fitted on the selected round's data (spread recorded)")
     ap.add_argument("--no-progress", action="store_true")
     return ap
 
@@ -476,6 +497,8 @@ def main(argv: list[str] | None = None) -> int:
                                       n_scenarios=args.n_scenarios, seed=args.seed,
                                       validation=args.validation,
                                       validation_bounds=args.validation_bounds)
+        if args.fit_seeds < 1:
+            raise ValueError(f"--fit-seeds {args.fit_seeds} must be at least 1")
     except (ValueError, TypeError, OSError) as exc:
         print(f"distill: error: {exc}", file=sys.stderr)
         return 2
@@ -483,7 +506,9 @@ def main(argv: list[str] | None = None) -> int:
 
     passive_openmp_wait()
     rec = distill(cfg, args.out, args.workers, args.backend,
-                  tuple(args.algo) if args.algo else ALGOS, not args.no_progress)
+                  tuple(args.algo) if args.algo else ALGOS, not args.no_progress,
+                  args={k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
+                  fit_seeds=args.fit_seeds)
     print(json.dumps({"selected": rec["selected"], "wall_s": rec["wall_s"]}))
     return 0
 

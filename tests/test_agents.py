@@ -40,15 +40,17 @@ def _median(res: dict) -> float:
 @pytest.mark.parametrize("algo", ALGOS)
 def test_shipped_agent_files_and_config(algo: str) -> None:
     folder = TRAINED / algo
-    for name in ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl"):
+    for name in ("model.zip", "config.yml", "args.yml", "versions.yml", "evaluation.json"):
         assert (folder / name).is_file(), folder / name
+    # the observation normalisation is folded into the network: plain SB3 loads it whole
+    assert not (folder / "vecnormalize.pkl").exists()
     assert (folder / "model.zip").stat().st_size < 5 * 2**20
     cfg = yaml.safe_load((folder / "config.yml").read_text())
-    assert cfg["algo"] == algo and isinstance(cfg["seed"], int)
-    assert cfg["env_kwargs"]["randomize"] == "suite"  # one agent for the whole distribution
+    assert cfg["algo"] == algo and isinstance(cfg["seed"], int) and cfg["normalize"] is False
     assert "validation" in cfg["selection"]
     assert cfg["pure"] is True and not cfg["residual"]
-    assert cfg["warm_start"]["teacher"] == "tuned-tracking-pd"  # training only
+    assert cfg["training"]["method"].startswith("DAgger distillation")  # agents.distill
+    assert cfg["training"]["teacher_hold"] == "tuned-tracking-pd"  # labels only, not at run time
 
 
 @pytest.mark.parametrize("algo", ALGOS)

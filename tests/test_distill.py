@@ -128,7 +128,7 @@ def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.Monke
     cfg = dist.DistillConfig(n_scenarios=2, seed=5, horizon=3, rounds=1, states_per_scenario=1,
                              epochs=2, hidden=(16, 16), validation=str(tmp_path / "val.json"),
                              validation_bounds=str(tmp_path / "bounds.json"))
-    rec = dist.distill(cfg, tmp_path / "run", progress=False, log=lambda *_: None)
+    rec = dist.distill(cfg, tmp_path / "run", progress=False, log=lambda *_: None, fit_seeds=2)
     assert [r["round"] for r in rec["rounds"]] == [0, 1]
     r0, r1 = rec["rounds"]
     assert r0["jobs"] == 2 and r1["jobs"] <= 2 and r1["pairs"] > r0["pairs"] > 0
@@ -142,6 +142,12 @@ def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.Monke
         assert set(s["by_class"]) == {"circular"}
     assert json.loads((tmp_path / "run" / "distill.json").read_text())["selected"].keys() \
         == {"ppo", "sac"}
+    assert len(rec["fit_seeds"]["ppo"]["validation_scores"]) == 2
+    # a rerun resumes: every solve from the cache and every fit from disk, the same record
+    again = dist.distill(cfg, tmp_path / "run", progress=False, log=lambda *_: None, fit_seeds=2)
+    assert [r["ppo"]["validation"] for r in again["rounds"]] == \
+        [r["ppo"]["validation"] for r in rec["rounds"]]
+    assert again["fit_seeds"] == rec["fit_seeds"]
 
 
 @pytest.mark.slow

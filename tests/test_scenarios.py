@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_shipped_suites_follow_the_issue_distribution():
     std = load_scenarios("standard")
     val = load_scenarios("validation")
-    assert 45 <= len(std) <= 60 and 15 <= len(val) <= 30
+    # the selection suite is large enough that choosing on it is not noise (issue 18: >= 200)
+    assert 45 <= len(std) <= 60 and len(val) >= 200
     for s in std + val:
         assert 0.5 <= s.K <= 1.0 and 0.0 <= s.e <= 0.1 and 0.05 <= s.B_fp <= 0.5
         assert abs(s.dpsi0) <= 2.0 and abs(s.dphi0) <= 2.0
