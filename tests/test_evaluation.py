@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from gym_libration import Proportional, simulate
+from gym_libration import PD, Proportional, simulate
 from gym_libration.benchmark.evaluation import evaluate, rollout
 from gym_libration.benchmark.policies import (
     PDController,
@@ -83,8 +83,9 @@ def test_optimal_prefix_registers_on_first_use_not_at_import(monkeypatch):
 
 
 def test_the_tuned_gains_file_has_one_reader(monkeypatch):
-    """optimal, the SPEC registry and the residual training wrapper read the gains through
-    tuned.tuned_gains."""
+    """The SPEC registry and the residual training wrapper read the gains through
+    tuned.tuned_gains; the optimizer's laws are its own, frozen with the solver (re-tuning the
+    baselines changes neither its solves, nor its cache keys, nor the shipped bounds)."""
     import gym_libration.benchmark.tuned as ev
     from agents.wrappers import tuned_gains as residual_gains
     from gym_libration.benchmark import optimal
@@ -92,10 +93,11 @@ def test_the_tuned_gains_file_has_one_reader(monkeypatch):
     fake = {"version": 1, "pd": {"kp1": 1.0, "kd1": 2.0, "kp2": 3.0, "kd2": 4.0},
             "proportional": {"mu1": 0.5, "mu2": 0.25}}
     monkeypatch.setattr(ev, "tuned_gains", lambda: fake)
-    assert (optimal.default_law().kp1, optimal.default_law().kd2) == (1.0, 4.0)
+    assert optimal.default_law() == optimal.SOLVER_PD != PD(kp1=1.0, kd1=2.0, kp2=3.0, kd2=4.0)
     assert make_policy("tuned-pd").law.kd1 == 2.0
     assert residual_gains("tuned-proportional") == {"mu1": 0.5, "mu2": 0.25}
-    assert [n for n, _ in optimal.solver.fallback_laws()] == ["tuned-pd", "tuned-proportional"]
+    assert [law for _, law in optimal.solver.fallback_laws()] == \
+        list(optimal.solver.SOLVER_FALLBACK)
     # the residual training wrapper itself, built as agents.train builds it, acts with them
     from agents.wrappers import ResidualActionVecEnv
     from gym_libration import PDController

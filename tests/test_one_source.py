@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import gym_libration
-from gym_libration import PD, LibrationParams, Proportional
+from gym_libration import PD, LibrationParams
 from gym_libration.benchmark.policies import make_policy, policy_prefixes
 from gym_libration.benchmark.residual import BASES, ResidualPolicy
 from gym_libration.benchmark.scenarios import parse_scenarios
@@ -77,9 +77,7 @@ def test_steps_per_orbit_has_one_rule():
     assert env.max_episode_steps == d.EPISODE_ORBITS * samples_per_orbit(d.STEP_DEG) == 600
 
 
-def test_the_tuned_law_table_drives_the_registry_the_residual_bases_and_the_optimizer():
-    from gym_libration.benchmark.optimal.solver import fallback_laws
-
+def test_the_tuned_law_table_drives_the_registry_and_the_residual_bases():
     g = tuned_gains()
     for spec, t in TUNED_LAWS.items():
         assert spec in policy_prefixes()
@@ -87,9 +85,6 @@ def test_the_tuned_law_table_drives_the_registry_the_residual_bases_and_the_opti
         assert type(pol) is t.policy and type(pol.law) is t.law
         assert pol.law == t.law(**{n: float(g[t.key][n]) for n in t.gain_names})
     assert {n: c for n, c in BASES.items()} == {n: TUNED_LAWS[n].policy for n in BASES}
-    laws = dict(fallback_laws())
-    assert laws["paper-proportional"] == Proportional(**g["paper"])
-    assert laws["tuned-pd"] == PD(**g["pd"])
     with pytest.raises(ValueError, match="key 'pd' must hold"):
         TUNED_LAWS["tuned-pd"].gains({"pd": {"kp1": 1.0}})
 

@@ -41,7 +41,7 @@ from .scenarios import Scenario
 #: of at least ``score_min`` and ``score_margin`` above the best classical law, no more tumbles
 #: and no longer median than it, and no slower than the paper's law on ``paper_share`` of the
 #: scenarios.
-PUBLISHED_TARGETS = {"score_min": 0.75, "score_margin": 0.05, "paper_share": 0.9}
+PUBLISHED_TARGETS = {"score_min": 0.78, "score_margin": 0.10, "paper_share": 0.9}
 #: The 0.1.0 median target (0.9 × tuned PD), kept for ``scripts/results_vs_bound.py``.
 TARGET_VS_PD = 0.9
 

@@ -67,7 +67,7 @@ from .cache import (
     solve_scenario,
 )
 from .policy import OptimalPolicy, policy_factory
-from .reference import DEFAULT_PD, HOLDS, default_law, reference_orbit
+from .reference import DEFAULT_PD, HOLDS, SOLVER_PD, default_law, reference_orbit
 from .solver import (
     BAND_MARGIN,
     EXTRA_WARM,
@@ -96,6 +96,7 @@ __all__ = [
     "REFINE_NFEV",
     "SCENARIO_HOLDS",
     "SOLVER_VERSION",
+    "SOLVER_PD",
     "STATUSES",
     "TERMINAL_TOL",
     "cache_dir",

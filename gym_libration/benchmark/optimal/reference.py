@@ -15,19 +15,19 @@ from ...reference import reference_motion, samples_per_orbit
 
 #: Hold laws that may run after the optimal sequence (see the module docstring).
 HOLDS = ("none", "pd")
-#: Default warm-start / hold PD gains until tuned gains are shipped.
+#: A plain PD law (the start of the solver's extra warm starts, :data:`.solver.EXTRA_WARM`).
 DEFAULT_PD = PD(kp1=1.0, kd1=1.5, kp2=1.0, kd2=1.5)
+#: The solver's PD law: its warm start and its ``hold="pd"`` law. These are the gains of the
+#: tuned PD of 0.3.0, frozen with :data:`.cache.SOLVER_VERSION` 4. Re-tuning the baselines
+#: (``gym_libration/data/tuned_gains.json``) then changes neither the solver, nor its cache
+#: keys, nor the shipped bounds.
+SOLVER_PD = PD(kp1=9.034906627017262, kd1=7.332208023141199, kp2=3.4940744710395633,
+               kd2=6.6141811651490645)
 
 
 def default_law() -> PD:
-    """The tuned PD law (``gym_libration/data/tuned_gains.json``, key ``pd``): the warm start
-    and the ``hold="pd"`` law; :data:`DEFAULT_PD` when no tuned gains are shipped."""
-    from ..tuned import TUNED_LAWS
-
-    try:
-        return PD(**TUNED_LAWS["tuned-pd"].gains())
-    except (FileNotFoundError, TypeError, ValueError):
-        return DEFAULT_PD
+    """The solver's PD law, :data:`SOLVER_PD` (the warm start and the ``hold="pd"`` law)."""
+    return SOLVER_PD
 
 
 def reference_orbit(params: LibrationParams, theta0: float, hold: str = "none",

@@ -14,13 +14,13 @@ import numpy as np
 
 from ... import defaults as D
 from ...checks import finite_or_none
-from ...control import PD, NoControl
+from ...control import PD, NoControl, Proportional
 from ...metrics import RATE_TOL, TOL, damping_metrics
 from ...orbit import b_fe_ratio, lift_inverse
 from ...params import P_LIFT, LibrationParams
 from ...propagate import simulate
 from ...reference import samples_per_orbit
-from .reference import DEFAULT_PD, HOLDS, default_law, reference_orbit
+from .reference import DEFAULT_PD, HOLDS, SOLVER_PD, default_law, reference_orbit
 from .shooting import (
     feasible_path,
     lm_solve,
@@ -42,9 +42,12 @@ LM_LAMBDA0 = 1e-3
 REFINE_NFEV = 50
 #: Further PD laws whose trajectories warm-start the local solver (several homotopy classes).
 EXTRA_WARM = (DEFAULT_PD, PD(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0))
-#: The tuned laws (:data:`gym_libration.benchmark.tuned.TUNED_LAWS`) that bound every solve
-#: from above (:func:`fallback_laws`; the tracking PD runs on the observation only).
+#: The names of the classical laws that bound every solve from above (:func:`fallback_laws`;
+#: the tracking PD runs on the observation only).
 FALLBACK_LAWS = ("tuned-pd", "tuned-proportional", "paper-proportional")
+#: Their laws, the 0.3.0 gains (frozen with the solver; see :data:`.reference.SOLVER_PD`).
+SOLVER_FALLBACK = (SOLVER_PD, Proportional(mu1=2.336516030382736, mu2=2.6460855426153747),
+                   Proportional(mu1=1.0, mu2=1.0))
 
 
 @dataclass
@@ -239,22 +242,9 @@ def replay(params: LibrationParams, x0: np.ndarray, theta0: float, deflections: 
 
 def fallback_laws() -> list[tuple[str, Any]]:
     """The classical policies whose own sequences bound every solve from above
-    (:func:`minimum_time`): tuned PD, tuned proportional and the paper's proportional law
-    (``gym_libration/data/tuned_gains.json``); :data:`DEFAULT_PD` without tuned gains."""
-    from ..tuned import TUNED_LAWS, tuned_gains
-
-    try:
-        g = tuned_gains()
-    except (FileNotFoundError, ValueError):
-        return [("pd", DEFAULT_PD)]
-    out: list[tuple[str, Any]] = []
-    for name in FALLBACK_LAWS:
-        t = TUNED_LAWS[name]
-        try:
-            out.append((name, t.law(**t.gains(g))))
-        except (TypeError, ValueError):
-            continue
-    return out
+    (:func:`minimum_time`), frozen with the solver (:data:`.reference.SOLVER_PD`): the tuned PD
+    and tuned proportional laws of 0.3.0 and the paper's proportional law."""
+    return [(name, law) for name, law in zip(FALLBACK_LAWS, SOLVER_FALLBACK)]
 
 
 def _law_sequence(params: LibrationParams, torques: np.ndarray, theta: np.ndarray) -> np.ndarray:
