@@ -14,8 +14,9 @@ form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
    (:func:`gym_libration.cli.bounds.compute`, processes or Ray), so an interrupted run resumes.
 3. **Labels.** Each solve is replayed in the vector env from the scenario start: the learner's
    own actions up to the visited state (so the observation's last-orbit entries are those the
-   learner saw), then the optimizer's deflections up to its band entry, then the tuned
-   tracking PD (one consistent holding law after entry). The (observation, executed action)
+   learner saw), then the optimizer's deflections up to its band entry, then a tracking PD
+   (``teacher_hold``: one consistent holding law after entry; the YAML names the gains tuned
+   in 0.3.0, so that re-tuning the baselines leaves the labels as they were). The (observation, executed action)
    pairs of the ``label_orbits`` orbits after the visited state are the data; each is weighted
    by the flap authority ``τ_max(θ)/τ_max,p`` (observation entry 6): near apogee the flaps
    cannot act, and the optimizer's deflections there are arbitrary.

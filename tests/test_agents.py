@@ -50,7 +50,8 @@ def test_shipped_agent_files_and_config(algo: str) -> None:
     assert "validation" in cfg["selection"]
     assert cfg["pure"] is True and not cfg["residual"]
     assert cfg["training"]["method"].startswith("DAgger distillation")  # agents.distill
-    assert cfg["training"]["teacher_hold"] == "tuned-tracking-pd"  # labels only, not at run time
+    # the labels' holding law (training only, not at run time): a tracking PD with fixed gains
+    assert cfg["training"]["teacher_hold"].startswith("tracking-pd:kp1=")
 
 
 @pytest.mark.parametrize("algo", ALGOS)
