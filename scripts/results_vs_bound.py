@@ -48,6 +48,15 @@ def table(bounds: list[float | None], result: dict, suite: str) -> str:
                     f"{_fmt(s['mean_damping_time_capped_orbits'])} | "
                     f"{_fmt(statistics.median(ratios) if ratios else None, '.2f')} | "
                     f"{_fmt(max(ratios) if ratios else None, '.1f')} | {len(ratios)} |")
+    rows += ["", "Where the score is lost: the optimality score per scenario class "
+             "(`benchmark.scenarios.scenario_class`), tumbles in brackets.", "",
+             "| policy | " + " | ".join(f"{c} ({n})" for c, n in _class_sizes(result).items())
+             + " |", "|---" * (1 + len(_class_sizes(result))) + "|"]
+    for name, entry in result["policies"].items():
+        by = entry["evaluation"]["summary"]["by_class"]
+        rows.append(f"| {name} | " + " | ".join(
+            f"{_fmt(by[c]['optimality_score'])} ({by[c]['tumbles']})" for c in _class_sizes(result))
+            + " |")
     rows.append("")
     rows.append(f"Bounds: {len(solved)} of {len(bounds)} {suite} scenarios have one (median "
                 f"{_fmt(statistics.median(solved) if solved else None)} orbits; "
@@ -55,6 +64,12 @@ def table(bounds: list[float | None], result: dict, suite: str) -> str:
     if "tuned-pd" in result["policies"]:
         rows += ["", reach_text(bounds, result)]
     return "\n".join(rows)
+
+
+def _class_sizes(result: dict) -> dict[str, int]:
+    """``{class: scenarios}`` of the suite, in the order of ``scenario_class``'s classes."""
+    by = next(iter(result["policies"].values()))["evaluation"]["summary"]["by_class"]
+    return {c: v["n_scenarios"] for c, v in by.items()}
 
 
 def reach_text(bounds: list[float | None], result: dict) -> str:
