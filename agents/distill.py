@@ -16,9 +16,9 @@ form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
    own actions up to the visited state (so the observation's last-orbit entries are those the
    learner saw), then the optimizer's deflections up to its band entry, then a tracking PD
    (``teacher_hold``: one consistent holding law after entry; the YAML names the gains tuned
-   in 0.3.0, so that re-tuning the baselines leaves the labels as they were). The (observation, executed action)
-   pairs of the ``label_orbits`` orbits after the visited state are the data; each is weighted
-   by the flap authority ``τ_max(θ)/τ_max,p`` (observation entry 6): near apogee the flaps
+   in 0.3.0, so that re-tuning the baselines leaves the labels as they were). The
+   (observation, executed action) pairs of the ``label_orbits`` orbits after the visited state
+   are the data; each is weighted by the flap authority ``τ_max(θ)/τ_max,p`` (observation entry 6): near apogee the flaps
    cannot act, and the optimizer's deflections there are arbitrary.
 4. **Fit.** The actor of an SB3 PPO model (Gaussian mean) and of an SB3 SAC model (squashed
    mean), a ``hidden`` tanh MLP, is fitted by weighted mean-squared error on standardised
@@ -467,6 +467,23 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
     record["selected"] = {a: b[2]["round"] for a, b in best.items()}
     (out / "distill.json").write_text(json.dumps(record, indent=1))
     return record
+
+
+def rounds_table(record: dict[str, Any]) -> str:
+    """The Markdown table of a ``distill.json`` record: per round the solves, the labelled
+    pairs and each algorithm's validation score / median / tumbles (docs/RESULTS.md)."""
+    algos = [a for a in ALGOS if a in record["rounds"][0]]
+    head = ["round", "teacher solves (solved)", "pairs"] + [f"{a.upper()} validation" for a in algos]
+    rows = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    for r in record["rounds"]:
+        cells = [str(r["round"]), f"{r['jobs']} ({r['solved']})", f"{r['pairs']:,}"]
+        for a in algos:
+            v = r[a]["validation"]
+            mark = "**" if record.get("selected", {}).get(a) == r["round"] else ""
+            cells.append(f"{mark}{v['optimality_score']:.3f}{mark} / "
+                         f"{v['median_damping_time_orbits']:.3f} / {v['tumbles']}")
+        rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join(rows)
 
 
 def build_parser() -> argparse.ArgumentParser:
