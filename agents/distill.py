@@ -18,8 +18,9 @@ form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
    (``teacher_hold``: one consistent holding law after entry; the YAML names the gains tuned
    in 0.3.0, so that re-tuning the baselines leaves the labels as they were). The
    (observation, executed action) pairs of the ``label_orbits`` orbits after the visited state
-   are the data; each is weighted by the flap authority ``τ_max(θ)/τ_max,p`` (observation entry 6): near apogee the flaps
-   cannot act, and the optimizer's deflections there are arbitrary.
+   are the data; each is weighted by the flap authority ``τ_max(θ)/τ_max,p`` (observation
+   entry 6): near apogee the flaps cannot act, and the optimizer's deflections there are
+   arbitrary.
 4. **Fit.** The actor of an SB3 PPO model (Gaussian mean) and of an SB3 SAC model (squashed
    mean), a ``hidden`` tanh MLP, is fitted by weighted mean-squared error on standardised
    observations; the standardisation is then folded into the first layer
