@@ -116,9 +116,12 @@ def test_docstrings_say_what_the_code_does():
 
 
 def _rows(text: str) -> dict[str, list[str]]:
-    """Markdown table rows ``| name | a | b | ... |`` as {name: [a, b, ...]} (bold stripped)."""
+    """The rows ``| name | a | b | ... |`` of the first Markdown table of ``text`` as
+    {name: [a, b, ...]} (bold stripped; later tables, e.g. the score per class, are not read)."""
     out = {}
     for line in text.splitlines():
+        if out and not line.startswith("|"):
+            break
         cells = [c.strip().replace("*", "") for c in line.strip().strip("|").split("|")]
         if line.startswith("|") and len(cells) > 3 and not set(cells[1]) <= set("-") \
                 and cells[0] != "policy":

@@ -156,9 +156,15 @@ CLASSICAL = ("none", "paper-proportional", "tuned-proportional", "tuned-pd", "tu
 
 
 def test_return_ranks_the_classical_policies_as_the_damping_time_does():
-    """On the validation suite the mean return orders the policies as the mean damping time
-    capped at the horizon does, and per-scenario returns and times correlate (Spearman)."""
-    returns, times, mean_ret, mean_time = [], [], [], []
+    """On the validation suite the mean return orders the policies as the optimality score
+    (the headline metric) does, and as the mean damping time capped at the horizon does up to
+    a near tie; per-scenario returns and times correlate (Spearman).
+
+    The near tie: the capped mean counts a tumble as the 10-orbit horizon, the return as the
+    penalty 20 plus the time before it. The gains tuned on the score (0.4.0) put the tuned PD
+    and the tuned tracking PD within 0.05 orbits of capped mean there (17 and 19 tumbles of
+    200); the score and the return both rank the tracking PD first."""
+    returns, times, mean_ret, mean_time, scores = [], [], [], [], []
     for spec in CLASSICAL:
         res = evaluate(spec, "validation")
         r = np.array([s["return"] for s in res["scenarios"]])
@@ -169,7 +175,12 @@ def test_return_ranks_the_classical_policies_as_the_damping_time_does():
         times.append(t)
         mean_ret.append(r.mean())
         mean_time.append(t.mean())
-    assert list(np.argsort(-np.array(mean_ret))) == list(np.argsort(np.array(mean_time)))
+        scores.append(res["summary"]["optimality_score"])
+    by_return = list(np.argsort(-np.array(mean_ret)))
+    assert by_return == list(np.argsort(-np.array(scores)))
+    by_time = list(np.argsort(np.array(mean_time)))
+    for i, j in zip(by_return, by_time):  # the same order, or a swap of a near tie
+        assert i == j or abs(mean_time[i] - mean_time[j]) < 0.1
     rho = spearmanr(np.concatenate(returns), np.concatenate(times)).statistic
     assert rho <= -0.8
 

@@ -32,7 +32,8 @@ def test_tiers_on_a_hand_made_comparison():
                              "median_below_paper": True, "median_below_tuned_proportional": False,
                              "tumbles_at_most_paper": False}
     assert not weak["tier2"]["score_at_least_min"]
-    assert PUBLISHED_TARGETS["score_min"] == 0.75
+    # issue 18's targets: 0.78 (half way from 0.3.0's tracking PD to 1), 0.10 over the best law
+    assert PUBLISHED_TARGETS["score_min"] == 0.78 and PUBLISHED_TARGETS["score_margin"] == 0.10
 
 
 def test_margin_over_the_best_classical_law_is_required():
@@ -40,7 +41,7 @@ def test_margin_over_the_best_classical_law_is_required():
         "paper": _policy([3.0, 3.0], 0.20, 1),
         "tuned-proportional": _policy([2.0, 2.0], 0.38, 0),
         "tracking": _policy([0.6, 0.6], 0.78, 0),
-        "agent": _policy([0.55, 0.55], 0.80, 0),  # above 0.75 but only +0.02 over tracking
+        "agent": _policy([0.55, 0.55], 0.80, 0),  # above 0.78 but only +0.02 over tracking
     }}
     out = target_check(result, ["agent"], "paper", "tuned-proportional",
                        ["paper", "tuned-proportional", "tracking"])

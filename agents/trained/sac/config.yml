@@ -1,38 +1,10 @@
 algo: sac
 env_id: Libration-v0
 env_version: 0.2.0
-seed: 1
-timesteps: 600000
-env_seed: 1000 * seed + member index
-hyperparams:
-  n_envs: 64
-  n_timesteps: 600000.0
-  policy: MlpPolicy
-  normalize: '{''norm_obs'': True, ''norm_reward'': False}'
-  learning_rate: 3.0e-05
-  buffer_size: 1000000
-  batch_size: 512
-  learning_starts: 0
-  train_freq: 1
-  gradient_steps: 4
-  gamma: 0.995
-  tau: 0.005
-  ent_coef: auto_0.01
-  target_entropy: -4.0
-  use_sde: false
-  policy_kwargs: dict(net_arch=[128, 128])
-  env_kwargs: dict(randomize='suite')
-  residual: null
-  bc_teacher: tuned-tracking-pd
-  bc_rounds: 4
-  bc_steps: 400000
-  bc_epochs: 4
-  actor_freeze_steps: 300000
-  bc_anchor_steps: 4
-  eval_freq: 50000
-env_kwargs:
-  randomize: suite
+seed: 31337
 normalize: false
+pure: true
+residual: null
 observation:
   dim: 18
   names:
@@ -50,29 +22,26 @@ observation:
   - B_fp
   - psi_minus_psi_ref
   - dpsi_minus_dpsi_ref
-  - cycle_dpsi_angle
-  - cycle_dpsi_rate
+  - cycle_psi_angle
+  - cycle_psi_rate
   - cycle_phi_angle
   - cycle_phi_rate
-residual: null
-residual_gains: null
-residual_scale: 1.0
-residual_gate: 0.0
-pure: true
-warm_start:
-  method: DAgger behaviour cloning (agents.bc), training only
-  teacher: tuned-tracking-pd
-  rounds: 4
-  steps: 400000
-  epochs: 4
-  batch_size: 4096
+training:
+  method: DAgger distillation of the minimum-time optimizer (agents.distill)
+  n_scenarios: 400
+  seed: 31337
+  horizon: 6
+  rounds: 3
+  states_per_scenario: 1
+  visit_orbits: 1.5
+  label_orbits: 2.0
+  hidden:
+  - 256
+  - 256
+  epochs: 30
+  batch_size: 1024
   learning_rate: 0.001
-  noise: 0.1
-  gamma: 0.995
-actor_freeze_steps: 300000
-bc_anchor_steps: 4
-selection: highest optimality score on the 'validation' suite (its shipped minimum-time
-  bounds), ties and suites without bounds by the lowest median damping time
-normalization_folded:
-  from: vecnormalize.pkl
-  clip_obs_dropped: 10.0
+  teacher_hold: tuned-tracking-pd
+  validation: validation
+  validation_bounds: null
+selection: highest optimality score on the validation suite over the rounds

@@ -1,5 +1,5 @@
 python: 3.11.7
-gym_libration: 0.2.0
+gym_libration: 0.3.0
 stable_baselines3: 2.9.2
 torch: 2.13.0+cpu
 gymnasium: 1.4.0
