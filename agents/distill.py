@@ -487,6 +487,18 @@ def rounds_table(record: dict[str, Any]) -> str:
     return "\n".join(rows)
 
 
+def seeds_table(record: dict[str, Any]) -> str:
+    """The Markdown table of a ``distill.json`` record's network seeds (``--fit-seeds``): each
+    algorithm's validation score per seed and their mean ± std (docs/RESULTS.md)."""
+    rows = ["| algorithm | round | validation score per network seed | mean ± std |",
+            "|---|---|---|---|"]
+    for a, v in record.get("fit_seeds", {}).items():
+        scores = ", ".join(f"{x:.3f}" for x in v["validation_scores"])
+        rows.append(f"| {a.upper()} | {record['selected'][a]} | {scores} | "
+                    f"{v['mean']:.3f} ± {v['std']:.3f} |")
+    return "\n".join(rows)
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="python -m agents.distill", description=__doc__.splitlines()[0],

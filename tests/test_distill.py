@@ -168,3 +168,24 @@ def test_labels_follow_the_optimizer_then_the_holding_law(tmp_path: Path,
     np.testing.assert_allclose(data["actions"][s:], pd, atol=1e-6)
     np.testing.assert_array_equal(data["weights"], data["obs"][:, ob.TAU_RATIO])
     assert len(data["obs"]) == int(round(cfg.label_orbits * 120))
+
+
+def test_results_tables_of_the_shipped_run_are_its_record():
+    """docs/RESULTS.md's rounds and seeds tables are agents/trained/distill.json rendered, and
+    the shipped models are that run's selected rounds."""
+    import yaml
+
+    record = json.loads((TRAINED / "distill.json").read_text())
+    doc = (ROOT / "docs" / "RESULTS.md").read_text()
+
+    def block(marker: str) -> str:
+        return doc.split(f"<!-- {marker} -->", 1)[1].split(f"<!-- /{marker} -->", 1)[0].strip()
+
+    assert block("distill-rounds") == dist.rounds_table(record)
+    assert block("distill-seeds") == dist.seeds_table(record)
+    for algo in ("ppo", "sac"):
+        ev = json.loads((TRAINED / algo / "evaluation.json").read_text())
+        assert ev["round"] == record["selected"][algo]
+        assert ev["validation"] == record["rounds"][ev["round"]][algo]["validation"]
+        cfg = yaml.safe_load((TRAINED / algo / "config.yml").read_text())
+        assert cfg["training"]["rounds"] == record["config"]["rounds"] == len(record["rounds"]) - 1

@@ -41,7 +41,7 @@ training:
   epochs: 30
   batch_size: 1024
   learning_rate: 0.001
-  teacher_hold: tuned-tracking-pd
+  teacher_hold: tracking-pd:kp1=4.686679858137554,kd1=4.3177479192351305,kp2=5.813877231041172,kd2=8.614523318408512
   validation: validation
   validation_bounds: null
 selection: highest optimality score on the validation suite over the rounds

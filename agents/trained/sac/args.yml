@@ -1,0 +1,13 @@
+out: /tmp/distill/run1
+config: /work/wt18/agents/hyperparams/distill.yml
+env: Libration-v0
+rounds: null
+n_scenarios: null
+seed: null
+validation: null
+validation_bounds: null
+workers: 2
+backend: process
+algo: null
+fit_seeds: 3
+no_progress: true
