@@ -338,15 +338,6 @@ def fit(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int,
 # Scoring and the run
 # --------------------------------------------------------------------------------------------
 
-def score(policy: Any, scenarios: list[Scenario], bounds: dict[str, float | None] | None
-          ) -> dict[str, Any]:
-    """The evaluation of ``policy`` on ``scenarios`` against ``bounds`` (its summary holds the
-    score per scenario class, ``by_class``)."""
-    from gym_libration.benchmark.evaluation import evaluate
-
-    return evaluate(policy, scenarios, bounds=bounds)
-
-
 def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dict[str, Any],
                args: dict[str, Any] | None = None) -> None:
     """``out/model.zip`` with ``config.yml`` (no normalisation: folded into the network),
@@ -405,6 +396,7 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
     import torch
 
     from gym_libration.benchmark.bounds import read_bounds
+    from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.policies import SB3Policy
     from gym_libration.benchmark.scenarios import load_scenarios
 
@@ -438,7 +430,7 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
         for algo in algos:
             model, mse = _fitted(algo, agg, cfg, cfg.seed + rnd, out / "rounds" / f"r{rnd}" / algo,
                                  log)
-            s = score(SB3Policy.live(model), val, val_bounds)["summary"]
+            s = evaluate(SB3Policy.live(model), val, bounds=val_bounds)["summary"]
             rec[algo] = {"fit_mse": mse, "validation": s}
             log(f"  {algo}: validation score {s['optimality_score']:.3f}, median "
                 f"{s['median_damping_time_orbits']}, tumbles {s['tumbles']}")
@@ -457,7 +449,8 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
         for k in range(1, fit_seeds):  # the selected round's data, other network seeds
             m, _ = _fitted(algo, aggs[r], cfg, cfg.seed + r + 1000 * k,
                            out / "rounds" / f"r{r}" / f"{algo}-seed{k}", log)
-            scores.append(score(SB3Policy.live(m), val, val_bounds)["summary"]["optimality_score"])
+            scores.append(evaluate(SB3Policy.live(m), val, bounds=val_bounds)["summary"]
+                          ["optimality_score"])
         sel["fit_seeds"] = {"validation_scores": scores, "mean": float(np.mean(scores)),
                             "std": float(np.std(scores))}
         record.setdefault("fit_seeds", {})[algo] = sel["fit_seeds"]

@@ -16,6 +16,7 @@ import gym_libration  # noqa: E402,F401
 from agents import distill as dist  # noqa: E402
 from agents.fold import fold_normalization  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
+from gym_libration.benchmark.evaluation import evaluate  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
 from gym_libration.benchmark.scenarios import dump_scenarios, load_scenarios, scenario_class  # noqa: E402,E501
 
@@ -137,7 +138,7 @@ def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.Monke
         assert (run / "model.zip").is_file() and not (run / "vecnormalize.pkl").exists()
         pol = make_policy(f"sb3:{run}")
         assert pol.config["pure"] is True and pol.config["normalize"] is False
-        s = dist.score(pol, val, {s.name: 1.0 for s in val})["summary"]
+        s = evaluate(pol, val, bounds={s.name: 1.0 for s in val})["summary"]
         assert s["n_bounds"] == 2 and 0.0 <= s["optimality_score"] <= 1.0
         assert set(s["by_class"]) == {"circular"}
     assert json.loads((tmp_path / "run" / "distill.json").read_text())["selected"].keys() \
