@@ -187,6 +187,37 @@ def test_results_tables_of_the_shipped_run_are_its_record():
     for algo in ("ppo", "sac"):
         ev = json.loads((TRAINED / algo / "evaluation.json").read_text())
         assert ev["round"] == record["selected"][algo]
-        assert ev["validation"] == record["rounds"][ev["round"]][algo]["validation"]
+        distilled = ev.get("distilled_validation", ev["validation"])
+        assert distilled == record["rounds"][ev["round"]][algo]["validation"]
+        if "finetune_iteration" in ev:  # then fine-tuned (agents.finetune): its selected iterate
+            ft = json.loads((TRAINED / algo / "finetune.json").read_text())
+            assert ft["selected_iteration"] == ev["finetune_iteration"]
+            scores = [c["validation"]["optimality_score"] for c in ft["validation"]]
+            assert ft["validation"][0]["validation"] == distilled
+            assert ev["validation"] == ft["validation"][int(np.argmax(scores))]["validation"]
         cfg = yaml.safe_load((TRAINED / algo / "config.yml").read_text())
         assert cfg["training"]["rounds"] == record["config"]["rounds"] == len(record["rounds"]) - 1
+
+
+@pytest.mark.slow
+def test_teacher_quality_script_scores_the_label_designs(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """scripts/teacher_quality.py replays the teacher: the optimizer's whole sequence (in band
+    for an orbit, on the reference at its end) keeps the optimizer's time; handing over to the
+    holding law at band entry can only lose time."""
+    import sys
+
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import teacher_quality
+    finally:
+        sys.path.pop(0)
+    out = tmp_path / "tq.json"
+    assert teacher_quality.main(["--scenarios", "3", "--in-band", "0", "1", "--json",
+                                 str(out)]) == 0
+    rows = {r["teacher"].split(" then ")[0]: r for r in json.loads(out.read_text())["rows"]}
+    whole = rows["optimizer + 1 orbit in band,"]["optimality_score"]
+    entry = rows["optimizer + 0 orbit in band,"]["optimality_score"]
+    assert whole >= 0.95 and whole >= entry
+    assert teacher_quality.main(["--in-band", "2"]) == 2

@@ -6,7 +6,7 @@ Libration-v0:
   n_scenarios: 400          # draws of sample_scenario (the benchmark distribution)
   seed: 31337               # disjoint from the suites' seeds (scripts/make_suites.py)
   horizon: 6                # orbits of each training scenario and solve
-  rounds: 3                 # DAgger rounds after round 0 (teacher solves from the starts)
+  rounds: 4                 # DAgger rounds after round 0; round 4 no longer raised validation
   states_per_scenario: 1    # learner states re-solved per scenario and round
   visit_orbits: 1.5         # ... drawn from the first 1.5 orbits
   label_orbits: 2.0         # orbits labelled after each solved state
