@@ -33,14 +33,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 class Teacher:
-    """The optimizer's sequence of member ``i`` for its first ``entry + in_band`` steps, then
-    the holding law (SPEC ``hold``); the state is the step counter."""
+    """The optimizer's sequence of member ``i`` for its first ``entry + in_band`` orbits (all
+    of it for ``in_band`` 1), then the holding law (SPEC ``hold``); the state is the step
+    counter."""
 
     def __init__(self, results: list[Any], hold: str, in_band: float) -> None:
         per_orbit = int(round(360.0 / D.STEP_DEG))
         self.hold = make_policy(hold)
-        self.seq = [r.deflections[:min(len(r.deflections), int(r.entry_step)
-                                       + int(round(in_band * per_orbit)))] for r in results]
+        self.seq = [r.deflections if in_band >= 1 else  # 1: the whole sequence
+                    r.deflections[:int(r.entry_step) + int(round(in_band * per_orbit))]
+                    for r in results]
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, int]:
@@ -107,7 +109,8 @@ def main(argv: list[str] | None = None) -> int:
     bounds = {s.name: r.entry_step / per_orbit for s, r in keep}
     rows = []
     policies: list[tuple[str, Any]] = [
-        (f"optimizer + {b:g} orbit in band, then {h}", Teacher(res, h, b))
+        (f"optimizer's whole sequence, then {h}" if b >= 1 else
+         f"optimizer to band entry + {b:g} orbit, then {h}", Teacher(res, h, b))
         for h in (args.hold or [cfg.teacher_hold]) for b in args.in_band]
     policies += [(spec, spec) for spec in ("tuned-tracking-pd", "tuned-pd")]
     for name, pol in policies:

@@ -217,7 +217,24 @@ def test_teacher_quality_script_scores_the_label_designs(tmp_path: Path,
     assert teacher_quality.main(["--scenarios", "3", "--in-band", "0", "1", "--json",
                                  str(out)]) == 0
     rows = {r["teacher"].split(" then ")[0]: r for r in json.loads(out.read_text())["rows"]}
-    whole = rows["optimizer + 1 orbit in band,"]["optimality_score"]
-    entry = rows["optimizer + 0 orbit in band,"]["optimality_score"]
+    whole = rows["optimizer's whole sequence,"]["optimality_score"]
+    entry = rows["optimizer to band entry + 0 orbit,"]["optimality_score"]
     assert whole >= 0.95 and whole >= entry
     assert teacher_quality.main(["--in-band", "2"]) == 2
+
+
+def test_results_teacher_quality_table_is_its_record() -> None:
+    """docs/RESULTS.md's teacher-quality block is scripts/teacher_quality.py's table of
+    docs/agents/teacher_quality.json."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import teacher_quality
+    finally:
+        sys.path.pop(0)
+    record = json.loads((ROOT / "docs" / "agents" / "teacher_quality.json").read_text())
+    doc = (ROOT / "docs" / "RESULTS.md").read_text()
+    block = doc.split("<!-- teacher-quality -->", 1)[1].split("<!-- /teacher-quality -->")[0]
+    assert block.strip() == teacher_quality.markdown(record)
+    assert all(0.0 <= r["optimality_score"] <= 1.0 for r in record["rows"])
