@@ -204,6 +204,7 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     (every iteration's batch return, every validation score)."""
     import torch
     import yaml
+    from stable_baselines3 import PPO, SAC
 
     from agents.train import package_versions
     from gym_libration.benchmark.bounds import read_bounds
@@ -214,8 +215,6 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     torch.set_num_threads(1)
     t0 = time.perf_counter()
     model_dir = Path(model_dir)
-    from stable_baselines3 import PPO, SAC
-
     algo = (yaml.safe_load((model_dir / "config.yml").read_text()) or {}).get("algo")
     if algo not in ("ppo", "sac"):
         raise ValueError(f"{model_dir}/config.yml: algo={algo!r} must be 'ppo' or 'sac'")
