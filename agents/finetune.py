@@ -319,6 +319,21 @@ def history_table(records: dict[str, dict[str, Any]]) -> str:
     return "\n".join(rows)
 
 
+def seeds_table(records: dict[str, list[dict[str, Any]]], updates: int) -> str:
+    """The Markdown table of ``finetune.json`` records of other ARS seeds, by algorithm name:
+    each seed's best validation score within its first ``updates`` updates (one budget for
+    all), and their mean ± std (docs/RESULTS.md)."""
+    rows = [f"| algorithm | ARS seeds | best validation score in the first {updates} updates, "
+            f"per seed | mean ± std |", "|---|---|---|---|"]
+    for name, recs in records.items():
+        best = [max(c["validation"]["optimality_score"] for c in r["validation"]
+                    if c["iteration"] <= updates) for r in recs]
+        rows.append(f"| {name.upper()} | {', '.join(str(r['config']['seed']) for r in recs)} | "
+                    f"{', '.join(f'{b:.3f}' for b in best)} | "
+                    f"{np.mean(best):.3f} ± {np.std(best):.3f} |")
+    return "\n".join(rows)
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m agents.finetune", description=(
         "ARS fine-tuning (common random numbers) of a distilled agent's output layer on the "

@@ -136,10 +136,7 @@ def test_results_fine_tuning_table_is_the_shipped_record() -> None:
     each shipped model's config names the iterate it is."""
     import yaml
 
-    records = {a: json.loads((TRAINED / a / "finetune.json").read_text()) for a in ("ppo", "sac")
-               if (TRAINED / a / "finetune.json").is_file()}
-    if not records:
-        pytest.skip("the shipped agents are not fine-tuned")
+    records = {a: json.loads((TRAINED / a / "finetune.json").read_text()) for a in ("ppo", "sac")}
     doc = (TRAINED.parents[1] / "docs" / "RESULTS.md").read_text()
     block = doc.split("<!-- finetune-history -->", 1)[1].split("<!-- /finetune-history -->")[0]
     assert block.strip() == ft.history_table(records)
@@ -147,3 +144,20 @@ def test_results_fine_tuning_table_is_the_shipped_record() -> None:
         cfg = yaml.safe_load((TRAINED / a / "config.yml").read_text())
         assert cfg["finetune"]["selected_iteration"] == rec["selected_iteration"]
         assert cfg["pure"] is True and "ARS fine-tuning" in cfg["training"]["method"]
+
+
+def test_results_fine_tuning_seeds_table_is_the_recorded_runs() -> None:
+    """docs/RESULTS.md's ARS-seed table is the shipped runs' and docs/agents/finetune_seeds/'s
+    finetune.json records rendered (one update budget for all)."""
+    seeds = TRAINED.parents[1] / "docs" / "agents" / "finetune_seeds"
+    records = {a: [json.loads((TRAINED / a / "finetune.json").read_text())]
+               + [json.loads(f.read_text()) for f in sorted(seeds.glob(f"{a}-seed*.json"))]
+               for a in ("ppo", "sac")}
+    assert all(len(r) >= 2 for r in records.values())
+    updates = min(r["config"]["iterations"] for rs in records.values() for r in rs)
+    doc = (TRAINED.parents[1] / "docs" / "RESULTS.md").read_text()
+    block = doc.split("<!-- finetune-seeds -->", 1)[1].split("<!-- /finetune-seeds -->")[0]
+    assert block.strip() == ft.seeds_table(records, updates)
+    for rs in records.values():
+        assert len({r["config"]["seed"] for r in rs}) == len(rs)  # distinct seeds
+        assert {r["source"] for r in rs} == {rs[0]["source"]}  # one distilled actor
