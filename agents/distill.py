@@ -119,19 +119,28 @@ class DistillConfig:
     def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
                   **overrides: Any) -> DistillConfig:
         """The entry ``env_id`` of a YAML file, with ``overrides`` (None values ignored)."""
-        import yaml
-
-        data = yaml.safe_load(Path(path).read_text()) or {}
-        if env_id not in data:
-            raise ValueError(f"{path}: no entry for env id {env_id!r} (has {sorted(data)})")
-        entry = dict(data[env_id])
-        unknown = sorted(set(entry) - {f.name for f in dataclasses.fields(cls)})
-        if unknown:
-            raise ValueError(f"{path}: {env_id}: unknown key(s) {unknown}")
-        entry.update({k: v for k, v in overrides.items() if v is not None})
+        entry = settings_entry(cls, path, env_id, overrides)
         if "hidden" in entry:
             entry["hidden"] = tuple(entry["hidden"])
         return cls(**entry)
+
+
+def settings_entry(cls: type, path: str | Path, env_id: str, overrides: dict[str, Any]
+                   ) -> dict[str, Any]:
+    """The entry ``env_id`` of a settings YAML (``agents/hyperparams/*.yml``) as the keywords of
+    the dataclass ``cls``, updated by ``overrides`` (None values ignored); a missing entry or a
+    key that is not a field of ``cls`` is a ValueError naming it."""
+    import yaml
+
+    data = yaml.safe_load(Path(path).read_text()) or {}
+    if env_id not in data:
+        raise ValueError(f"{path}: no entry for env id {env_id!r} (has {sorted(data)})")
+    entry = dict(data[env_id])
+    unknown = sorted(set(entry) - {f.name for f in dataclasses.fields(cls)})
+    if unknown:
+        raise ValueError(f"{path}: {env_id}: unknown key(s) {unknown}")
+    entry.update({k: v for k, v in overrides.items() if v is not None})
+    return entry
 
 
 def training_scenarios(cfg: DistillConfig) -> list[Scenario]:

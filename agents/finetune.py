@@ -85,17 +85,9 @@ class FinetuneConfig:
     def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
                   **overrides: Any) -> FinetuneConfig:
         """The entry ``env_id`` of a YAML file, with ``overrides`` (None values ignored)."""
-        import yaml
+        from agents.distill import settings_entry
 
-        data = yaml.safe_load(Path(path).read_text()) or {}
-        if env_id not in data:
-            raise ValueError(f"{path}: no entry for env id {env_id!r} (has {sorted(data)})")
-        entry = dict(data[env_id])
-        unknown = sorted(set(entry) - {f.name for f in dataclasses.fields(cls)})
-        if unknown:
-            raise ValueError(f"{path}: {env_id}: unknown key(s) {unknown}")
-        entry.update({k: v for k, v in overrides.items() if v is not None})
-        return cls(**entry)
+        return cls(**settings_entry(cls, path, env_id, overrides))
 
 
 def output_layer(model: Any) -> Any:
