@@ -94,18 +94,19 @@ def test_short_finetune_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPat
     from stable_baselines3 import SAC
 
     monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
-    # the shipped SAC, its distillation settings cut to 3 training draws of 3 orbits
+    # the shipped SAC, its distillation settings cut to 3 training draws (6 orbits: time to
+    # settle, so that the perturbations' returns differ)
     src = tmp_path / "sac"
     shutil.copytree(TRAINED / "sac", src)
     cfg = yaml.safe_load((src / "config.yml").read_text())
-    cfg["training"].update(n_scenarios=3, horizon=3)
+    cfg["training"].update(n_scenarios=3, horizon=6)
     (src / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     std = load_scenarios("standard")
     val = [s for s in std if s.e == 0.0][:3]
     dump_scenarios(val, tmp_path / "val.json")
     bounds = shipped_bounds("standard")
     (tmp_path / "bounds.json").write_text(json.dumps({s.name: bounds[s.name] for s in val}))
-    kw = dict(directions=2, batch=2, eval_every=1, validation=str(tmp_path / "val.json"),
+    kw = dict(directions=2, batch=3, eval_every=1, validation=str(tmp_path / "val.json"),
               validation_bounds=str(tmp_path / "bounds.json"))
     rec = ft.finetune(src, tmp_path / "ft", ft.FinetuneConfig(iterations=2, **kw),
                       progress=False, log=lambda *_: None)
@@ -126,6 +127,7 @@ def test_short_finetune_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPat
                                                                     **kw),
                         progress=False, log=lambda *_: None)
     s0, s1 = (c["validation"]["optimality_score"] for c in wreck["validation"])
+    assert wreck["history"][0]["batch_return_std"] > 0  # a step was taken
     assert s1 < s0 and wreck["selected_iteration"] == 0
     c = SAC.load(tmp_path / "wreck" / "model.zip", device="cpu").policy.state_dict()
     assert all((a[k] == c[k]).all() for k in a)
