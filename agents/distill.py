@@ -95,10 +95,10 @@ class DistillConfig:
     validation_bounds: str | None = None
 
     def __post_init__(self) -> None:
-        for name in ("n_scenarios", "horizon", "states_per_scenario", "epochs", "batch_size"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"distill config: {name}={v!r} must be a whole number >= 1")
+        check_settings(self, "distill config",
+                       whole=("n_scenarios", "horizon", "states_per_scenario", "epochs",
+                              "batch_size"),
+                       positive=("visit_orbits", "label_orbits", "learning_rate"))
         if isinstance(self.rounds, bool) or not isinstance(self.rounds, int) or self.rounds < 0:
             raise ValueError(f"distill config: rounds={self.rounds!r} must be a whole number >= 0")
         if self.horizon < 2:
@@ -107,10 +107,6 @@ class DistillConfig:
         if self.seed in SUITE_SEEDS:
             raise ValueError(f"distill config: seed={self.seed} is a shipped suite's seed "
                              f"{SUITE_SEEDS}; training draws must be disjoint from the suites")
-        for name in ("visit_orbits", "label_orbits", "learning_rate"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"distill config: {name}={v!r} must be a number > 0")
         if not self.hidden or any(not isinstance(h, int) or h < 1 for h in self.hidden):
             raise ValueError(f"distill config: hidden={self.hidden!r} must be a list of "
                              f"widths >= 1")
@@ -123,6 +119,21 @@ class DistillConfig:
         if "hidden" in entry:
             entry["hidden"] = tuple(entry["hidden"])
         return cls(**entry)
+
+
+def check_settings(obj: Any, what: str, whole: tuple[str, ...] = (),
+                   positive: tuple[str, ...] = ()) -> None:
+    """Refuse a settings dataclass whose ``whole`` fields are not whole numbers >= 1 or whose
+    ``positive`` fields are not finite numbers > 0 (a ValueError naming ``what``, the field and
+    the allowed range)."""
+    for name in whole:
+        v = getattr(obj, name)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"{what}: {name}={v!r} must be a whole number >= 1")
+    for name in positive:
+        v = getattr(obj, name)
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{what}: {name}={v!r} must be a number > 0")
 
 
 def settings_entry(cls: type, path: str | Path, env_id: str, overrides: dict[str, Any]

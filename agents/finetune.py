@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import shutil
 import sys
 import time
@@ -69,15 +68,10 @@ class FinetuneConfig:
     validation_bounds: str | None = None
 
     def __post_init__(self) -> None:
-        for name in ("iterations", "directions", "batch", "eval_every"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"finetune config: {name}={v!r} must be a whole number >= 1")
-        for name in ("noise", "step"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)
-                                           and v > 0):
-                raise ValueError(f"finetune config: {name}={v!r} must be a number > 0")
+        from agents.distill import check_settings
+
+        check_settings(self, "finetune config", whole=("iterations", "directions", "batch",
+                                                       "eval_every"), positive=("noise", "step"))
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise ValueError(f"finetune config: seed={self.seed!r} must be a whole number")
 
