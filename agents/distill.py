@@ -241,7 +241,7 @@ def solve_jobs(jobs: list[Job], workers: int, backend: str, progress: bool) -> l
     """The cached ``hold="none"`` :class:`OptimalResult` of every job (solved in parallel by
     :func:`gym_libration.cli.bounds.compute` first; ``None`` where not solved)."""
     from gym_libration.benchmark.optimal import cached_result
-    from gym_libration.cli.bounds import compute
+    from gym_libration.benchmark.solves import compute
 
     scs = [j.scenario for j in jobs]
     compute(scs, hold="none", workers=workers, backend=backend, progress=progress)

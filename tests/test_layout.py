@@ -105,3 +105,15 @@ def test_subpackages_load_their_modules_on_attribute_access():
     assert gym_libration.analysis.butenin.__name__ == "gym_libration.analysis.butenin"
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         gym_libration.benchmark.nope  # noqa: B018
+
+
+def test_agents_import_nothing_from_the_command_line_layer():
+    """``agents/`` calls the library, never ``gym_libration.cli`` (0.4.0's distillation took the
+    parallel solves from ``cli.bounds``; they live in ``gym_libration.benchmark.solves``)."""
+    root = PKG.parent / "agents"
+    for path in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([node.module or ""] if isinstance(node, ast.ImportFrom)
+                     else [a.name for a in node.names] if isinstance(node, ast.Import) else [])
+            assert not any(n == "gym_libration.cli" or n.startswith("gym_libration.cli.")
+                           for n in names), f"{path.name}:{node.lineno} imports {names}"

@@ -6,7 +6,8 @@ re-exported),
 baselines: the gains file and the table of tuned laws), ``sb3_models`` (saved SB3 models as
 policies), ``residual`` (residual agents), ``callables`` (any callable ``obs -> action`` as a
 policy), ``evaluation`` (the batched rollout through the vector env, ``evaluate``),
-``optimal`` (the minimum-time bound of a scenario), ``bounds`` (shipped bounds, the optimality
+``optimal`` (the minimum-time bound of a scenario), ``solves`` (many scenarios solved in
+parallel, cached), ``bounds`` (shipped bounds, the optimality
 score) and ``comparison`` (the demo's table and the published targets), ``video`` (one
 controlled episode as an MP4).
 The submodules load on first attribute access.
@@ -15,5 +16,5 @@ The submodules load on first attribute access.
 from .._lazy import lazy_submodules
 
 _SUBMODULES = ("bounds", "callables", "comparison", "evaluation", "laws", "metrics", "optimal",
-               "policies", "residual", "sb3_models", "scenarios", "tuned", "video")
+               "policies", "residual", "sb3_models", "scenarios", "solves", "tuned", "video")
 __getattr__, __dir__ = lazy_submodules(__name__, _SUBMODULES, globals())
