@@ -3,7 +3,9 @@ two conversions of JSON's missing numbers.
 
 :func:`check_number`: a real number (Python's or numpy's, e.g. ``np.float32``; not ``bool``,
 not a string), finite, inside its interval; otherwise ``ValueError`` naming the field and the
-allowed range. :func:`finite_or_none` writes a non-finite figure as JSON ``null``;
+allowed range; :func:`check_array` is the same rule for an array of numbers (a reset state, an
+action): real numbers only (no strings, ``bool`` or complex values), finite, of one shape.
+:func:`finite_or_none` writes a non-finite figure as JSON ``null``;
 :func:`none_as_inf` reads a ``null`` damping time back as ``inf`` (not settled).
 """
 
@@ -12,6 +14,8 @@ from __future__ import annotations
 import math
 import numbers
 from typing import Any
+
+import numpy as np
 
 
 def interval(lo: float, hi: float, lo_open: bool = False, hi_open: bool = False) -> str:
@@ -39,6 +43,45 @@ def check_number(name: str, value: Any, lo: float = -math.inf, hi: float = math.
     if (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi):
         raise ValueError(f"{name}={shown!r} is outside the allowed range {allowed}")
     return v
+
+
+def check_array(name: str, value: Any, shape: tuple[int, ...] | None = None,
+                what: str = "", finite: bool = True) -> np.ndarray:
+    """``value`` as a float64 array, or ``ValueError`` naming ``name``: the rule of
+    :func:`check_number` for every entry (a real number: ``int``, ``float`` or a numpy real;
+    not ``bool``, not a string, not complex; finite), and the ``shape`` when given.
+
+    :param name: the field as the user wrote it (``"reset option 'state'"``, ``"action"``).
+    :param shape: the shape required (``None``: any).
+    :param what: how the entries read in the message (``"[psi, dpsi, phi, dphi]"``).
+    :param finite: refuse NaN and ±inf (``False``: the caller names the entry that is not).
+    """
+    want = (f"{'' if shape is None else f'an array of shape {shape} of '}finite real numbers"
+            f"{' ' + what if what else ''}")
+    try:
+        a = np.asarray(value)
+    except (ValueError, TypeError):  # ragged nesting, e.g. SB3's (action, state) tuple
+        raise ValueError(f"{name} must be {want}, got {value!r}") from None
+    if not isinstance(value, np.ndarray) and a.dtype.kind in "iuf" and a.size:
+        # a list may mix booleans into numbers ([0, True] is an int array): look at the entries
+        if any(isinstance(v, (bool, np.bool_)) for v in np.asarray(value, dtype=object).ravel()):
+            raise ValueError(f"{name} must be {want}, got booleans: {value!r}")
+    if a.dtype.kind == "O":  # mixed objects: each entry must pass the scalar rule
+        try:
+            a = np.array([check_number(name, v) for v in a.ravel()], dtype=np.float64
+                         ).reshape(a.shape)
+        except ValueError:
+            raise ValueError(f"{name} must be {want}, got {value!r}") from None
+    if a.dtype.kind not in "iuf":  # b: bool, U/S: strings, c: complex, V/M/m: others
+        kind = {"b": "booleans", "U": "strings", "S": "bytes", "c": "complex numbers"}.get(
+            a.dtype.kind, f"dtype {a.dtype}")
+        raise ValueError(f"{name} must be {want}, got {kind}: {value!r}")
+    a = a.astype(np.float64)
+    if shape is not None and a.shape != tuple(shape):
+        raise ValueError(f"{name} must be {want}, got shape {a.shape}: {value!r}")
+    if finite and not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be {want} (no NaN or inf), got {value!r}")
+    return a
 
 
 def finite_or_none(v: float) -> float | None:

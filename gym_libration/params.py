@@ -9,7 +9,9 @@ Symbols follow Modi & Shrivastava; every torque is normalised by ``I θ̇²`` [-
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import sys
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -52,13 +54,40 @@ def c1_from_K(K: float) -> float:
 
 
 class _Derived(float):
-    """A field's value derived from the defining fields (``C1`` from ``K``). Every path that
-    builds a parameter set from the stored values (``dataclasses.replace``, ``copy``,
-    pickle, ``LibrationParams(**vars(p))``) passes this marker back, and
-    ``__post_init__`` derives the value again from the new defining fields instead of taking
-    the old number as given."""
+    """A field's value derived from the defining fields (``C1`` from ``K``), as stored. Every
+    path that builds a parameter set from the stored values (``dataclasses.replace``, ``copy``,
+    pickle, ``LibrationParams(**vars(p))``, :meth:`LibrationParams.to_dict`) passes this marker
+    (or ``None``) back, and ``__post_init__`` derives the value again from the new defining
+    fields instead of taking the old number as given. Reading ``p.C1`` gives a plain
+    ``float`` (:class:`_C1`), so that a C1 the caller passes, even one read from another
+    parameter set, is kept."""
 
     __slots__ = ()
+
+
+#: Code objects of ``dataclasses.replace`` (3.13 moved its loop into ``_replace``), which reads
+#: every field with ``getattr`` and must get the stored marker.
+_REPLACE_CODES = frozenset(f.__code__ for f in (dataclasses.replace,
+                                                 getattr(dataclasses, "_replace", None)) if f)
+
+
+class _C1:
+    """The ``C1`` attribute: stored as given (a number, or the :class:`_Derived` marker) in the
+    instance dict; read as a plain ``float``, except by ``dataclasses.replace``, which gets the
+    marker so that a derived C1 follows a changed ``K`` there too. (``dataclasses.replace``
+    and a caller both read the field with ``getattr``; only the caller's frame tells a value
+    the caller passes from one that ``replace`` carries over.)"""
+
+    def __get__(self, obj: Any, owner: type | None = None) -> Any:
+        if obj is None:
+            return None  # the field's default: derive from K
+        v = obj.__dict__["C1"]
+        if type(v) is _Derived and sys._getframe(1).f_code in _REPLACE_CODES:
+            return v
+        return float(v)
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.__dict__["C1"] = value
 
 
 @dataclass(frozen=True)
@@ -103,14 +132,15 @@ class LibrationParams:
         set_("tau2_max", check_number("tau2_max", self.tau2_max, 0.0, 1e3, False, False))
         if self.lift_curve not in LIFT_CURVES:
             raise ValueError(f"lift_curve must be one of {LIFT_CURVES}, got {self.lift_curve!r}")
-        if self.C1 is None or isinstance(self.C1, _Derived):
+        c1 = self.__dict__["C1"]  # as passed: None, the marker, or the caller's number
+        if c1 is None or type(c1) is _Derived:
             set_("C1", _Derived(c1_from_K(self.K)))
         else:
-            set_("C1", check_number("C1", self.C1, 0.0, 10.0, False, False))
+            set_("C1", check_number("C1", c1, 0.0, 10.0, False, False))
 
     def __reduce__(self) -> tuple:
         """Pickle and ``copy`` rebuild through ``__init__``: validated, ``C1`` re-derived."""
-        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
+        return (type(self), tuple(self.__dict__[f.name] for f in fields(self)))
 
     # -- derived quantities ---------------------------------------------------------------
     @property
@@ -139,7 +169,7 @@ class LibrationParams:
         ``C1`` ``None`` where it is derived from ``K``, so that ``LibrationParams(**d)`` with
         another ``K`` derives it again (read ``p.C1`` for its value)."""
         d = asdict(self)
-        d["C1"] = None if isinstance(self.C1, _Derived) else float(self.C1)
+        d["C1"] = None if type(self.__dict__["C1"]) is _Derived else float(self.C1)
         return d
 
     # -- constructors from physical quantities -------------------------------------------
@@ -180,6 +210,9 @@ class LibrationParams:
             kwargs.setdefault("tau1_max", tau)
             kwargs.setdefault("tau2_max", tau)
         return cls(K=K, e=e, B_fp=B_fp, perigee_alt_km=perigee_alt_km, C1=c1, **kwargs)
+
+
+LibrationParams.C1 = _C1()  # after @dataclass, which took the class attribute as the default
 
 
 def field_names() -> list[str]:

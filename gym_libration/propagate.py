@@ -27,6 +27,7 @@ from .control import (
     Proportional,
     TrackingPD,
 )
+from .checks import check_array, check_number
 from .dynamics import derivatives
 from .integrators import (
     AXIS_NAMES,
@@ -133,8 +134,14 @@ def _law_array(controller: Any) -> np.ndarray:
     raise TypeError(f"unsupported controller type {type(controller).__name__}")
 
 
+def _real_array(name: str, x: Any, finite: bool = True) -> np.ndarray:
+    """``x`` as float64, or ValueError naming ``name`` when it holds strings, booleans or
+    complex numbers (the one number rule, :func:`gym_libration.checks.check_array`)."""
+    return check_array(name, x, finite=finite)
+
+
 def _check_state(x: np.ndarray) -> np.ndarray:
-    x = np.asarray(x, dtype=np.float64)
+    x = _real_array("initial_state", x, finite=False)
     if x.ndim not in (1, 2) or x.shape[-1] != 4 or (x.ndim == 2 and x.shape[0] == 0):
         raise ValueError(f"initial_state must have shape (4,) or (N, 4) with N >= 1 "
                          f"[psi, dpsi, phi, dphi], got shape {x.shape}")
@@ -189,12 +196,8 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    step_deg = float(step_deg)
-    if not (math.isfinite(step_deg) and 0 < step_deg <= 90):
-        raise ValueError(f"step_deg={step_deg!r} is outside the allowed range (0, 90]")
-    orbits = float(orbits)
-    if not (math.isfinite(orbits) and 0 < orbits <= 1e5):
-        raise ValueError(f"orbits={orbits!r} is outside the allowed range (0, 1e5]")
+    step_deg = check_number("step_deg", step_deg, 0.0, 90.0, lo_open=True)  # "3" refused
+    orbits = check_number("orbits", orbits, 0.0, 1e5, lo_open=True)
     X0 = _check_state(initial_state)
     single = X0.ndim == 1
     X0 = np.atleast_2d(X0)
@@ -206,7 +209,8 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
         if not isinstance(q, LibrationParams):
             raise TypeError(f"params must be LibrationParams, got {type(q).__name__}")
     P = np.ascontiguousarray(np.array([q.as_array() for q in plist]).reshape(n, N_PARAMS))
-    th0 = np.broadcast_to(np.asarray(theta0, dtype=float), (n,)).copy()
+    th0 = np.broadcast_to(np.asarray(theta0, dtype=float) if isinstance(theta0, (int, float))
+                          else _real_array("theta0", theta0), (n,)).copy()
     if not np.all(np.isfinite(th0)):
         raise ValueError("theta0 must be finite")
     h = math.radians(step_deg)

@@ -57,3 +57,75 @@ def test_randomize_message_names_the_inverted_range():
     with pytest.raises(ValueError, match=r"randomize\['e'\] high=0.95 is outside the allowed "
                                          r"range \[0, 0.9\]"):
         gym.make("Libration-v0", randomize={"e": (0.0, 0.95)})
+
+
+@pytest.mark.parametrize("state", [["0", "1", "0", "1"], [True, False, False, True],
+                                   [0, 1j, 0, 0], "equilibrium", [0, 1, 0]])
+def test_reset_state_follows_the_one_number_rule(state):
+    """0.3.0 took the strings ["0", "1", "0", "1"] and booleans as numbers; "equilibrium" gave
+    an error that did not name the option."""
+    env = gym.make("Libration-v0").unwrapped
+    with pytest.raises(ValueError, match=r"reset option 'state' must be an array of shape "
+                                         r"\(4,\) of finite real numbers"):
+        env.reset(seed=0, options={"state": state})
+
+
+@pytest.mark.parametrize("action", [["0.1", "0.2"], [True, False], np.array([0.1 + 0.5j, 0.2]),
+                                    (np.zeros(2), None)])
+def test_actions_follow_the_one_number_rule(action):
+    """0.3.0 stepped with strings, booleans and complex actions (only a ComplexWarning)."""
+    import warnings
+
+    env = gym.make("Libration-v0").unwrapped
+    env.reset(seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no ComplexWarning either: an error
+        with pytest.raises(ValueError, match=r"action must be an array of shape \(2,\) of "
+                                             r"finite real numbers \[a1, a2\]"):
+            env.step(action)
+    venv = gym.make_vec("Libration-v0", num_envs=1, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions must be an array of shape \(1, 2\)"):
+        venv.step([action] if not isinstance(action, tuple) else action)
+    env.step(np.float32([0.1, 0.2]))  # numpy reals are numbers
+    env.step([0, 1])  # and ints
+
+
+def test_simulate_follows_the_one_number_rule():
+    from gym_libration import simulate
+
+    p = LibrationParams()
+    with pytest.raises(ValueError, match="step_deg must be a real number"):
+        simulate(p, [0, 1, 0, 0], orbits=1, step_deg="3")
+    with pytest.raises(ValueError, match="orbits must be a real number"):
+        simulate(p, [0, 1, 0, 0], orbits="1")
+    with pytest.raises(ValueError, match="initial_state must be .*real numbers"):
+        simulate(p, ["0", "1", "0", "0"], orbits=1)
+    with pytest.raises(ValueError, match="initial_state must be .*real numbers"):
+        simulate(p, [0, True, 0, 0], orbits=1)
+    assert simulate(p, [0, 1, 0, 0], orbits=1, step_deg=np.float32(3)).states.shape[1] == 4
+
+
+def test_stepping_after_a_tumble_warns_once():
+    """0.3.0 kept returning -20 with terminated=True, silently (CartPole warns)."""
+    import warnings
+
+    env = gym.make("Libration-v0", tau_max=0.0).unwrapped
+    env.reset(seed=0, options={"state": [0.0, 5.0, 0.0, 5.0]})
+    term = False
+    for _ in range(400):
+        _, _, term, _, _ = env.step([0.0, 0.0])
+        if term:
+            break
+    assert term
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        env.step([0.0, 0.0])
+        env.step([0.0, 0.0])
+    msgs = [str(x.message) for x in w if "already returned terminated = True" in str(x.message)]
+    assert len(msgs) == 1, [str(x.message) for x in w]
+    env.reset(seed=0)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        env.step([0.0, 0.0])
+    assert not any("terminated = True" in str(x.message) for x in w)

@@ -148,6 +148,19 @@ def test_copy_and_pickle_keep_C1_derived_or_given(clone):
     assert given.C1 == 0.1 and given.replace(K=0.9).C1 == 0.1  # a given C1 is kept
 
 
+def test_a_c1_the_caller_passes_is_kept_even_one_read_from_another_set():
+    """0.3.0 gave C1 = 0.5236 (derived from K = 0.5) for the 0.2081 passed in: the value read
+    from another parameter set carried its 'derived' marker."""
+    import dataclasses
+
+    c1 = LibrationParams(K=0.9).C1
+    assert type(c1) is float and c1 == pytest.approx(0.2081, abs=1e-4)
+    p = LibrationParams(K=0.5, C1=c1)
+    assert p.C1 == c1 and p.to_dict()["C1"] == c1
+    assert p.replace(K=0.7).C1 == c1 and dataclasses.replace(p, K=0.7).C1 == c1  # kept
+    assert pickle.loads(pickle.dumps(p)).C1 == c1
+
+
 def test_to_dict_is_plain_and_rebuilds_derived_or_given_c1():
     import json
 

@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 from .. import defaults as D
 from .. import observation as ob
-from ..checks import check_number
+from ..checks import check_array, check_number
 from ..dynamics import equilibrium_pitch
 from ..params import LibrationParams
 from ..reference import KINDS, reference_grid_cached, samples_per_orbit
@@ -251,10 +251,8 @@ class EnvConfig:
                                  f"fields, got {type(q).__name__}")
         theta0 = check_number("theta0", options.get("theta0", drawn.theta0 if drawn else 0.0), -1e6, 1e6)
         if "state" in options:
-            x0 = np.asarray(options["state"], dtype=float)
-            if x0.shape != (4,) or not np.all(np.isfinite(x0)):
-                raise ValueError(f"reset option 'state' must be 4 finite numbers "
-                                 f"[psi, dpsi, phi, dphi], got {options['state']!r}")
+            x0 = check_array("reset option 'state'", options["state"], (4,),
+                             "[psi, dpsi, phi, dphi] [rad, rad/rad]")  # the one number rule
             if max(abs(x0[0]), abs(x0[2])) >= 0.5 * math.pi:
                 raise ValueError("reset option 'state': |psi| and |phi| must be < pi/2")
             if max(abs(x0[1]), abs(x0[3])) > RATE_BOUND:

@@ -15,6 +15,7 @@ from gymnasium.error import DependencyNotInstalled
 
 from .. import defaults as D
 from .. import observation as ob
+from ..checks import check_array
 from ..integrators import AXIS_NAMES
 from ..params import LibrationParams
 from .config import EnvConfig, env_keywords, episode_steps, observation_space, records_given
@@ -141,6 +142,15 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     which in an elliptic orbit no controller can remove, so it is not aligned with the
     damping time; it is kept for comparison.
 
+    ``score_suite="validation"`` (a suite's name or a scenario file) makes an *evaluation*
+    env: instance ``k`` replays scenario ``k mod N`` of the suite for its horizon, and the only
+    nonzero reward, on the episode's last step, is that scenario's optimality score
+    (fraction of its best known damping time, capped at 1; 0 when it tumbles or does not
+    settle). ``N`` instances, one episode each, have a mean return equal to the suite's
+    optimality score (:mod:`gym_libration.benchmark.suite_score`): the objective rl_zoo3's
+    ``EvalCallback`` and ``-optimize`` read (``--eval-env-kwargs score_suite:"'validation'"
+    --n-eval-envs 200 --eval-episodes 200``).
+
     ## Starting State
 
     By default the paper's impulsive disturbance at perigee: θ0 = 0, ψ0 = ψ_e(0), φ0 = 0,
@@ -168,7 +178,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Arguments
 
-    ``gym.make("Libration-v0", episode_orbits=5, K=0.9, e=0.05, B_fp=0.1, n=-6,
+    ``gym.make("Libration-v0", score_suite=None, episode_orbits=5, K=0.9, e=0.05, B_fp=0.1, n=-6,
     perigee_alt_km=321.87,
     tau_max=2.0, tau1_max=None, tau2_max=None, lift_curve="linear", step_deg=3.0,
     disturbance=1.5, randomize=False, reward="min_time", tumble_penalty=20.0,
@@ -215,7 +225,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
 
     @records_given
-    def __init__(self, render_mode: str | None = None, *,
+    def __init__(self, render_mode: str | None = None, score_suite: str | None = None, *,
                  episode_orbits: float = D.EPISODE_ORBITS,
                  K: float = D.K, e: float = D.E, B_fp: float = D.B_FP, n: float = D.N_EXP,
                  perigee_alt_km: float = D.PERIGEE_ALT_KM, tau_max: float = D.TAU_MAX,
@@ -255,6 +265,16 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._reference = "equilibrium_circular"
         self._rewards = _REWARD_READERS[self.config.reward]
         self._last_action: np.ndarray | None = None
+        self._tumbled = self._warned_after_tumble = False
+        self._suite = None
+        if score_suite is not None:
+            if self.config.randomize or self.config.suite:
+                raise ValueError("score_suite replays the suite's own scenarios; randomize must "
+                                 "be False with it")
+            from ..benchmark.suite_score import SuiteScore
+
+            self._suite = SuiteScore(score_suite, self.config.step_deg)
+            self.max_episode_steps = self._suite.steps
         self._window: Any = None
         self._clock: Any = None
 
@@ -278,6 +298,11 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        if self._suite is not None:
+            if options:
+                raise ValueError(f"reset options {sorted(options)} are not allowed with "
+                                 f"score_suite: the suite's scenario sets the start")
+            options = self._suite.options()
         params, theta0, x0 = self.config.draw_start(self.np_random, options)
         self._params = params
         self._p = params.as_array()
@@ -287,6 +312,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._reference = self.config.start_reference(self._p, theta0, self._ref)
         self._psi_e = start_member(theta0, self._x, self._p, self._ref, self._buf, self._obs)
         self._last_action = None
+        self._tumbled = self._warned_after_tumble = False
+        if self._suite is not None:
+            self._suite.start(theta0, self._x.copy())
         if self.render_mode == "human":
             self.render()
         return self._obs.copy(), {"theta": theta0, "orbit": 0.0, "psi_e": self._psi_e,
@@ -299,12 +327,16 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._ref.copy()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (2,):
-            raise ValueError(f"action must have shape (2,) [a1, a2], got {a.shape}")
+        a = check_array("action", action, (2,), "[a1, a2]")  # the one number rule
         a1, a2 = float(a[0]), float(a[1])
-        if not (math.isfinite(a1) and math.isfinite(a2)):
-            raise ValueError(f"action must be finite, got {action!r}")
+        if self._tumbled:
+            if not self._warned_after_tumble:  # as Gymnasium's classic_control envs do
+                gym.logger.warn(
+                    "You are calling 'step()' even though this environment has already "
+                    "returned terminated = True (the satellite tumbled). You should always call "
+                    "'reset()' once you receive 'terminated = True' -- any further steps are "
+                    "undefined behavior.")
+                self._warned_after_tumble = True
         theta = self._theta0 + self._k * self._h
         o = self._out
         step_member(theta, self._k, self._x, self._p, a1, a2, self._h, self._rw, self._ref,
@@ -314,7 +346,12 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._psi_e = v[O_PSI_E]
         self._last_action = a
         axis = int(v[O_AXIS])
+        self._tumbled = self._tumbled or axis != 0
         rewards, reward = self._rewards(v)
+        truncated = self._k >= self.max_episode_steps
+        if self._suite is not None:  # the scenario's score on the last step, else 0
+            reward = self._suite.record(theta + self._h, self._x.copy(), (v[O_U1], v[O_U2]),
+                                        axis != 0, truncated)
         info = {
             "torques": (v[O_U1], v[O_U2]), "tau_max": (v[O_TAU1], v[O_TAU2]),
             "psi_e": v[O_PSI_E], "theta": theta + self._h,
@@ -324,7 +361,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), reward, axis != 0, self._k >= self.max_episode_steps, info
+        return self._obs.copy(), reward, axis != 0, truncated, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

@@ -14,6 +14,7 @@ from gymnasium.vector.utils import batch_space
 
 from .. import defaults as D
 from .. import observation as ob
+from ..checks import check_array
 from ..dynamics import equilibrium_pitch
 from ..integrators import AXIS_NAMES
 from ..params import N_PARAMS, LibrationParams
@@ -321,11 +322,7 @@ class LibrationVectorEnv(VectorEnv):
                                                  dict[str, Any]]:
         if self._rngs is None:
             raise RuntimeError("call reset() before step()")
-        A = np.asarray(actions, dtype=np.float64)
-        if A.shape != (self.num_envs, 2):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 2), got {A.shape}")
-        if not np.all(np.isfinite(A)):
-            raise ValueError("actions must be finite (no NaN or inf)")
+        A = check_array("actions", actions, (self.num_envs, 2))  # the one number rule
         next_step = self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
         skip = self._prev_done if next_step else self._no_skip
         out = np.empty((self.num_envs, N_OUT))  # this step's: the info's arrays are views
