@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from .checks import check_array, check_number
 from .control import (
     N_CTRL,
     PD,
@@ -27,7 +28,6 @@ from .control import (
     Proportional,
     TrackingPD,
 )
-from .checks import check_array, check_number
 from .dynamics import derivatives
 from .integrators import (
     AXIS_NAMES,
