@@ -36,9 +36,24 @@ SB3_ALGOS = ("ppo", "sac")
 SB3_OPTIONS = ("config", "vecnormalize", "algo")
 
 
+#: Module prefixes whose ``!!python/name:`` tags a zoo YAML may hold (rl_zoo3 writes them for
+#: ``policy_kwargs`` given on its command line, e.g. ``activation_fn: !!python/name:torch.nn.
+#: modules.activation.Tanh ''``); they are read as the dotted name, never imported.
+PYTHON_NAME_PREFIXES = ("torch.nn.", "stable_baselines3.")
+
+
+class RefusedTag(ValueError):
+    """A YAML tag that would build or name a Python object outside :data:`PYTHON_NAME_PREFIXES`."""
+
+
 class _ZooLoader:
-    """A YAML safe loader that also reads the ``OrderedDict`` tags rl_zoo3 writes into its
-    ``config.yml``/``args.yml`` (as plain dicts; no other Python object is built)."""
+    """A YAML safe loader that also reads what rl_zoo3 writes into its ``config.yml`` /
+    ``args.yml``: ``OrderedDict`` tags (as plain dicts) and ``!!python/name:`` tags of
+    :data:`PYTHON_NAME_PREFIXES` (as the dotted name, a string). Any other Python tag is
+    refused (:class:`RefusedTag`): no object is built, no module imported."""
+
+    NAME = "tag:yaml.org,2002:python/name:"
+    PYTHON = "tag:yaml.org,2002:python/"
 
     @staticmethod
     def load(text: str) -> Any:
@@ -51,15 +66,33 @@ class _ZooLoader:
             pairs = loader.construct_sequence(node.value[0], deep=True) if node.value else []
             return {k: v for k, v in pairs}
 
+        def name(loader: Any, suffix: str, node: Any) -> str:
+            if not suffix.startswith(PYTHON_NAME_PREFIXES):
+                raise RefusedTag(f"refusing the tag !!python/name:{suffix} (line "
+                                 f"{node.start_mark.line + 1}): only names under "
+                                 f"{list(PYTHON_NAME_PREFIXES)} are read")
+            return suffix
+
+        def refuse(loader: Any, suffix: str, node: Any) -> None:
+            raise RefusedTag(f"refusing the tag !!python/{suffix} (line "
+                             f"{node.start_mark.line + 1}): it would build a Python object; "
+                             f"only !!python/name: tags under {list(PYTHON_NAME_PREFIXES)} "
+                             f"are read")
+
         Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
                                ordered)
+        Loader.add_multi_constructor(_ZooLoader.NAME, name)  # before the catch-all below
+        Loader.add_multi_constructor(_ZooLoader.PYTHON, refuse)
         return yaml.load(text, Loader=Loader)  # noqa: S506 (a SafeLoader subclass)
 
 
 def _read_yaml(path: Path, what: str) -> dict[str, Any]:
-    """A YAML mapping (``{}`` for an empty file); ValueError in one line when malformed."""
+    """A YAML mapping (``{}`` for an empty file); ValueError in one line when malformed or
+    when it holds a refused Python tag (:class:`RefusedTag`)."""
     try:
         data = _ZooLoader.load(path.read_text())
+    except RefusedTag as exc:
+        raise ValueError(f"{what} {str(path)!r}: {exc}") from None
     except Exception as exc:  # noqa: BLE001 (yaml errors, decoding errors: one message)
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ValueError(f"{what} {str(path)!r} is not valid YAML: {first}") from None

@@ -149,7 +149,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     settle). ``N`` instances, one episode each, have a mean return equal to the suite's
     optimality score (:mod:`gym_libration.benchmark.suite_score`): the objective rl_zoo3's
     ``EvalCallback`` and ``-optimize`` read (``--eval-env-kwargs score_suite:"'validation'"
-    --n-eval-envs 200 --eval-episodes 200``).
+    --n-eval-envs 187 --eval-episodes 187``).
 
     ## Starting State
 
