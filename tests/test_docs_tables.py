@@ -52,13 +52,14 @@ def test_report_scripts_print_and_write_no_file_without_out(script, tmp_path):
 
 
 def test_readme_spearman_is_the_reward_alignment_figure():
-    """0.3.0's README said -0.96 where docs/REWARD_ALIGNMENT.md gives -0.951."""
+    """0.3.0's README said -0.96 where docs/REWARD_ALIGNMENT.md gives -0.951 (the reward's
+    description moved to docs/environment.md in 0.4.0)."""
     import json
     import re
 
     runs = json.loads((ROOT / "docs" / "agents" / "reward_alignment.json").read_text())
     rho = next(r["spearman_return_vs_damping_time"] for r in runs if r["reward"] == "min_time")
-    readme = " ".join((ROOT / "README.md").read_text().split())
+    readme = " ".join((ROOT / "docs" / "environment.md").read_text().split())
     said = re.search(r"Spearman correlation of per-scenario return with damping time is (\S+)",
                      readme).group(1)
     assert float(said.replace("−", "-")) == round(rho, 3)
@@ -66,13 +67,22 @@ def test_readme_spearman_is_the_reward_alignment_figure():
 
 
 def test_docs_link_only_files_inside_the_repository():
-    """0.3.0's README linked ../shared/EQUATIONS.md, outside the repository."""
+    """0.3.0's README linked ../shared/EQUATIONS.md, outside the repository. A page of docs/
+    may also link the pages the site generates (mkdocs_hooks.py: the env manual, the CLI, the
+    API reference, the changelog, the home page)."""
     import re
 
+    sys.path.insert(0, str(ROOT))
+    try:
+        from mkdocs_hooks import GENERATED
+    finally:
+        sys.path.pop(0)
     for doc in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
         text = doc.read_text()
         for target in re.findall(r"\]\(([^)#\s]+)", text) + re.findall(r"`(\.\./[^`]+)`", text):
             if "://" in target:
+                continue
+            if doc.parent.name == "docs" and target.startswith(GENERATED):
                 continue
             path = (doc.parent / target).resolve()
             assert path.is_relative_to(ROOT) and path.exists(), f"{doc.name}: {target}"
