@@ -6,6 +6,7 @@ import json
 import pytest
 
 from gym_libration.benchmark.bounds import (
+    DEFAULT_SETTINGS,
     STATUSES,
     BestKnown,
     beats_best_known,
@@ -17,6 +18,7 @@ from gym_libration.benchmark.bounds import (
     parse_bound_records,
     parse_bounds,
     read_bound_records,
+    read_bound_settings,
     read_bounds,
     scenario_score,
     shipped_bounds,
@@ -116,7 +118,8 @@ def test_bounds_file_round_trip_and_cli_errors(tmp_path, capsys):
     assert records == {"easy": BestKnown(0.25, "optimizer", "solved"),  # the optimizer improved it
                        "tumbles": BestKnown(None, None, "tumbling_start")}
     f.write_text(bounds_json(records))
-    assert "NaN" not in f.read_text() and len(f.read_text().splitlines()) == 4  # a line each
+    assert "NaN" not in f.read_text() and len(f.read_text().splitlines()) == 5  # a line each
+    assert read_bound_settings(f) == DEFAULT_SETTINGS  # the settings line first
     assert json.loads(f.read_text())["easy"] == {"bound_orbits": 0.25, "source": "optimizer",
                                                  "status": "solved"}
     assert read_bound_records(f, TWO) == records
@@ -176,6 +179,7 @@ def test_cli_bounds_reports_a_failing_scenario_and_goes_on(tmp_path, monkeypatch
     assert "error 1" in io.out and "solved 1" in io.out
     assert "tumbles: ValueError: the hold law cannot hold" in io.err
     assert json.loads(out.read_text()) == {
+        "_settings": DEFAULT_SETTINGS,  # what the bounds were computed for
         "easy": {"bound_orbits": 0.5, "source": "optimizer", "status": "solved"},
         "tumbles": {"bound_orbits": None, "source": None, "status": "error"}}
     assert main(["bounds", "--scenarios", str(sc), "--out", str(out), "--workers", "0"]) == 2

@@ -44,6 +44,12 @@ def test_specs_build_the_named_controllers():
     ("", ValueError, "non-empty"), ("bangbang", ValueError, "unknown policy 'bangbang'"),
     ("proportional:mu3=1", ValueError, "mu1=..,mu2=.."), ("proportional:mu1=x", ValueError, "number"),
     ("pd:kp1=nan", ValueError, "finite"), ("none:1", ValueError, "no argument"),
+    # 0.3.0 took the last of a repeated key, and filled kd1=1, kp2=0, kd2=1 in unseen
+    ("pd:kp1=0.5,kp1=0.7,kd1=1,kp2=0,kd2=1", ValueError, r"pd: kp1 is given twice"),
+    ("pd:kp1=0.5", ValueError, r"pd: missing gain\(s\) kd1, kp2, kd2 in pd:kp1=0.5"),
+    ("tracking-pd:kp1=1,kd1=1", ValueError, r"missing gain\(s\) kp2, kd2"),
+    ("proportional", ValueError, r"proportional: missing gain\(s\) mu1, mu2"),
+    ("proportional:mu2=1,mu2=1,mu1=1", ValueError, "mu2 is given twice"),
     ("sb3:", ValueError, "path"), ("sb3:/no/such/model.zip", FileNotFoundError, "not found"),
 ])
 def test_bad_specs_raise(spec, exc, match):
@@ -145,6 +151,8 @@ def test_summary_counts_inf_in_the_median_and_horizon_override():
     assert all(c["optimality_score"] is None for c in by_class.values())  # no bounds
     assert res["summary"] == {"median_damping_time_orbits": None, "settled_fraction": 0.0,
                               "tumbles": 1, "n_scenarios": 2, "optimality_score": None,
+                              "optimality_score_reason": "no optimality score: no scenario "
+                                                         "has a known bound",
                               "mean_damping_time_capped_orbits": 4.0, "n_bounds": 0,
                               "beats_best_known": 0}
     ro = rollout("none", TWO, horizon_orbits=2)

@@ -13,6 +13,17 @@ A *bounds file* is a JSON object mapping scenario names to a record::
      "std-06-nominal": {"bound_orbits": 0.525, "source": "tuned-proportional", "status": "solved"},
      "std-33-hard": {"bound_orbits": null, "source": null, "status": "tumbling_start"}, ...}
 
+A file may record the settings its bounds were computed for under the reserved key
+``"_settings"`` (:data:`SETTINGS_KEY`, :func:`bound_settings`)::
+
+    {"_settings": {"step_deg": 3.0, "lift_curve": "linear", "band_tol": 0.02,
+                   "band_rate_tol": 0.02, "horizon_orbits": null, "hold": "best"}, ...}
+
+(``horizon_orbits`` null: each scenario's ``orbits``). A file without it (0.3.0's and 0.4.0's
+first files) was computed for :data:`DEFAULT_SETTINGS`, the only settings ``libration
+bounds`` solves for. A run with other settings (:func:`settings_mismatch`) gets no optimality
+score against them.
+
 ``source`` is ``"optimizer"`` (also when the optimizer improved a law's sequence it started
 from) or the name of the law whose own time it is; ``status`` is the solver's
 (:data:`STATUSES`: ``"solved"`` exactly when there is a bound). The files of 0.3.0, a plain
@@ -60,6 +71,18 @@ STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_reference", "no
 OPTIMIZER = "optimizer"
 #: Slack [orbits] below which a damping time equal to the bound does not count as beating it.
 BEAT_TOL = 1e-9
+#: Reserved key of a bounds file: the settings its bounds were computed for.
+SETTINGS_KEY = "_settings"
+#: The settings every bound of ``libration bounds`` (and every shipped one) is computed for:
+#: the control interval [deg] the deflection is held over, the flaps' lift curve, the damping
+#: band [rad, rad/rad] of the metric, the horizon [orbits] (``None``: each scenario's
+#: ``orbits``) and the solver's law after the sequence.
+DEFAULT_SETTINGS: dict[str, Any] = {"step_deg": 3.0, "lift_curve": "linear", "band_tol": 0.02,
+                                    "band_rate_tol": 0.02, "horizon_orbits": None,
+                                    "hold": "best"}
+#: The settings a run must share with its bounds to be scored against them (``hold`` is how
+#: a bound was found, not a setting of the run).
+RUN_SETTINGS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol", "horizon_orbits")
 
 
 @dataclass(frozen=True)
@@ -132,6 +155,70 @@ def _record(name: str, v: Any, source: str) -> BestKnown:
     return BestKnown(b, src, status)
 
 
+def bound_settings(data: Any, source: str = "<bounds>") -> dict[str, Any]:
+    """The settings a decoded bounds document records (:data:`SETTINGS_KEY`), validated;
+    :data:`DEFAULT_SETTINGS` for a document without them (what ``libration bounds`` solves
+    for). ValueError naming ``source`` for unknown or missing keys or bad values."""
+    from ..checks import check_number
+    from ..params import LIFT_CURVES
+
+    if not isinstance(data, dict) or SETTINGS_KEY not in data:
+        return dict(DEFAULT_SETTINGS)
+    rec = data[SETTINGS_KEY]
+    if not isinstance(rec, dict) or set(rec) != set(DEFAULT_SETTINGS):
+        raise ValueError(f"{source}: {SETTINGS_KEY!r} must be an object with exactly the keys "
+                         f"{sorted(DEFAULT_SETTINGS)}, got {rec!r}")
+    out = dict(rec)
+    out["step_deg"] = check_number(f"{source}: {SETTINGS_KEY}.step_deg", rec["step_deg"], 0.0,
+                                   90.0, lo_open=True)
+    for k in ("band_tol", "band_rate_tol"):
+        out[k] = check_number(f"{source}: {SETTINGS_KEY}.{k}", rec[k], 0.0, 1.0, lo_open=True)
+    if rec["lift_curve"] not in LIFT_CURVES:
+        raise ValueError(f"{source}: {SETTINGS_KEY}.lift_curve must be one of "
+                         f"{list(LIFT_CURVES)}, got {rec['lift_curve']!r}")
+    if rec["horizon_orbits"] is not None:
+        h = check_number(f"{source}: {SETTINGS_KEY}.horizon_orbits", rec["horizon_orbits"],
+                         2, 1000)
+        if h != int(h):
+            raise ValueError(f"{source}: {SETTINGS_KEY}.horizon_orbits must be a whole number "
+                             f"in [2, 1000] or null, got {rec['horizon_orbits']!r}")
+        out["horizon_orbits"] = int(h)
+    if not isinstance(rec["hold"], str) or not rec["hold"]:
+        raise ValueError(f"{source}: {SETTINGS_KEY}.hold must be a non-empty string, got "
+                         f"{rec['hold']!r}")
+    return out
+
+
+def settings_mismatch(run: Mapping[str, Any], bounds: Mapping[str, Any],
+                      scenarios: Sequence[Scenario] = ()) -> str | None:
+    """Why a run with settings ``run`` cannot be scored against bounds computed for
+    ``bounds`` (both with the keys of :data:`RUN_SETTINGS`), or ``None`` when it can.
+    A ``horizon_orbits`` equal to every scenario's ``orbits`` is the same as ``None``."""
+    def horizon(v: Any) -> Any:
+        if v is not None and scenarios and all(s.orbits == v for s in scenarios):
+            return None
+        return v
+
+    diff = []
+    for k in RUN_SETTINGS:
+        a, b = run.get(k, DEFAULT_SETTINGS[k]), bounds.get(k, DEFAULT_SETTINGS[k])
+        if k == "horizon_orbits":
+            a, b = horizon(a), horizon(b)
+        same = (a == b if isinstance(a, str) or isinstance(b, str) or a is None or b is None
+                else math.isclose(float(a), float(b), rel_tol=0, abs_tol=1e-12))
+        if not same:
+            diff.append(f"{k}={_shown(k, a)} (bounds: {_shown(k, b)})")
+    if not diff:
+        return None
+    return ("no optimality score: the bounds were computed for other settings than this run's: "
+            + ", ".join(diff) + "; give bounds computed for these settings (`bounds=` with "
+            "`bounds_settings=`, or a bounds file recording them)")
+
+
+def _shown(key: str, v: Any) -> str:
+    return "each scenario's orbits" if v is None and key == "horizon_orbits" else repr(v)
+
+
 def parse_bound_records(data: Any, scenarios: Sequence[Scenario] | None = None,
                         source: str = "<bounds>") -> dict[str, BestKnown]:
     """Validate a decoded bounds document (see the module docstring) into records.
@@ -148,7 +235,10 @@ def parse_bound_records(data: Any, scenarios: Sequence[Scenario] | None = None,
                          f"{type(data).__name__}")
     names = None if scenarios is None else {s.name for s in scenarios}
     out: dict[str, BestKnown] = {}
+    bound_settings(data, source)  # validated; read with bound_settings
     for name, v in data.items():
+        if name == SETTINGS_KEY:
+            continue
         if names is not None and name not in names:
             raise ValueError(f"{source}: entry {name!r} names no scenario of the suite "
                              f"({len(names)} scenarios)")
@@ -167,16 +257,24 @@ def parse_bounds(data: Any, scenarios: Sequence[Scenario] | None = None,
 def read_bound_records(path: str | Path, scenarios: Sequence[Scenario] | None = None
                        ) -> dict[str, BestKnown]:
     """Read and validate a bounds file into records; FileNotFoundError if absent."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"bounds file {str(path)!r} not found")
+    return parse_bound_records(_read_json(path), scenarios, str(path))
+
+
+def read_bound_settings(path: str | Path) -> dict[str, Any]:
+    """The settings a bounds file records (:func:`bound_settings`)."""
+    return bound_settings(_read_json(path), str(path))
+
+
+def _read_json(path: str | Path) -> Any:
+    from .scenarios import read_text_file
+
+    text = read_text_file(path, "bounds file")
     try:
-        data = json.loads(p.read_text(), parse_constant=_reject_constant)
+        return json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: invalid JSON: {exc}") from None
     except _NonFinite as exc:
         raise ValueError(f"{path}: the bound {exc} is not a finite number (use null)") from None
-    return parse_bound_records(data, scenarios, str(path))
 
 
 def read_bounds(path: str | Path, scenarios: Sequence[Scenario] | None = None
@@ -193,10 +291,14 @@ def _reject_constant(token: str) -> float:
     raise _NonFinite(token)
 
 
-def bounds_json(records: Mapping[str, BestKnown]) -> str:
-    """A bounds file's text: one record per line."""
-    lines = [f" {json.dumps(k)}: {json.dumps(r.to_dict(), allow_nan=False)}"
-             for k, r in records.items()]
+def bounds_json(records: Mapping[str, BestKnown], settings: Mapping[str, Any] | None = None
+                ) -> str:
+    """A bounds file's text: the settings the bounds were computed for (default
+    :data:`DEFAULT_SETTINGS`) on the first line, then one record per line."""
+    st = bound_settings({SETTINGS_KEY: {**DEFAULT_SETTINGS, **(settings or {})}}, "settings")
+    lines = [f" {json.dumps(SETTINGS_KEY)}: {json.dumps(st, allow_nan=False)}"]
+    lines += [f" {json.dumps(k)}: {json.dumps(r.to_dict(), allow_nan=False)}"
+              for k, r in records.items()]
     return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
@@ -206,7 +308,11 @@ def _shipped(suite: str) -> tuple[tuple[Scenario, BestKnown], ...]:
     if not f.is_file():
         return ()
     scs = load_scenarios(suite)
-    b = parse_bound_records(json.loads(f.read_text()), scs, f"gym_libration/data/{f.name}")
+    data = json.loads(f.read_text())
+    b = parse_bound_records(data, scs, f"gym_libration/data/{f.name}")
+    if bound_settings(data) != DEFAULT_SETTINGS:  # default_bounds' promise
+        raise ValueError(f"gym_libration/data/{f.name}: the shipped bounds must be computed for "
+                         f"{DEFAULT_SETTINGS}, got {bound_settings(data)}")
     return tuple((s, b.get(s.name, BestKnown(None))) for s in scs)
 
 

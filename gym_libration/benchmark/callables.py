@@ -8,8 +8,10 @@ The callable gets observations of the env's layout (:mod:`gym_libration.observat
   scenario, ``(N, 18) -> (N, 2)`` (a torch module wrapped to take and give numpy arrays);
 * ``batched=False``: one call per scenario and interval, ``(18,) -> (2,)``.
 
-A result of another shape, or one that is not finite, is a ``ValueError`` naming the shape
-expected.
+A result of another shape, one that is not finite, or one that is not real numbers (strings,
+booleans, complex: the one number rule of :mod:`gym_libration.checks`) is a ``ValueError``
+naming what is expected; so is SB3's ``(action, state)`` pair (pass the model, it has
+``predict``).
 """
 
 from __future__ import annotations
@@ -37,10 +39,10 @@ class CallablePolicy:
         obs = np.asarray(observation, dtype=np.float32)
         n = obs.shape[0]
         if self.batched:
-            a = np.asarray(self.fn(obs), dtype=np.float64)
+            a = self._action(self.fn(obs))
             want = f"({n}, 2) for observations ({n}, {obs.shape[1]}) (batched=True)"
         else:
-            a = np.array([np.asarray(self.fn(o), dtype=np.float64).reshape(-1) for o in obs])
+            a = np.array([self._action(self.fn(o)).reshape(-1) for o in obs])
             want = f"(2,) for one observation ({obs.shape[1]},) (batched=False)"
         if a.shape != (n, 2):
             raise ValueError(f"policy {self!r} returned actions of shape "
@@ -48,6 +50,18 @@ class CallablePolicy:
         if not np.all(np.isfinite(a)):
             raise ValueError(f"policy {self!r} returned a non-finite action (NaN or inf)")
         return a, state
+
+    def _action(self, out: Any) -> np.ndarray:
+        """The callable's result as float64, by the one number rule
+        (:func:`gym_libration.checks.check_array`); SB3's ``(action, state)`` pair is named."""
+        from ..checks import check_array
+
+        if isinstance(out, tuple) and len(out) == 2 and (
+                out[1] is None or np.shape(out[0]) != np.shape(out[1])):
+            raise ValueError(f"policy {self!r} returned (action, state) as SB3's predict does; "
+                             f"a callable returns the action only: pass the model itself "
+                             f"(it has predict) or lambda obs: model.predict(obs)[0]")
+        return check_array(f"the actions of policy {self!r}", out, finite=False)
 
     def __repr__(self) -> str:
         name = getattr(self.fn, "__qualname__", None) or type(self.fn).__name__

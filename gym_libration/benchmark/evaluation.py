@@ -18,19 +18,39 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from .. import defaults as D
-from ..checks import finite_or_none
+from ..checks import check_number, finite_or_none
 from ..envs.vector import LibrationVectorEnv
 from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
 from .callables import CallablePolicy
 from .policies import Policy, make_policy
-from .scenarios import CLASSES, Scenario, load_scenarios, scenario_class
+from .scenarios import CLASSES, Scenario, as_scenarios, scenario_class
+
+#: Environment keywords that the scenarios set, with what sets them: a rollout refuses them
+#: (write a scenario file instead), rather than run without them.
+SET_BY_SCENARIOS = {
+    **{k: f"the scenario field {k!r}" for k in ("K", "e", "B_fp", "n", "perigee_alt_km",
+                                                  "tau_max")},
+    "tau1_max": "the scenario field 'tau_max' (both axes)",
+    "tau2_max": "the scenario field 'tau_max' (both axes)",
+    "disturbance": "the scenario fields 'psi0', 'dpsi0', 'phi0', 'dphi0' (the initial state)",
+    "randomize": "the scenarios' fields (each scenario is one fixed case)",
+    "params": "the scenario fields 'K', 'e', 'B_fp', 'n', 'perigee_alt_km', 'tau_max'",
+    "episode_orbits": "the scenario field 'orbits' (or horizon_orbits=)",
+    "max_episode_steps": "the scenario field 'orbits' (or horizon_orbits=)",
+    "autoreset_mode": "the rollout (one episode per scenario)",
+}
+#: Keywords that change the physics or the metric: applied (``lift_curve`` to every scenario's
+#: flaps, ``band_tol``/``band_rate_tol`` to the damping metric as well as the reward) and
+#: reported in the result's ``settings``; with values other than the shipped bounds' the
+#: result has no optimality score (:func:`gym_libration.benchmark.bounds.settings_mismatch`).
+RUN_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol")
 
 
 @dataclass
@@ -49,6 +69,8 @@ class Rollout:
     steps: np.ndarray
     tumbled: np.ndarray
     step_deg: float
+    #: The run's settings (:data:`RUN_KEYWORDS`, ``horizon_orbits``, the reward keywords given).
+    settings: dict[str, Any] = field(default_factory=dict)
 
     def member(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(theta, states, torques)`` of member ``i`` cut to its horizon (or its tumble)."""
@@ -77,18 +99,17 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
     :param scenarios: scenarios, or a suite name / JSON path for :func:`load_scenarios`.
     :param horizon_orbits: horizon [orbits] for all scenarios; default each scenario's ``orbits``.
     :param progress: called as ``progress(step, total)`` after every control interval.
-    :param env_kwargs: environment keywords (reward weights, ``step_deg``); the parameters and
-        initial states come from the scenarios.
+    :param env_kwargs: environment keywords that change the physics or the metric
+        (:data:`RUN_KEYWORDS`: ``step_deg``, ``lift_curve``, ``band_tol``, ``band_rate_tol``)
+        or the reward (the ``return`` column): applied and recorded in ``settings``. The
+        keywords that the scenarios set (:data:`SET_BY_SCENARIOS`: the parameters, the initial
+        state, the horizon) are a ValueError naming the scenario field.
     """
     pol = as_policy(policy)
-    scs = load_scenarios(scenarios) if isinstance(scenarios, str) else list(scenarios)
-    if not scs:
-        raise ValueError("no scenarios to evaluate")
+    scs = as_scenarios(scenarios)
     n = len(scs)
-    fixed = sorted({"randomize", "params", "autoreset_mode", "max_episode_steps"} & set(env_kwargs))
-    if fixed:
-        raise ValueError(f"rollout: {fixed} are set by the scenarios, not by keywords")
-    step_deg = float(env_kwargs.get("step_deg", D.STEP_DEG))
+    settings = run_settings(horizon_orbits, env_kwargs)
+    step_deg = settings["step_deg"]
     per_orbit = samples_per_orbit(step_deg)
     if horizon_orbits is not None:
         h = float(horizon_orbits)
@@ -101,8 +122,8 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
     else:
         horizons = np.array([s.orbits * per_orbit for s in scs])
     total = int(horizons.max())
-    env = LibrationVectorEnv(n, max_episode_steps=total, params=[s.params() for s in scs],
-                             **env_kwargs)
+    env = LibrationVectorEnv(n, max_episode_steps=total, params=[
+        s.params().replace(lift_curve=settings["lift_curve"]) for s in scs], **env_kwargs)
     obs, _ = env.reset(seed=0, options={"theta0": [s.theta0 for s in scs],
                                         "state": [s.initial_state() for s in scs]})
     theta = np.full((n, total + 1), np.nan)
@@ -120,7 +141,7 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
         action, pstate = pol.predict(obs, state=pstate, episode_start=episode_start,
                                      deterministic=True)
         episode_start[:] = False
-        obs, r, term, _, info = env.step(np.asarray(action, dtype=np.float64).reshape(n, 2))
+        obs, r, term, _, info = env.step(_actions(action, n, pol))
         live &= k < horizons
         theta[live, k + 1] = env.theta[live]
         states[live, k + 1] = env.states[live]
@@ -135,7 +156,41 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
         if not live.any():
             break
     return Rollout(scenarios=scs, theta=theta, states=states, torques=torques, rewards=rewards,
-                   steps=steps, tumbled=tumbled, step_deg=step_deg)
+                   steps=steps, tumbled=tumbled, step_deg=step_deg, settings=settings)
+
+
+def _actions(action: Any, n: int, pol: Any) -> np.ndarray:
+    """A policy's actions as (n, 2) float64, by the one number rule (a string, boolean or
+    complex action is a ValueError, as in the env)."""
+    from ..checks import check_array
+
+    a = check_array(f"the actions of policy {pol!r}", action)
+    if a.size != 2 * n:
+        raise ValueError(f"the actions of policy {pol!r} must have shape ({n}, 2), got "
+                         f"{a.shape}")
+    return a.reshape(n, 2)
+
+
+def run_settings(horizon_orbits: float | None, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The settings of a run (the result's ``settings``): :data:`RUN_KEYWORDS` (the defaults
+    where not given), ``horizon_orbits`` and the other keywords given; ValueError for a
+    keyword that the scenarios set (:data:`SET_BY_SCENARIOS`) or that is no env keyword."""
+    fixed = [k for k in env_kwargs if k in SET_BY_SCENARIOS]
+    if fixed:
+        raise ValueError("; ".join(f"rollout: keyword {k!r} is set by {SET_BY_SCENARIOS[k]}, "
+                                   f"not by a keyword (write a scenario file with it)"
+                                   for k in fixed))
+    unknown = sorted(set(env_kwargs) - set(D.ENV_KWARGS))
+    if unknown:
+        raise ValueError(f"rollout: unknown keyword(s) {unknown}; the keywords a run takes: "
+                         f"{sorted(set(D.ENV_KWARGS) - set(SET_BY_SCENARIOS))}")
+    out: dict[str, Any] = {k: D.ENV_KWARGS[k] for k in RUN_KEYWORDS}
+    out.update(env_kwargs)
+    out["step_deg"] = check_number("step_deg", out["step_deg"], 0.0, 90.0, lo_open=True)
+    for k in ("band_tol", "band_rate_tol"):
+        out[k] = check_number(k, out[k], 0.0, 1.0, lo_open=True)
+    out["horizon_orbits"] = horizon_orbits
+    return out
 
 
 def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
@@ -143,6 +198,7 @@ def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
              horizon_orbits: float | None = None,
              progress: Callable[[int, int], None] | None = None,
              bounds: Mapping[str, float | None] | None = None, batched: bool = True,
+             bounds_settings: Mapping[str, Any] | None = None,
              **env_kwargs: Any) -> dict[str, Any]:
     """Evaluate ``policy`` on ``scenarios`` (:func:`rollout`, then :func:`summarize`).
 
@@ -154,6 +210,12 @@ def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
         scenario JSON file.
     :param bounds: scenario name → best known damping time [orbits]; default the shipped
         bounds of the suites (:func:`summarize`).
+    :param bounds_settings: the settings ``bounds`` were computed for
+        (:data:`gym_libration.benchmark.bounds.DEFAULT_SETTINGS` when not given, as every
+        shipped bound and ``libration bounds`` file); a run with other settings
+        (``step_deg``, ``lift_curve``, ``band_tol``, ``band_rate_tol``, ``horizon_orbits``) gets
+        ``optimality_score`` null, with the reason in ``optimality_score_reason``.
+    :param env_kwargs: the run's keywords (:func:`rollout`), reported in ``settings``.
     :returns: :func:`summarize`'s JSON: per scenario ``damping_time_orbits``, ``tumbled``,
         ``bound_orbits``...; ``summary`` with ``median_damping_time_orbits``, ``tumbles``,
         ``optimality_score`` (the fraction of the best known time, capped at 1), ``n_bounds``,
@@ -162,11 +224,12 @@ def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
     pol = as_policy(policy, batched)
     ro = rollout(pol, scenarios, horizon_orbits, progress, **env_kwargs)
     return summarize(ro, policy if isinstance(policy, str) else repr(pol), horizon_orbits,
-                     bounds=bounds)
+                     bounds=bounds, bounds_settings=bounds_settings)
 
 
 def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None,
-              bounds: Mapping[str, float | None] | None = None) -> dict[str, Any]:
+              bounds: Mapping[str, float | None] | None = None,
+              bounds_settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The JSON-ready result of a rollout.
 
     ``{"policy", "horizon_orbits", "step_deg", "scenarios": [{"name", "damping_time_orbits"
@@ -185,15 +248,35 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
     ``beats_best_known`` counts the scenarios settled strictly faster than their best known
     time (:func:`gym_libration.benchmark.bounds.beats_best_known`);
     ``mean_damping_time_capped_orbits`` counts an unsettled or tumbled scenario as its horizon.
-    """
-    from .bounds import beats_best_known, bounds_for, capped_mean_damping_time, optimality_score
 
-    bound_list = bounds_for(ro.scenarios, bounds)
+    ``settings`` records the run's (:func:`run_settings`). Bounds computed for other settings
+    (``bounds_settings``, default :data:`~gym_libration.benchmark.bounds.DEFAULT_SETTINGS`)
+    do not score it: every ``bound_orbits`` and ``optimality_score`` is null (and
+    ``beats_best_known`` 0) and ``optimality_score_reason`` says why (null when there is a
+    score).
+    """
+    from .bounds import (
+        DEFAULT_SETTINGS,
+        beats_best_known,
+        bounds_for,
+        capped_mean_damping_time,
+        optimality_score,
+        settings_mismatch,
+    )
+
+    settings = dict(ro.settings) or run_settings(horizon_orbits, {"step_deg": ro.step_deg})
+    settings["horizon_orbits"] = horizon_orbits
+    reason = settings_mismatch(settings, bounds_settings or DEFAULT_SETTINGS, ro.scenarios)
+    bound_list = ([None] * len(ro.scenarios) if reason is not None
+                  else bounds_for(ro.scenarios, bounds))
+    if reason is None and all(b is None for b in bound_list):
+        reason = "no optimality score: no scenario has a known bound"
     rows = []
     damp = []
     for i, sc in enumerate(ro.scenarios):
         th, xs, us = ro.member(i)
-        m = damping_metrics(th, xs, us, sc.params(), bool(ro.tumbled[i]))
+        m = damping_metrics(th, xs, us, sc.params(), bool(ro.tumbled[i]),
+                            tol=settings["band_tol"], rate_tol=settings["band_rate_tol"])
         damp.append(m.damping_time_orbits)
         d = m.to_dict()
         rows.append({"name": sc.name, "damping_time_orbits": d["damping_time_orbits"],
@@ -210,12 +293,14 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
         "horizon_orbits": (horizon_orbits if horizon_orbits is not None
                            else orbits[0] if len(orbits) == 1 else orbits),
         "step_deg": ro.step_deg,
+        "settings": settings,
         "scenarios": rows,
         "summary": {"median_damping_time_orbits": finite_or_none(float(np.median(damp_a))),
                     "settled_fraction": float(np.mean(np.isfinite(damp_a))),
                     "tumbles": int(ro.tumbled.sum()),
                     "n_scenarios": len(rows),
                     "optimality_score": optimality_score(times, bound_list, tumbled),
+                    "optimality_score_reason": reason,
                     "mean_damping_time_capped_orbits": capped_mean_damping_time(times, horizons,
                                                                                 tumbled),
                     "n_bounds": sum(b is not None for b in bound_list),

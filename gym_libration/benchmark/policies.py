@@ -16,7 +16,8 @@ The policies themselves live in modules named after them, and are importable fro
 SPEC strings (:func:`make_policy`):
 
 * ``none``; ``proportional:mu1=..,mu2=..`` (the paper's law, Eq. 24);
-  ``pd:kp1=..,kd1=..,kp2=..,kd2=..``; ``tracking-pd:kp1=..,kd1=..,kp2=..,kd2=..``;
+  ``pd:kp1=..,kd1=..,kp2=..,kd2=..``; ``tracking-pd:kp1=..,kd1=..,kp2=..,kd2=..`` (every
+  gain, each once: nothing is filled in, so the SPEC names what ran);
 * ``tuned-proportional``, ``tuned-pd``, ``tuned-tracking-pd``, ``paper-proportional``: gains
   read from ``gym_libration/data/tuned_gains.json`` (keys ``proportional``, ``pd``,
   ``tracking_pd``, ``paper``; :data:`TUNED_LAWS`);
@@ -95,20 +96,28 @@ def make_policy(spec: str) -> Policy:
 
 
 def _gains(arg: str, names: Sequence[str], what: str) -> dict[str, float]:
-    """Parse ``k1=v1,k2=v2`` into floats, the keys limited to ``names``."""
+    """Parse ``k1=v1,k2=v2`` into floats: every key of ``names`` exactly once (a repeated key
+    or a missing gain is a ValueError: no gain is filled in unseen, none silently replaced)."""
     out: dict[str, float] = {}
+    form = ",".join(f"{n}=.." for n in names)
     for item in filter(None, (s.strip() for s in arg.split(","))):
         key, eq, val = item.partition("=")
         key = key.strip()
         if not eq or key not in names:
-            raise ValueError(f"{what}: expected {','.join(f'{n}=..' for n in names)}, "
-                             f"got {item!r}")
+            raise ValueError(f"{what}: expected {form}, got {item!r}")
+        if key in out:
+            raise ValueError(f"{what}: {key} is given twice in {what}:{arg}; give each gain "
+                             f"once ({what}:{form})")
         try:
             x = float(val)
         except ValueError:
             raise ValueError(f"{what}: {key} must be a number, got {val!r}") from None
         # one rule for every gain (CLI, SPEC, the tuned files, the laws)
         out[key] = check_number(f"{what}: {key}", x, 0.0)
+    missing = [n for n in names if n not in out]
+    if missing:
+        raise ValueError(f"{what}: missing gain(s) {', '.join(missing)} in {what}:{arg}; "
+                         f"give every gain ({what}:{form})")
     return out
 
 

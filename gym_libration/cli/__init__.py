@@ -73,12 +73,14 @@ def _nearest_dir(path) -> str:
 def output_file(path, option: str, suffix: str | None = None, formats=None) -> str:
     """Check an output file path before any work starts; return the path that will be written.
 
-    CliError, naming ``option``, when the path is an existing directory, its directory is
+    CliError, naming ``option``, when the path is empty, an existing directory, its directory is
     missing, is a file, or is not writable, or the file exists and is not writable. ``suffix``
     (e.g. ``".npz"``) is appended when the path has no suffix, as the writer would do (and the
     returned path says so); ``formats`` limits the suffixes allowed (a figure's formats).
     """
     p = os.fspath(path)
+    if not p.strip():  # "" would write nothing, or into the current directory
+        raise CliError(f"{option} {p!r} is empty; give a file name")
     if os.path.isdir(p):
         raise CliError(f"{option} {p!r} is a directory; give a file name (e.g. "
                        f"{os.path.join(p, 'out' + (suffix or ''))!r})")
@@ -104,9 +106,12 @@ def output_file(path, option: str, suffix: str | None = None, formats=None) -> s
 
 def output_dir(path, option: str) -> str:
     """Check an output directory before any work starts (it may not exist yet: it is created
-    with its parents); CliError, naming ``option``, when it or an ancestor is a file or the
+    with its parents); CliError, naming ``option``, when it is empty (``"."`` is the current
+    directory), it or an ancestor is a file or the
     nearest existing ancestor is not writable."""
     p = os.fspath(path)
+    if not p.strip():  # "" would be the current directory
+        raise CliError(f"{option} {p!r} is empty; give a directory (\".\" for the current one)")
     if os.path.exists(p):
         if not os.path.isdir(p):
             raise CliError(f"{option} {p!r} is an existing file; a directory is wanted")

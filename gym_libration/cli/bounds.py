@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"libration bounds: {scenarios[r['index']].name}: {r['message']}",
                   file=sys.stderr)
     with open(out, "w") as fh:
-        fh.write(bounds_json(bounds))
+        fh.write(bounds_json(bounds, {"hold": args.hold}))  # the settings recorded too
     counts = Counter(r["status"] for r in recs)
     cached = sum(r["cached"] for r in recs)
     by_policy = Counter(r["source"] for r in recs if r["status"] == "solved"

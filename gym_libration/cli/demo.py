@@ -60,7 +60,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                     "PD laws and the shipped PPO and SAC agents on the standard suite; print "
                     "one table, write OUT/demo.json, OUT/demo.png and OUT/demo.mp4 (the "
                     "best-scoring policy on the overlaid scenario).")
-    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument("--out", required=True, help="output directory")  # str: "" is refused
     p.add_argument("--scenarios", default="standard", metavar="FILE|SUITE",
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)} "
                         f"(default standard)")

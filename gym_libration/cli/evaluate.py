@@ -92,7 +92,9 @@ def _table(result: dict) -> str:
     rows.append(f"policy {result['policy']}: median damping time "
                 f"{_fmt(s['median_damping_time_orbits'])} orbits, settled "
                 f"{100 * s['settled_fraction']:.0f}%, tumbles {s['tumbles']}/{s['n_scenarios']}")
-    score = "none" if s["optimality_score"] is None else f"{s['optimality_score']:.3f}"
+    score = ("none" if s["optimality_score"] is None else f"{s['optimality_score']:.3f}")
+    if s.get("optimality_score_reason"):
+        rows.append(s["optimality_score_reason"])
     rows.append(f"optimality score {score} (fraction of the best known time, capped at 1; "
                 f"{s['n_bounds']} of {s['n_scenarios']} scenarios with a bound, faster than "
                 f"it on {s['beats_best_known']}), mean damping time capped at the horizon "
@@ -146,20 +148,22 @@ def run(args: argparse.Namespace) -> int:
     from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
 
     plot = (output_file(args.plot, "--plot", suffix=".png", formats=figure_formats())
-            if args.plot else None)  # checked before any work
+            if args.plot is not None else None)  # checked before any work ("" refused)
     policy = make_policy(args.policy)
     scenarios = load_scenarios(args.scenarios)
-    bounds = None
-    if args.bounds:
-        from gym_libration.benchmark.bounds import read_bounds
+    bounds = bounds_settings = None
+    if args.bounds is not None:  # "" is refused, not taken for "no file"
+        from gym_libration.benchmark.bounds import read_bound_settings, read_bounds
 
         bounds = read_bounds(args.bounds, scenarios)  # validated before the rollout
+        bounds_settings = read_bound_settings(args.bounds)
     update, close = _progress(not args.json and not args.no_progress)
     try:
         ro = rollout(policy, scenarios, args.horizon, progress=update)
     finally:
         close()
-    result = summarize(ro, args.policy, args.horizon, bounds=bounds)
+    result = summarize(ro, args.policy, args.horizon, bounds=bounds,
+                       bounds_settings=bounds_settings)
     if plot:
         _plot(plot, ro, args.policy, args.scenarios)
     print(dumps_json(result) if args.json else _table(result))

@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     if all(math.isfinite(v) and v > 0 for v in (args.orbits, args.step_deg)):
         whole_steps(args.orbits, args.step_deg, names=("--orbits", "--step-deg"))
     # (other values: simulate() names the range)
-    csv = output_file(args.csv, "--csv") if args.csv else None
+    csv = output_file(args.csv, "--csv") if args.csv is not None else None  # "" refused
     law = {"none": NoControl, "proportional": Proportional, "pd": PD}[args.controller](**gains)
     x0 = np.array([psi0, args.dpsi0, args.phi0, args.dphi0], dtype=float)
     traj = simulate(params, x0, args.orbits, controller=law, theta0=args.theta0,

@@ -78,9 +78,10 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     grid = _grid(args.grid)
-    npz = output_file(args.npz, "--npz", suffix=".npz", formats={"npz"}) if args.npz else None
+    npz = (output_file(args.npz, "--npz", suffix=".npz", formats={"npz"})
+           if args.npz is not None else None)  # "" refused
     png = (output_file(args.png, "--png", suffix=".png", formats=figure_formats())
-           if args.png else None)
+           if args.png is not None else None)
     sets = [LibrationParams(K=k, e=e, B_fp=b) for k in args.K for e in args.e for b in args.Bfp]
     kw = {"orbits": args.orbits, "grid": grid, "dpsi_range": args.dpsi_range,
               "dphi_range": args.dphi_range, "n_rays": args.rays, "tol": args.tol, "theta0": args.theta0,
