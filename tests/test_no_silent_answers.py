@@ -168,3 +168,19 @@ def test_empty_output_paths_are_refused(tmp_path, capsys, monkeypatch):
     assert main(["bounds", "--out", ""]) == 2
     assert "--out '' is empty" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_empty_config_file_is_refused(tmp_path, capsys):
+    """0.3.0 took an empty config= file for no config and evaluated (a residual model lost
+    its base law that way)."""
+    pytest.importorskip("stable_baselines3")
+    from gym_libration.benchmark.policies import make_policy
+
+    root = pathlib.Path(__file__).parents[1]
+    empty = tmp_path / "config.yml"
+    empty.write_text("")
+    with pytest.raises(ValueError, match=r"config.yml '.*' is empty: a run's config records"):
+        make_policy(f"sb3:{root / 'agents/trained/ppo'},config={empty}")
+    assert main(["evaluate", "--policy", f"sb3:{root / 'agents/trained/ppo'},config={empty}",
+                 "--no-progress"]) == 2
+    assert "is empty" in capsys.readouterr().err

@@ -342,6 +342,10 @@ def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
     as today's, :func:`gym_libration.observation.same_layout`) or another ``env_version``
     (:mod:`gym_libration.envs.version`) than this package's."""
     data = _read_yaml(cfg, CONFIG_FILE)
+    if not data:  # "no config" is config=none; an empty file would lose e.g. a residual's base law
+        raise ValueError(f"config.yml {str(cfg)!r} is empty: a run's config records at least its "
+                         f"algo and observation layout (config=none for a model trained "
+                         f"without one)")
     layout = data.get("observation")
     if layout is not None and not isinstance(layout, dict):
         raise ValueError(f"config.yml {str(cfg)!r}: 'observation' must be a mapping with "
