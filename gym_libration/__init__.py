@@ -3,6 +3,7 @@ atmosphere (Modi & Shrivastava) as a physics library and a Gymnasium environment
 
 from importlib import metadata as _metadata
 
+from . import _moved
 from ._lazy import lazy_submodules
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
@@ -30,6 +31,7 @@ def _register_envs() -> None:
 
 
 _register_envs()
+_moved.install()  # `import gym_libration.scenarios` (0.2.0) names the new module
 #: The subpackages and the laws' controllers (:mod:`gym_libration.benchmark.laws`) load on
 #: first access, so that ``import gym_libration`` loads no benchmark.
 __getattr__, __dir__ = lazy_submodules(

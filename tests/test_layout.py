@@ -85,8 +85,22 @@ REMOVED = [f"gym_libration.{m}" for m in (
 
 @pytest.mark.parametrize("old", REMOVED)
 def test_the_flat_paths_of_0_2_are_gone(old):
-    with pytest.raises(ModuleNotFoundError, match=old.replace(".", r"\.")):
+    """Gone, with an ImportError naming the new module (0.4.0's first cut: a bare
+    ModuleNotFoundError)."""
+    from gym_libration._moved import MOVED
+
+    new = MOVED[old]
+    assert importlib.import_module(new).__name__ == new  # the new module exists
+    with pytest.raises(ModuleNotFoundError, match=old.replace(".", r"\.") + r"'.*removed in "
+                       r"0\.4\.0.*import " + new.replace(".", r"\.") + " instead"):
         importlib.import_module(old)
+
+
+def test_the_legacy_import_hook_is_gone():
+    """The CHANGELOG said it was removed in 0.4.0; the file was still there."""
+    assert not (PKG / "_legacy.py").exists()
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("gym_libration._legacy")
 
 
 def test_subpackages_load_their_modules_on_attribute_access():
