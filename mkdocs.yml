@@ -10,6 +10,7 @@ strict: true
 theme:
   name: material
   features: [navigation.sections, navigation.indexes, search.highlight]
+  font: false  # system fonts: the site loads nothing from outside (Google Fonts failed offline)
 nav:
   - Home: index.md
   - Getting started: getting-started.md

@@ -40,6 +40,8 @@ ROLE = re.compile(r":(?:py:)?(?:mod|func|class|meth|attr|data|obj|exc|const):`(~
 RAW_ROLE = re.compile(r":(?:py:)?(?:mod|func|class|meth|attr|data|obj|exc|const):(?:<code>|`)")
 #: README link targets → site pages.
 LINKS = [(re.compile(r"\]\(docs/"), "]("), (re.compile(r"\]\(CHANGELOG\.md\)"), "](changelog.md)")]
+#: An attribute's value longer than this [characters] is not shown in its heading.
+LONG_VALUE = 80
 #: The pages the site generates (``on_files``), which ``docs/*.md`` may link.
 GENERATED = ("index.md", "changelog.md", "env.md", "cli.md", "api/")
 #: The API part of the nav: one section per layer (``test_layout.LAYERS``).
@@ -133,8 +135,10 @@ def on_config(config):
     for entry in config["nav"] or []:
         if isinstance(entry, dict) and "API reference" in entry:
             for title, layer in API_SECTIONS:
+                prefix = f"{PACKAGE}.{layer}." if layer else f"{PACKAGE}."
                 entry["API reference"].append(
-                    {title: [{m: f"api/{m}.md"} for m in mods if layer_of(m) == layer]})
+                    {title: [{m.removeprefix(prefix): f"api/{m}.md"}
+                             for m in mods if layer_of(m) == layer]})
     return config
 
 
@@ -280,6 +284,8 @@ if griffe is not None:
             for obj in objs:
                 if obj.is_attribute and obj.docstring is None:
                     self._comment_docstring(obj, loader)
+                if obj.is_attribute and len(str(obj.value or "")) > LONG_VALUE:
+                    obj.value = None  # a table or a long tuple: the name heads the entry alone
             by_name: dict[str, list] = {}
             for obj in objs:
                 if _rendered(obj):
