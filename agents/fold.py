@@ -6,9 +6,23 @@ layer ``W z + b`` becomes ``(W/σ) x + (b − (W/σ) μ)``: the same function, e
 ``PPO.load(...).predict(raw_obs)`` what the project's evaluation does with it.
 
 ``python -m agents.fold RUN_DIR --out DIR`` converts a saved run (``model.zip`` +
-``vecnormalize.pkl``) into a folded one (``VecNormalize``'s ``clip_obs`` clipping of ``|z|``
-at 10 is dropped: for observations that far outside the training data the folded model
-extrapolates instead of saturating).
+``vecnormalize.pkl``) into a folded one. Two rules keep it the same function as the
+unfolded model's:
+
+* **The guard.** An entry whose standard deviation is below :data:`MIN_STD` (an observation
+  that is constant in training: the training distribution has ``τ_max ≡ 2``, so the flap
+  bound entries are) is only centred, as the distillation does: ``VecNormalize`` divides it by
+  ``√ε = 1e-4``, and folding that multiplies the first layers' weights by 1e4.
+* **The clip.** ``VecNormalize`` clips ``|z|`` at ``clip_obs`` (10). The folded run's
+  ``config.yml`` records that box on the raw observation (``normalization_folded``:
+  ``obs_low``, ``obs_high`` = mean ∓ clip_obs · std), and the project's evaluation
+  (:class:`~gym_libration.benchmark.sb3_models.SB3Policy`) clips to it, so an observation
+  outside the training data saturates as it did (plain ``PPO.load`` does not clip: the box is
+  in ``config.yml``).
+
+The folded model equals the unfolded one on every observation whose guarded entries are at
+their training value; where a guarded entry differs (e.g. ``τ_max ≠ 2``) the unfolded model
+saw ``z = ±10`` (an artefact of the ε), the folded one sees the centred value.
 """
 
 from __future__ import annotations
@@ -20,6 +34,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+#: Below this standard deviation an observation entry is only centred (the distillation's rule).
+MIN_STD = 1e-6
 
 
 def first_layers(model: Any) -> list[Any]:
@@ -48,14 +65,17 @@ def first_layers(model: Any) -> list[Any]:
 def fold_normalization(model: Any, mean: np.ndarray, std: np.ndarray) -> None:
     """Make ``model`` act on raw observations as it acted on ``(obs − mean)/std`` (in place).
 
-    :param mean: observation mean, shape (obs_dim,). :param std: its scale (> 0).
+    :param mean: observation mean, shape (obs_dim,). :param std: its scale (>= 0); an entry
+        below :data:`MIN_STD` is treated as 1 (only centred, :func:`guarded_std`).
     """
     import torch
 
     mean = np.asarray(mean, dtype=np.float64).reshape(-1)
     std = np.asarray(std, dtype=np.float64).reshape(-1)
-    if mean.shape != std.shape or not np.all(np.isfinite(mean)) or not np.all(std > 0):
-        raise ValueError("fold_normalization: mean and std must be finite, of one shape, std > 0")
+    if (mean.shape != std.shape or not np.all(np.isfinite(mean)) or not np.all(np.isfinite(std))
+            or not np.all(std >= 0)):
+        raise ValueError("fold_normalization: mean and std must be finite, of one shape, std >= 0")
+    std = guarded_std(std)
     n = len(mean)
     with torch.no_grad():
         for lin in first_layers(model):
@@ -66,9 +86,25 @@ def fold_normalization(model: Any, mean: np.ndarray, std: np.ndarray) -> None:
             lin.weight.copy_(W.float())
 
 
+def guarded_std(std: np.ndarray) -> np.ndarray:
+    """``std`` with every entry below :data:`MIN_STD` replaced by 1."""
+    std = np.asarray(std, dtype=np.float64)
+    return np.where(std >= MIN_STD, std, 1.0)
+
+
+def vecnormalize_scale(norm: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(mean, std)`` of a ``VecNormalize``'s observation statistics as the fold uses them:
+    ``√(var + ε)`` as ``VecNormalize`` divides by, and 1 where ``√var`` is below
+    :data:`MIN_STD` (the guard)."""
+    mean = np.asarray(norm.obs_rms.mean, dtype=np.float64)
+    var = np.asarray(norm.obs_rms.var, dtype=np.float64)
+    return mean, np.where(np.sqrt(var) >= MIN_STD, np.sqrt(var + norm.epsilon), 1.0)
+
+
 def fold_run(run: Path, out: Path) -> Path:
-    """Fold a saved run's ``vecnormalize.pkl`` into its ``model.zip``; ``out`` gets the folded
-    model and the run's other files, its ``config.yml`` recording ``normalize: false``."""
+    """Fold a saved run's ``vecnormalize.pkl`` into its ``model.zip`` (guarded, module
+    docstring); ``out`` gets the folded model and the run's other files, its ``config.yml``
+    recording ``normalize: false`` and the clip box ``normalization_folded``."""
     import yaml
 
     from gym_libration.benchmark.policies import SB3Policy
@@ -77,8 +113,11 @@ def fold_run(run: Path, out: Path) -> Path:
     norm = pol.normalizer
     if norm is None:
         raise ValueError(f"{run}: no observation normalisation to fold")
+    if out.resolve() == pol.path.parent.resolve():
+        raise ValueError(f"--out {str(out)!r} is the run's own directory; give another one")
     model = pol.model
-    fold_normalization(model, norm.obs_rms.mean, np.sqrt(norm.obs_rms.var + norm.epsilon))
+    mean, std = vecnormalize_scale(norm)
+    fold_normalization(model, mean, std)
     out.mkdir(parents=True, exist_ok=True)
     model.save(out / "model.zip")
     src = pol.path.parent
@@ -87,7 +126,11 @@ def fold_run(run: Path, out: Path) -> Path:
             shutil.copy2(f, out / f.name)
     cfg = dict(pol.config)
     cfg["normalize"] = False
-    cfg["normalization_folded"] = {"from": "vecnormalize.pkl", "clip_obs_dropped": float(norm.clip_obs)}
+    clip = float(norm.clip_obs)
+    cfg["normalization_folded"] = {
+        "from": "vecnormalize.pkl", "clip_obs": clip, "min_std": MIN_STD,
+        "guarded": [int(i) for i in np.flatnonzero(np.sqrt(norm.obs_rms.var) < MIN_STD)],
+        "obs_low": (mean - clip * std).tolist(), "obs_high": (mean + clip * std).tolist()}
     (out / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     return out
 

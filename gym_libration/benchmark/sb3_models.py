@@ -290,6 +290,9 @@ class SB3Policy:
         obs = np.asarray(observation, dtype=np.float32)
         if self.normalizer is not None and getattr(self.normalizer, "norm_obs", True):
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
+        box = self.config.get("normalization_folded") if isinstance(self.config, dict) else None
+        if isinstance(box, dict) and "obs_low" in box:  # VecNormalize's clip (agents/fold.py)
+            obs = np.clip(obs, box["obs_low"], box["obs_high"]).astype(np.float32)
         action, state = self.model.predict(obs, state=state, episode_start=episode_start,
                                            deterministic=deterministic)
         return np.asarray(action, dtype=np.float32), state
