@@ -1,7 +1,8 @@
 """Defaults of the libration environments, in one place (the env, the vector env, the scenario
 files and the evaluation all read them).
 
-Why these values (the README's "Environment" section repeats them):
+Why these values (the documentation's "Defaults and why" table, ``docs/environment.md``,
+repeats them):
 
 * ``K = 0.9``: a slender axisymmetric satellite, the paper's usual case (``K ≤ 1``).
 * ``e = 0.05``: a mildly elliptic low orbit, so the moving equilibrium ``ψ_e(θ)`` and the
