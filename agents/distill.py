@@ -110,6 +110,7 @@ class DistillConfig:
         if not self.hidden or any(not isinstance(h, int) or h < 1 for h in self.hidden):
             raise ValueError(f"distill config: hidden={self.hidden!r} must be a list of "
                              f"widths >= 1")
+        check_selection_suite(self.validation, "distill config: validation")
 
     @classmethod
     def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
@@ -119,6 +120,17 @@ class DistillConfig:
         if "hidden" in entry:
             entry["hidden"] = tuple(entry["hidden"])
         return cls(**entry)
+
+
+def check_selection_suite(spec: Any, what: str) -> None:
+    """Refuse selection scenarios (a suite name or file) that hold the benchmark's test suite,
+    by content (:func:`gym_libration.benchmark.scenarios.refuse_test_suite`): the name
+    ``"standard"``, its file, or a renamed copy."""
+    from gym_libration.benchmark.scenarios import load_scenarios, refuse_test_suite
+
+    if not isinstance(spec, str) or not spec.strip():
+        raise ValueError(f"{what} must be a suite name or a scenario file, got {spec!r}")
+    refuse_test_suite(load_scenarios(spec), what)
 
 
 def check_settings(obj: Any, what: str, whole: tuple[str, ...] = (),
@@ -384,19 +396,58 @@ def _plain(d: dict[str, Any]) -> dict[str, Any]:
     return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
 
 
+def resume_settings(cfg: DistillConfig) -> dict[str, Any]:
+    """The settings a saved fit depends on: every field of ``cfg`` but ``rounds`` (a rerun with
+    more rounds resumes and adds the further rounds), as JSON writes them."""
+    return json.loads(json.dumps({k: v for k, v in _plain(dataclasses.asdict(cfg)).items()
+                                  if k != "rounds"}))
+
+
+def _differences(recorded: dict[str, Any], now: dict[str, Any]) -> list[str]:
+    return [f"{k}={recorded.get(k, '(not recorded)')!r} (now {now[k]!r})" for k in now
+            if recorded.get(k, object()) != now[k]]
+
+
+def check_resume(out: Path, cfg: DistillConfig) -> None:
+    """Refuse to resume into ``out`` when its ``distill.json`` records other settings than
+    ``cfg``'s (:func:`resume_settings`): the fits there would be reused, and the result would
+    not be the run from scratch that a rerun promises. ValueError naming each setting."""
+    rec_file = out / "distill.json"
+    if not rec_file.is_file():
+        return
+    recorded = {k: v for k, v in json.loads(rec_file.read_text()).get("config", {}).items()
+                if k != "rounds"}
+    diff = _differences(recorded, resume_settings(cfg))
+    if diff:
+        raise ValueError(f"{out} holds a run with other settings: {', '.join(diff)}; resuming "
+                         f"would reuse its fits, so it is refused: give another --out, or "
+                         f"delete {out / 'rounds'} to refit")
+
+
 def _fitted(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int, saved: Path,
             log: Any) -> tuple[Any, float]:
-    """:func:`fit`, or the model a previous run saved in ``saved`` (a resumed run)."""
+    """:func:`fit`, or the model a previous run saved in ``saved`` (a resumed run), which must
+    record the same settings (:func:`resume_settings`; ValueError otherwise)."""
     from stable_baselines3 import PPO, SAC
 
     if (saved / "model.zip").is_file():
+        fit_rec = (json.loads((saved / "fit.json").read_text())
+                   if (saved / "fit.json").is_file() else {})
+        diff = _differences(fit_rec.get("settings", {}), resume_settings(cfg))
+        if fit_rec.get("seed") != seed:
+            diff.append(f"network seed={fit_rec.get('seed')!r} (now {seed!r})")
+        if diff:
+            raise ValueError(f"{saved}: the saved fit was made with other settings "
+                             f"({', '.join(diff)}); refused rather than reused: give another "
+                             f"--out, or delete {saved} to refit")
         log(f"  {algo}: model read from {saved}")
         return ({"ppo": PPO, "sac": SAC}[algo].load(saved / "model.zip", device="cpu"),
                 json.loads((saved / "fit.json").read_text())["fit_mse"])
     model, mse = fit(algo, data, cfg, seed, log)
     saved.mkdir(parents=True, exist_ok=True)
     model.save(saved / "model.zip")
-    (saved / "fit.json").write_text(json.dumps({"fit_mse": mse, "seed": seed}))
+    (saved / "fit.json").write_text(json.dumps({"fit_mse": mse, "seed": seed,
+                                                "settings": resume_settings(cfg)}))
     return model, mse
 
 
@@ -422,6 +473,7 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()
+    check_resume(out, cfg)  # before any work: a rerun with other settings is refused
     out.mkdir(parents=True, exist_ok=True)
     scs = training_scenarios(cfg)
     val = load_scenarios(cfg.validation)
@@ -452,7 +504,7 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
                                  log)
             s = evaluate(SB3Policy.live(model), val, bounds=val_bounds)["summary"]
             rec[algo] = {"fit_mse": mse, "validation": s}
-            log(f"  {algo}: validation score {s['optimality_score']:.3f}, median "
+            log(f"  {algo}: validation score {fmt(s['optimality_score'])}, median "
                 f"{s['median_damping_time_orbits']}, tumbles {s['tumbles']}")
             if algo not in best or (s["optimality_score"] or 0) > best[algo][0]:
                 best[algo] = (s["optimality_score"] or 0, model, {"round": rnd, "validation": s})
@@ -483,6 +535,12 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
     return record
 
 
+def fmt(v: float | None) -> str:
+    """A score or a median as the tables and logs print it: 3 decimals, ``"none"`` for a null
+    (no score, or a median that is infinite)."""
+    return "none" if v is None else f"{v:.3f}"
+
+
 def rounds_table(record: dict[str, Any]) -> str:
     """The Markdown table of a ``distill.json`` record: per round the solves, the labelled
     pairs and each algorithm's validation score / median / tumbles (docs/RESULTS.md)."""
@@ -494,8 +552,8 @@ def rounds_table(record: dict[str, Any]) -> str:
         for a in algos:
             v = r[a]["validation"]
             mark = "**" if record.get("selected", {}).get(a) == r["round"] else ""
-            cells.append(f"{mark}{v['optimality_score']:.3f}{mark} / "
-                         f"{v['median_damping_time_orbits']:.3f} / {v['tumbles']}")
+            cells.append(f"{mark}{fmt(v['optimality_score'])}{mark} / "
+                         f"{fmt(v['median_damping_time_orbits'])} / {v['tumbles']}")
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
@@ -506,7 +564,7 @@ def seeds_table(record: dict[str, Any]) -> str:
     rows = ["| algorithm | round | validation score per network seed | mean ± std |",
             "|---|---|---|---|"]
     for a, v in record.get("fit_seeds", {}).items():
-        scores = ", ".join(f"{x:.3f}" for x in v["validation_scores"])
+        scores = ", ".join(fmt(x) for x in v["validation_scores"])
         rows.append(f"| {a.upper()} | {record['selected'][a]} | {scores} | "
                     f"{v['mean']:.3f} ± {v['std']:.3f} |")
     return "\n".join(rows)

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.distill import fmt
 from gym_libration import defaults as D
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "finetune.yml"
@@ -74,6 +75,9 @@ class FinetuneConfig:
                                                        "eval_every"), positive=("noise", "step"))
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise ValueError(f"finetune config: seed={self.seed!r} must be a whole number")
+        from agents.distill import check_selection_suite
+
+        check_selection_suite(self.validation, "finetune config: validation")
 
     @classmethod
     def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
@@ -215,7 +219,7 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     def validate(it: int) -> dict[str, Any]:
         set_flat(layer, w)
         s = evaluate(SB3Policy.live(model), val, bounds=val_bounds)["summary"]
-        log(f"  iteration {it}: validation score {s['optimality_score']:.3f}, median "
+        log(f"  iteration {it}: validation score {fmt(s['optimality_score'])}, median "
             f"{s['median_damping_time_orbits']}, tumbles {s['tumbles']}")
         return {"iteration": it, "validation": s}
 
@@ -277,8 +281,8 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     if model_dir.resolve() != out.resolve() and (model_dir / "distill.json").is_file():
         shutil.copy(model_dir / "distill.json", out / "distill.json")
     log(f"selected iteration {sel['iteration']}: validation score "
-        f"{sel['validation']['optimality_score']:.3f} (distilled: "
-        f"{checks[0]['validation']['optimality_score']:.3f}); {record['wall_s']} s")
+        f"{fmt(sel['validation']['optimality_score'])} (distilled: "
+        f"{fmt(checks[0]['validation']['optimality_score'])}); {record['wall_s']} s")
     return record
 
 
@@ -299,8 +303,8 @@ def history_table(records: dict[str, dict[str, Any]]) -> str:
                 continue
             v = c["validation"]
             mark = "**" if records[n].get("selected_iteration") == it else ""
-            cells.append(f"{mark}{v['optimality_score']:.3f}{mark} / "
-                         f"{v['median_damping_time_orbits']:.3f} / {v['tumbles']}")
+            cells.append(f"{mark}{fmt(v['optimality_score'])}{mark} / "
+                         f"{fmt(v['median_damping_time_orbits'])} / {v['tumbles']}")
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows)
 

@@ -54,7 +54,7 @@ from scipy.optimize import minimize
 
 from gym_libration.benchmark.bounds import bounds_for, read_bounds
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.scenarios import Scenario, load_scenarios
+from gym_libration.benchmark.scenarios import Scenario, load_scenarios, refuse_test_suite
 from gym_libration.benchmark.tuned import TUNED_LAWS, TunedLaw
 
 #: Version of the ``tuned_gains.json`` layout.
@@ -111,7 +111,9 @@ def resolve_scenarios(spec: str) -> list[Scenario]:
     if "standard" in parts:
         raise ValueError("scenarios='standard' is the benchmark and must not be tuned on; use "
                          "'validation' or a scenario file")
-    return [s for p in parts for s in load_scenarios(p)]
+    scs = [s for p in parts for s in load_scenarios(p)]
+    refuse_test_suite(scs, f"tuning scenarios {spec!r}")  # its file or a copy, by content
+    return scs
 
 
 def tuning_bounds(scenarios: Sequence[Scenario], bounds_file: str | Path | None = None

@@ -64,8 +64,11 @@ def test_folding_the_standardisation_keeps_the_function(algo: str) -> None:
 
 def test_fold_refuses_bad_statistics() -> None:
     model = dist.new_model("ppo", (8,), seed=0)
-    with pytest.raises(ValueError, match="std > 0"):
-        fold_normalization(model, np.zeros(ob.OBS_DIM), np.zeros(ob.OBS_DIM))
+    with pytest.raises(ValueError, match="std >= 0"):
+        fold_normalization(model, np.zeros(ob.OBS_DIM), -np.ones(ob.OBS_DIM))
+    with pytest.raises(ValueError, match="must be finite"):
+        fold_normalization(model, np.zeros(ob.OBS_DIM), np.full(ob.OBS_DIM, np.nan))
+    # a zero std is guarded (only centred: tests/test_fold.py), not a division by zero
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
@@ -119,6 +122,71 @@ def test_scenario_class_from_fields_agrees_with_the_suites_names() -> None:
                 assert by_fields == kind
 
 
+def test_distill_refuses_the_test_suite_as_validation(tmp_path: Path) -> None:
+    """0.4.0's first cut accepted DistillConfig(validation="standard"); the file of the suite
+    or a renamed copy is refused by content as the name is."""
+    std = load_scenarios("standard")
+    renamed = [dist.dataclasses.replace(s, name=f"mine-{i}") for i, s in enumerate(std)]
+    dump_scenarios(renamed, tmp_path / "copy.json")
+    mixed = load_scenarios("validation")[:3] + std[7:8]
+    dump_scenarios(mixed, tmp_path / "mixed.json")
+    for spec, what in (("standard", "these are"), (str(tmp_path / "copy.json"), "these are"),
+                       (str(tmp_path / "mixed.json"), "1 of these 4 are")):
+        with pytest.raises(ValueError, match=f"distill config: validation: {what} the "
+                                             f"'standard' suite's scenarios"):
+            dist.DistillConfig(validation=spec)
+    assert dist.DistillConfig().validation == "validation"
+
+
+def test_tune_baselines_refuses_the_test_suite_by_content(tmp_path: Path) -> None:
+    """0.4.0's first cut refused only the name 'standard', not the suite's file."""
+    from importlib import resources
+
+    from agents.tune_baselines import resolve_scenarios
+
+    f = resources.files("gym_libration").joinpath("data", "standard.json")
+    with pytest.raises(ValueError, match="the 'standard' suite's scenarios"):
+        resolve_scenarios(str(f))
+    assert len(resolve_scenarios("validation")) == len(load_scenarios("validation"))
+
+
+def test_a_rerun_with_other_settings_is_refused_not_resumed(tmp_path: Path) -> None:
+    """0.4.0's first cut reused the old fits when epochs, hidden or n_scenarios changed."""
+    out = tmp_path / "run"
+    out.mkdir()
+    cfg = dist.DistillConfig(n_scenarios=2, epochs=2, hidden=(16, 16))
+    (out / "distill.json").write_text(json.dumps({"config": dist._plain(
+        dist.dataclasses.asdict(cfg)), "rounds": []}))
+    dist.check_resume(out, cfg)  # the same settings resume
+    dist.check_resume(out, dist.dataclasses.replace(cfg, rounds=3))  # more rounds: resume
+    for change in ({"epochs": 3}, {"hidden": (32,)}, {"n_scenarios": 4}):
+        other = dist.dataclasses.replace(cfg, **change)
+        with pytest.raises(ValueError, match=f"holds a run with other settings: "
+                                             f"{next(iter(change))}="):
+            dist.distill(other, out, progress=False, log=lambda *_: None)
+    # a saved fit records its settings, and another's is refused
+    saved = tmp_path / "fit"
+    saved.mkdir()
+    (saved / "model.zip").write_bytes(b"")
+    (saved / "fit.json").write_text(json.dumps({"fit_mse": 0.1, "seed": 5,
+                                                "settings": dist.resume_settings(cfg)}))
+    with pytest.raises(ValueError, match=r"the saved fit was made with other settings "
+                                         r"\(epochs=2 \(now 3\)\)"):
+        dist._fitted("ppo", {}, dist.dataclasses.replace(cfg, epochs=3), 5, saved, print)
+    with pytest.raises(ValueError, match=r"network seed=5 \(now 6\)"):
+        dist._fitted("ppo", {}, cfg, 6, saved, print)
+
+
+def test_distill_tables_print_a_null_as_none() -> None:
+    """0.4.0's first cut formatted a null validation median with :.3f (a TypeError)."""
+    v = {"optimality_score": None, "median_damping_time_orbits": None, "tumbles": 2}
+    rec = {"rounds": [{"round": 0, "jobs": 1, "solved": 0, "pairs": 10, "ppo": {
+        "validation": v}}], "fit_seeds": {"ppo": {"validation_scores": [None], "mean": 0.0,
+                                                  "std": 0.0}}, "selected": {"ppo": 0}}
+    assert "none** / none / 2" in dist.rounds_table(rec)
+    assert "| PPO | 0 | none |" in dist.seeds_table(rec)
+
+
 @pytest.mark.slow
 def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Two scenarios, one DAgger round: solve, label, fit, save, reload, evaluate."""
@@ -139,8 +207,9 @@ def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.Monke
         pol = make_policy(f"sb3:{run}")
         assert pol.config["pure"] is True and pol.config["normalize"] is False
         s = evaluate(pol, val, bounds={s.name: 1.0 for s in val})["summary"]
-        assert s["n_bounds"] == 2 and 0.0 <= s["optimality_score"] <= 1.0
-        assert set(s["by_class"]) == {"circular"}
+        # the saved model, loaded again, scores what the run recorded for its selected round
+        assert s == rec["rounds"][rec["selected"][algo]][algo]["validation"]
+        assert s["n_bounds"] == 2 and set(s["by_class"]) == {"circular"}
     assert json.loads((tmp_path / "run" / "distill.json").read_text())["selected"].keys() \
         == {"ppo", "sac"}
     assert len(rec["fit_seeds"]["ppo"]["validation_scores"]) == 2
@@ -167,7 +236,14 @@ def test_labels_follow_the_optimizer_then_the_holding_law(tmp_path: Path,
     np.testing.assert_allclose(data["actions"][:s], np.clip(res.deflections[:s], -1, 1), atol=1e-6)
     pd = make_policy(cfg.teacher_hold).predict(data["obs"][s:])[0]
     np.testing.assert_allclose(data["actions"][s:], pd, atol=1e-6)
-    np.testing.assert_array_equal(data["weights"], data["obs"][:, ob.TAU_RATIO])
+    # the weight is the flap authority B_fE(theta)/B_fp (Eq. 27), computed here from the orbit
+    # model at the labelled states' true anomaly, not read back from the labels' observations
+    from gym_libration.orbit import b_fe_ratio
+
+    theta = np.arctan2(data["obs"][:, ob.SIN_TH], data["obs"][:, ob.COS_TH])
+    p = scs[0].params().as_array()
+    np.testing.assert_allclose(data["weights"], [b_fe_ratio(float(t), p) for t in theta],
+                               rtol=1e-5, atol=1e-7)
     assert len(data["obs"]) == int(round(cfg.label_orbits * 120))
 
 
@@ -237,4 +313,15 @@ def test_results_teacher_quality_table_is_its_record() -> None:
     doc = (ROOT / "docs" / "RESULTS.md").read_text()
     block = doc.split("<!-- teacher-quality -->", 1)[1].split("<!-- /teacher-quality -->")[0]
     assert block.strip() == teacher_quality.markdown(record)
-    assert all(0.0 <= r["optimality_score"] <= 1.0 for r in record["rows"])
+    rows = record["rows"]
+    for r in rows:  # a mean over the classes lies between the classes' scores
+        cls = list(r["by_class"].values())
+        assert min(cls) - 1e-12 <= r["optimality_score"] <= max(cls) + 1e-12, r["teacher"]
+    # the optimizer's whole sequence keeps the optimizer's time: it beats every hand-over at
+    # band entry to the same holding law, and every law alone
+    for r in rows:
+        if r["teacher"].startswith("optimizer's whole sequence, then "):
+            law = r["teacher"].split(" then ", 1)[1]
+            others = [o["optimality_score"] for o in rows if o is not r and (
+                o["teacher"].endswith(" then " + law) or " then " not in o["teacher"])]
+            assert r["optimality_score"] >= 0.95 and r["optimality_score"] > max(others)

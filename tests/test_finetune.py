@@ -35,6 +35,26 @@ def test_finetune_config_rules(tmp_path: Path) -> None:
     assert ft.FinetuneConfig.from_yaml(ft.DEFAULT_CONFIG) == ft.FinetuneConfig()
 
 
+def test_finetune_refuses_the_test_suite_as_validation(tmp_path: Path) -> None:
+    """0.4.0's first cut accepted FinetuneConfig(validation="standard")."""
+    std = load_scenarios("standard")
+    renamed = [dist.dataclasses.replace(s, name=f"x{i}") for i, s in enumerate(std[:5])]
+    dump_scenarios(renamed, tmp_path / "copy.json")
+    for spec in ("standard", str(tmp_path / "copy.json")):
+        with pytest.raises(ValueError, match=r"finetune config: validation: .*the 'standard' "
+                                             r"suite's scenarios \(content hash"):
+            ft.FinetuneConfig(validation=spec)
+    assert ft.FinetuneConfig(validation="validation").validation == "validation"
+
+
+def test_tables_print_a_null_median_as_none() -> None:
+    """0.4.0's first cut formatted a null validation median with :.3f (a TypeError)."""
+    v = {"optimality_score": None, "median_damping_time_orbits": None, "tumbles": 3}
+    table = ft.history_table({"sac": {"validation": [{"iteration": 0, "validation": v}],
+                                      "selected_iteration": 5}})
+    assert "none / none / 3" in table
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_the_output_layer_is_what_moves_the_action(algo: str) -> None:
     """get_flat/set_flat round-trip, and the layer they address is the actor's last one: a
@@ -120,8 +140,14 @@ def test_short_finetune_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPat
     pol = make_policy(f"sb3:{tmp_path / 'ft'}")
     assert pol.config["pure"] is True and pol.config["finetune"]["iterations"] == 2
     ev = json.loads((tmp_path / "ft" / "evaluation.json").read_text())
-    assert ev["validation"] == rec["validation"][rec["selected_iteration"]]["validation"]
-    assert ev["distilled_validation"] == rec["validation"][0]["validation"]
+    # the saved models, loaded and evaluated again, score what the record says they scored
+    from gym_libration.benchmark.evaluation import evaluate
+
+    b = json.loads((tmp_path / "bounds.json").read_text())
+    assert evaluate(pol, val, bounds=b)["summary"] == ev["validation"] \
+        == rec["validation"][rec["selected_iteration"]]["validation"]
+    assert evaluate(make_policy(f"sb3:{src}"), val, bounds=b)["summary"] \
+        == ev["distilled_validation"] == rec["validation"][0]["validation"]
     # a step so large that the actor saturates: validation says no, the distilled actor stays
     wreck = ft.finetune(src, tmp_path / "wreck", ft.FinetuneConfig(iterations=1, step=1e4,
                                                                     **kw),
