@@ -90,9 +90,9 @@ def test_docs_link_only_files_inside_the_repository():
 
 
 def test_docstrings_say_what_the_code_does():
-    """The help texts and docstrings the issue found contradicting the code."""
-    import inspect
-
+    """The help texts and docstrings the issue found contradicting the code (checked by what
+    the code does, not by its source text)."""
+    import numpy as np
     import yaml
 
     import gym_libration as gl
@@ -108,7 +108,11 @@ def test_docstrings_say_what_the_code_does():
     # orbit: b_fe_array is a Python loop, not vectorised
     from gym_libration import orbit
 
-    assert "for t in" in inspect.getsource(orbit.b_fe_array)
+    p = gl.LibrationParams(e=0.1, B_fp=0.3).as_array()
+    theta = np.linspace(0.0, 2.0 * np.pi, 7).reshape(7, 1)
+    got = orbit.b_fe_array(theta, p)  # element by element the compiled b_fe, any shape
+    assert got.shape == (7, 1)
+    np.testing.assert_array_equal(got.ravel(), [orbit.b_fe(float(t), p) for t in theta.ravel()])
     assert "Vectorised" not in orbit.b_fe_array.__doc__
     # agents.train: what it trains on and which model it keeps
     from agents import callbacks, train
@@ -122,7 +126,8 @@ def test_docstrings_say_what_the_code_does():
     # tune_baselines: three laws, through the propagator and the vector env
     from agents import tune_baselines as tb
 
-    assert len(tb.LAWS) == 3 and "both laws" not in inspect.getsource(tb)
+    assert sorted(tb.LAWS) == ["pd", "proportional", "tracking_pd"]
+    assert "both laws" not in tb.__doc__ and "three" in tb.__doc__.lower()
 
 
 def _rows(text: str) -> dict[str, list[str]]:

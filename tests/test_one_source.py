@@ -78,13 +78,32 @@ def test_steps_per_orbit_has_one_rule():
 
 
 def test_the_tuned_law_table_drives_the_registry_and_the_residual_bases():
-    g = tuned_gains()
-    for spec, t in TUNED_LAWS.items():
+    """Each tuned SPEC runs the gains written in the file (read here with json, not with the
+    code under test), and the residual bases are the two laws named (0.4.0's first cut compared
+    with the comprehensions that define them)."""
+    import json
+    from importlib import resources
+
+    from gym_libration import Proportional, TrackingPD
+    from gym_libration.benchmark.laws import (
+        PDController,
+        ProportionalController,
+        TrackingPDController,
+    )
+
+    raw = json.loads(resources.files("gym_libration").joinpath("data", "tuned_gains.json")
+                     .read_text())
+    expected = {"tuned-proportional": (ProportionalController, Proportional(**raw["proportional"])),
+                "tuned-pd": (PDController, PD(**raw["pd"])),
+                "tuned-tracking-pd": (TrackingPDController, TrackingPD(**raw["tracking_pd"])),
+                "paper-proportional": (ProportionalController, Proportional(1.0, 1.0))}
+    assert set(TUNED_LAWS) == set(expected)
+    for spec, (policy, law) in expected.items():
         assert spec in policy_prefixes()
         pol = make_policy(spec)
-        assert type(pol) is t.policy and type(pol.law) is t.law
-        assert pol.law == t.law(**{n: float(g[t.key][n]) for n in t.gain_names})
-    assert {n: c for n, c in BASES.items()} == {n: TUNED_LAWS[n].policy for n in BASES}
+        assert type(pol) is policy and pol.law == law
+    assert tuned_gains()["pd"] == raw["pd"]
+    assert BASES == {"tuned-pd": PDController, "tuned-proportional": ProportionalController}
     with pytest.raises(ValueError, match="key 'pd' must hold"):
         TUNED_LAWS["tuned-pd"].gains({"pd": {"kp1": 1.0}})
 
