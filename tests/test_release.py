@@ -5,8 +5,9 @@ while pyproject and ``--version`` said 0.3.0 and the CHANGELOG "unreleased")."""
 import re
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
+
+import tomllib
 
 import gym_libration
 
