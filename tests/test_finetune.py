@@ -189,3 +189,18 @@ def test_results_fine_tuning_seeds_table_is_the_recorded_runs() -> None:
     for rs in records.values():
         assert len({r["config"]["seed"] for r in rs}) == len(rs)  # distinct seeds
         assert {r["source"] for r in rs} == {rs[0]["source"]}  # one distilled actor
+
+
+def test_results_proxy_note_holds_the_teacher_quality_record() -> None:
+    """docs/RESULTS.md says how far the ARS target (hold="none" entry times) is from the
+    judged bounds (hold="best" replays), estimated from docs/agents/teacher_quality.json: the
+    range it quotes is that of the whole-sequence rows."""
+    root = TRAINED.parents[1]
+    doc = (root / "docs" / "RESULTS.md").read_text()
+    quoted = doc.split("<!-- proxy-gap -->", 1)[1].split("<!-- /proxy-gap -->", 1)[0]
+    lo, hi = (float(x) for x in quoted.split(" to "))
+    rows = json.loads((root / "docs" / "agents" / "teacher_quality.json").read_text())["rows"]
+    whole = [r["optimality_score"] for r in rows
+             if r["teacher"].startswith("optimizer's whole sequence")]
+    assert len(whole) == 3 and lo <= round(min(whole), 3) and round(max(whole), 3) <= hi
+    assert hi - lo <= 0.005 and "is a proxy" in doc
