@@ -129,3 +129,9 @@ def test_stepping_after_a_tumble_warns_once():
         warnings.simplefilter("always")
         env.step([0.0, 0.0])
     assert not any("terminated = True" in str(x.message) for x in w)
+
+
+def test_tau_max_is_named_as_given():
+    """0.4.0's first cut reported gym.make(tau_max=-1) as 'tau1_max=-1 is outside ...'."""
+    with pytest.raises(ValueError, match=r"^tau_max=-1 is outside the allowed range"):
+        gym.make("Libration-v0", tau_max=-1)

@@ -164,6 +164,7 @@ class EnvConfig:
         ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
         ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.step`).
         """
+        check_number("tau_max", tau_max, 0.0, 1e3)  # named as given, not as tau1_max
         params = LibrationParams(
             K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km,
             tau1_max=tau_max if tau1_max is None else tau1_max,
