@@ -56,6 +56,11 @@ def check_array(name: str, value: Any, shape: tuple[int, ...] | None = None,
     :param what: how the entries read in the message (``"[psi, dpsi, phi, dphi]"``).
     :param finite: refuse NaN and ±inf (``False``: the caller names the entry that is not).
     """
+    if type(value) is np.ndarray and value.dtype.kind == "f" and (
+            shape is None or value.shape == shape):  # the fast path (an env step, 1 µs)
+        a = value.astype(np.float64)
+        if not finite or np.isfinite(a).all():
+            return a
     want = (f"{'' if shape is None else f'an array of shape {shape} of '}finite real numbers"
             f"{' ' + what if what else ''}")
     try:

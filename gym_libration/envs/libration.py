@@ -327,8 +327,14 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._ref.copy()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = check_array("action", action, (2,), "[a1, a2]")  # the one number rule
-        a1, a2 = float(a[0]), float(a[1])
+        if type(action) is np.ndarray and action.dtype.kind == "f" and action.shape == (2,):
+            a = action  # a policy's float array (the hot path): only finiteness to check
+            a1, a2 = float(a[0]), float(a[1])
+            if not (math.isfinite(a1) and math.isfinite(a2)):
+                check_array("action", action, (2,), "[a1, a2]")  # raises, naming the rule
+        else:
+            a = check_array("action", action, (2,), "[a1, a2]")  # the one number rule
+            a1, a2 = float(a[0]), float(a[1])
         if self._tumbled:
             if not self._warned_after_tumble:  # as Gymnasium's classic_control envs do
                 gym.logger.warn(
