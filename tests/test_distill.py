@@ -191,7 +191,8 @@ def test_distill_tables_print_a_null_as_none() -> None:
 def test_short_distillation_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Two scenarios, one DAgger round: solve, label, fit, save, reload, evaluate."""
     monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
-    val = [s for s in load_scenarios("standard") if s.e == 0.0][:2]
+    # validation draws (the standard suite is refused as selection data)
+    val = [s for s in load_scenarios("validation") if s.e == 0.0][:2]
     dump_scenarios(val, tmp_path / "val.json")
     (tmp_path / "bounds.json").write_text(json.dumps({s.name: 1.0 for s in val}))
     cfg = dist.DistillConfig(n_scenarios=2, seed=5, horizon=3, rounds=1, states_per_scenario=1,

@@ -121,10 +121,10 @@ def test_short_finetune_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPat
     cfg = yaml.safe_load((src / "config.yml").read_text())
     cfg["training"].update(n_scenarios=3, horizon=6)
     (src / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    std = load_scenarios("standard")
-    val = [s for s in std if s.e == 0.0][:3]
+    # validation draws (the standard suite is refused as selection data)
+    val = [s for s in load_scenarios("validation") if s.e == 0.0][:3]
     dump_scenarios(val, tmp_path / "val.json")
-    bounds = shipped_bounds("standard")
+    bounds = shipped_bounds("validation")
     (tmp_path / "bounds.json").write_text(json.dumps({s.name: bounds[s.name] for s in val}))
     kw = dict(directions=2, batch=3, eval_every=1, validation=str(tmp_path / "val.json"),
               validation_bounds=str(tmp_path / "bounds.json"))
