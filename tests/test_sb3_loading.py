@@ -170,3 +170,33 @@ def test_layouts_of_earlier_releases_load_through_the_rename_map(saved, tmp_path
     (d / "config.yml").write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match="observation layout"):
         make_policy(f"sb3:{d}")
+
+
+def test_rl_zoo3_python_name_tags_are_read_and_other_python_tags_refused(saved, tmp_path):
+    """rl_zoo3 writes ``policy_kwargs`` given on its command line with ``!!python/name:`` tags;
+    names under torch.nn and stable_baselines3 are read (as names, never imported), any
+    other Python tag is refused with the file, the tag and the rule."""
+    import torch
+
+    run = tmp_path / "logs" / "ppo" / "Libration-v0_1"
+    (run / "Libration-v0").mkdir(parents=True)
+    shutil.copy(saved / "model.zip", run / "Libration-v0.zip")
+    shutil.copy(saved / "vecnormalize.pkl", run / "Libration-v0" / "vecnormalize.pkl")
+    hp = OrderedDict([("normalize", "{'norm_obs': True, 'norm_reward': False}"),
+                      ("policy_kwargs", {"activation_fn": torch.nn.Tanh, "net_arch": [8]})])
+    text = yaml.dump(hp)  # what the zoo's yaml.dump writes
+    assert "!!python/name:torch.nn.modules.activation.Tanh" in text
+    (run / "Libration-v0" / "config.yml").write_text(text)
+    (run / "Libration-v0" / "args.yml").write_text(yaml.dump(OrderedDict(
+        [("algo", "ppo"), ("env", "Libration-v0"), ("vec_env", "dummy"),
+         ("hyperparams", {"policy_kwargs": {"activation_fn": torch.nn.ReLU}})])))
+    pol = make_policy(f"sb3:{run / 'Libration-v0.zip'}")
+    assert pol.config["policy_kwargs"]["activation_fn"] == "torch.nn.modules.activation.Tanh"
+    a, _ = pol.predict(np.zeros((2, ob.OBS_DIM), np.float32))
+    assert a.shape == (2, 2)
+    for tag in ("!!python/name:os.system ''", "!!python/object/apply:os.system ['true']",
+                "!!python/object/new:torch.nn.Tanh {}", "!!python/module:os ''"):
+        (run / "Libration-v0" / "config.yml").write_text(f"normalize: false\nx: {tag}\n")
+        with pytest.raises(ValueError, match=r"config\.yml .*refusing the tag !!python/.*"
+                                             r"torch\.nn"):
+            make_policy(f"sb3:{run / 'Libration-v0.zip'}")
