@@ -213,3 +213,27 @@ class BCAnchor(BaseCallback):
 
     def _on_step(self) -> bool:
         return True
+
+
+class WallClockLimit(BaseCallback):
+    """Stop ``learn`` once ``seconds`` of wall-clock time have passed since it started.
+
+    For rl_zoo3's ``-optimize``, whose sampler can draw settings (PPO ``batch_size`` 4 with
+    20 epochs) that would take hours for the trial's step budget: named in the study's command,
+    ``--hyperparams callback:"[{'agents.callbacks.WallClockLimit': {'seconds': 600}}]"``, every
+    trial stops at the limit and is scored by its last evaluation (Optuna prunes one that
+    reached none). Not part of any training configuration.
+    """
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__()
+        if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):
+            raise ValueError(f"WallClockLimit: seconds={seconds!r} must be a number in (0, inf)")
+        self.seconds = float(seconds)
+        self.t0 = 0.0
+
+    def _on_training_start(self) -> None:
+        self.t0 = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return time.perf_counter() - self.t0 < self.seconds

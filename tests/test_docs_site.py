@@ -43,7 +43,7 @@ def test_site_has_the_readme_docs_and_changelog(site):
     assert 'href="RESULTS/"' in home or 'href="RESULTS/index.html"' in home  # docs/ links fixed
     for page in sorted((ROOT / "docs").glob("*.md")):
         assert (site / page.stem / "index.html").is_file(), page.name
-    assert "0.4.0 (unreleased)" in (site / "changelog" / "index.html").read_text()
+    assert "0.4.0 (2026-12-20)" in (site / "changelog" / "index.html").read_text()
 
 
 def _table_rows(page: str, after: str = "") -> list[list[str]]:

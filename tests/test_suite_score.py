@@ -83,5 +83,9 @@ def test_score_suite_refuses_randomize_reset_options_and_suites_without_bounds(t
     with pytest.raises(ValueError, match=r"score_suite='.*new\.json': no scenario has a best "
                                          r"known damping time"):
         gym.make("Libration-v0", score_suite=str(f))
+    for kw in ({"step_deg": 1.0}, {"band_tol": 0.05}, {"lift_curve": "sine"}):
+        with pytest.raises(ValueError, match=f"score_suite='validation': the bounds were "
+                                             f"computed for other settings.*{next(iter(kw))}"):
+            gym.make("Libration-v0", score_suite="validation", **kw)
     with pytest.raises(FileNotFoundError, match="missing.json"):
         gym.make("Libration-v0", score_suite=str(tmp_path / "missing.json"))

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
-from .bounds import bounds_for, scenario_score
+from .bounds import DEFAULT_SETTINGS, bounds_for, scenario_score, settings_mismatch
 from .scenarios import load_scenarios
 
 #: Instances made so far per suite (the scenario of the next instance).
@@ -47,10 +47,15 @@ class SuiteScore:
 
     :param suite: a shipped suite's name or a scenario JSON file (scenarios without a best
         known time are skipped, as the optimality score skips them).
-    :param step_deg: the env's control interval [deg] (the bounds are for 3°).
+    :param settings: the env's ``step_deg``, ``lift_curve``, ``band_tol`` and
+        ``band_rate_tol``: they must be those the best known times were computed for
+        (:data:`~gym_libration.benchmark.bounds.DEFAULT_SETTINGS`), else ValueError.
     """
 
-    def __init__(self, suite: str, step_deg: float) -> None:
+    def __init__(self, suite: str, settings: dict[str, Any]) -> None:
+        why = settings_mismatch(settings, DEFAULT_SETTINGS)
+        if why is not None:
+            raise ValueError(f"score_suite={suite!r}: {why.split(': ', 1)[1]}")
         scenarios = load_scenarios(suite)
         scored = [(s, b) for s, b in zip(scenarios, bounds_for(scenarios)) if b is not None]
         if not scored:
@@ -62,7 +67,7 @@ class SuiteScore:
         self.scenario, bound = scored[self.index]
         self.bound = float(bound)
         #: The episode length: the scenario's horizon, in control intervals.
-        self.steps = self.scenario.orbits * samples_per_orbit(step_deg)
+        self.steps = self.scenario.orbits * samples_per_orbit(settings["step_deg"])
         self._theta: list[float] = []
         self._states: list[np.ndarray] = []
         self._torques: list[tuple[float, float]] = []

@@ -273,7 +273,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
                                  "be False with it")
             from ..benchmark.suite_score import SuiteScore
 
-            self._suite = SuiteScore(score_suite, self.config.step_deg)
+            self._suite = SuiteScore(score_suite, {"step_deg": step_deg, "lift_curve": lift_curve,
+                                                   "band_tol": band_tol,
+                                                   "band_rate_tol": band_rate_tol})
             self.max_episode_steps = self._suite.steps
         self._window: Any = None
         self._clock: Any = None
