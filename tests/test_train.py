@@ -124,12 +124,19 @@ def test_hyperparameter_files_are_zoo_format() -> None:
 
     from stable_baselines3 import PPO, SAC
 
+    from agents.zoo_config import SCRIPT_KEYS
+
     zoo_own = {"n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_wrapper",
-               "callback", "vec_env_wrapper"}
+               "callback", "vec_env_wrapper", "env_kwargs"}
     for algo, cls in (("ppo", PPO), ("sac", SAC)):
         raw = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / f"{algo}.yml").read_text())
         ctor = set(inspect.signature(cls).parameters)
         assert set(raw["Libration-v0"]) - zoo_own <= ctor
+        # the zoo entry trains from scratch: no teacher, cloning, residual law or script key
+        entry = raw["Libration-v0"]
+        assert not set(entry) & (set(SCRIPT_KEYS) - zoo_own), algo
+        assert not [k for k in entry if k.startswith("bc_") or "teacher" in k], algo
+        assert isinstance(entry["env_kwargs"], dict) and entry["env_kwargs"]["randomize"] is True
         assert "residual" in raw["agents.train"]["Libration-v0"]
         hp = load_hyperparams(algo, "Libration-v0")
         assert {"n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize"} <= set(hp)

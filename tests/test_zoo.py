@@ -2,9 +2,11 @@
 hyperparameters (``agents/hyperparams/ppo.yml``), not the zoo's defaults.
 
 The commands are read from the README's zoo block and run as written, in a temporary directory
-that links ``agents/``, with a tiny budget appended (2 members, 128 steps; the zoo's last
-``-n`` / ``-params`` win). The test then reads the configuration rl_zoo3 saved beside the model
-and compares it with the project's YAML entry.
+that links ``agents/``, with a tiny budget appended (2 members, 256 steps, one evaluation on two
+validation scenarios; the zoo's last ``-n`` / ``-params`` / ``--eval-*`` win) and a
+``policy_kwargs`` override on the command line, which rl_zoo3 saves with ``!!python/name:``
+tags. The test then reads the configuration rl_zoo3 saved beside the model, compares it with the
+project's YAML entry, and evaluates the zoo's best model as the README says.
 """
 
 from __future__ import annotations
@@ -22,11 +24,13 @@ from test_docs import extract_blocks
 
 ROOT = Path(__file__).resolve().parents[1]
 #: What the test appends to the documented commands: a budget of seconds, not hours.
-TINY = {"train": ["-n", "128", "-params", "n_envs:2", "n_steps:64", "batch_size:64",
-                  "--eval-freq", "-1", "--seed", "0"],
-        "enjoy": ["-n", "60"]}
+TINY = {"train": ["-n", "256", "-params", "n_envs:2", "n_steps:64", "batch_size:64",
+                  "policy_kwargs:dict(net_arch=[16], activation_fn=th.nn.ReLU)",
+                  "--eval-freq", "128", "--n-eval-envs", "2", "--eval-episodes", "2",
+                  "--eval-env-kwargs", "score_suite:'EVAL_FILE'", "--seed", "0"],
+        "enjoy": ["-n", "700"]}  # one 5-orbit episode (600 steps) ends
 #: Keys the tiny budget overrides (all others must be the project's values).
-OVERRIDDEN = {"n_envs", "n_steps", "batch_size", "n_timesteps"}
+OVERRIDDEN = {"n_envs", "n_steps", "batch_size", "n_timesteps", "policy_kwargs"}
 
 
 def documented_commands() -> list[list[str]]:
@@ -52,25 +56,44 @@ def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
 def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     train, enjoy, evaluate = documented_commands()
     assert train[:3] == ["python", "-m", "rl_zoo3.train"] and enjoy[:3] == ["python", "-m", "rl_zoo3.enjoy"]
+    assert train[train.index("--eval-env-kwargs") + 1] == "score_suite:'validation'"
     (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
+    from gym_libration.benchmark.scenarios import load_scenarios
 
-    out = _run(train + TINY["train"], tmp_path).stdout
+    eval_file = tmp_path / "two.json"  # two validation scenarios with best known times
+    eval_file.write_text(json.dumps([s.to_dict() for s in load_scenarios("validation")[:2]]))
+    tiny = [a.replace("EVAL_FILE", str(eval_file)) for a in TINY["train"]]
+
+    out = _run(train + tiny, tmp_path).stdout
     assert "Loading hyperparameters from: agents/hyperparams/ppo.yml" in out
     assert "Using 'default' hyperparameters" not in out
     run = tmp_path / "logs" / "ppo" / "Libration-v0_1"
-    saved = yaml.unsafe_load((run / "Libration-v0" / "config.yml").read_text())  # written here
+    text = (run / "Libration-v0" / "config.yml").read_text()
+    assert "!!python/name:torch.nn.modules.activation.ReLU" in text  # the zoo's own tag
+    saved = yaml.unsafe_load(text)  # written here
     project = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
     assert set(saved) == set(project)
     for key in set(project) - OVERRIDDEN:
         assert saved[key] == project[key], key
     assert saved["n_envs"] == 2  # the tiny budget reached the zoo, after the project's entry
     args = yaml.unsafe_load((run / "Libration-v0" / "args.yml").read_text())
-    assert args["env_kwargs"] == {"randomize": "suite"}
+    assert args["env_kwargs"] is None  # the YAML entry's env_kwargs: from scratch, no teacher
+    assert saved["env_kwargs"] == project["env_kwargs"]
+    assert (run / "best_model.zip").is_file() and (run / "evaluations.npz").is_file()
 
     out = _run(enjoy + TINY["enjoy"], tmp_path).stdout
-    assert f"Loading {Path('logs/ppo/Libration-v0_1/Libration-v0.zip')}" in out
+    assert f"Loading {Path('logs/ppo/Libration-v0_1/best_model.zip')}" in out
     assert "Mean episode length" in out
 
     assert evaluate[:3] == ["libration", "evaluate", "--policy"]
+    assert evaluate[3] == "sb3:logs/ppo/Libration-v0_1/best_model.zip"
     report = json.loads(_run(evaluate + ["--json"], tmp_path).stdout)
     assert report["summary"]["n_scenarios"] == 50
+    assert 0.0 <= report["summary"]["optimality_score"] <= 1.0
+
+    from agents.scratch import seed_row
+
+    row = seed_row(run)  # the per-seed record of agents.scratch, from the zoo's files
+    assert row["algo"] == "ppo" and row["seed"] == 0 and row["eval_suite"] == str(eval_file)
+    assert row["curve"]["timesteps"] == [128, 256] and row["train_wall_s"] is not None
+    assert row["standard"]["optimality_score"] == report["summary"]["optimality_score"]

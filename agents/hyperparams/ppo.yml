@@ -1,11 +1,19 @@
-# PPO hyperparameters in rl-baselines3-zoo format, keyed by env id
-# (use with `python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration
-# --conf-file agents/hyperparams/ppo.yml --env-kwargs randomize:"'suite'"` (without --conf-file
-# rl_zoo3 trains with its own defaults), or with `python -m agents.train --algo ppo --env Libration-v0`).
-# A pure agent: the network's output is the deflection; no classical law in the evaluated action.
-# gamma 0.995 (a horizon of 200 control intervals, 1.7 orbits: damping in an elliptic orbit waits
-# for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
-# The section `agents.train` at the end holds the keys only agents.train reads:
+# PPO hyperparameters in rl-baselines3-zoo format, keyed by env id.
+#
+# `Libration-v0` is the FROM-SCRATCH configuration (no teacher, no cloning, no optimizer, no
+# classical law): what rl_zoo3 trains with
+#   python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration \
+#       --conf-file agents/hyperparams/ppo.yml --eval-env-kwargs score_suite:"'validation'" \
+#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 250000
+# (without --conf-file rl_zoo3 trains with its own defaults). Its algorithm settings come from
+# rl_zoo3's own tuner (-optimize, Optuna TPE + median pruner, trials scored on the validation
+# suite's optimality score through the `score_suite` eval env): the study, its command and every
+# trial are in docs/agents/scratch/optuna_ppo.json. Its env keywords are the learnability
+# findings of docs/RESULTS.md (0.4.0, from scratch): the paper's perigee impulses with K, e, B_fp
+# drawn (randomize: true) and a stronger potential shaping (shaping_weight 1.0).
+#
+# The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
+# `python -m agents.train` (the 0.2.0 agents): merged over the entry above, it holds
 #   env_kwargs   keywords for the env (randomize='suite': whole scenarios of the benchmark
 #                distribution at each reset)
 #   residual     null (pure), or a named tuned baseline ("tuned-pd"): the residual variant
@@ -13,23 +21,26 @@
 #   actor_freeze_steps   env steps during which only the critic learns
 #   bc_anchor_steps      Adam steps per update pulling the policy back toward the cloned one
 #   eval_freq    env steps between validation-suite evaluations (optimality score)
+# and the fine-tuning settings of a cloned policy (small steps: lr 5e-5, clip 0.1, log std -2),
+# gamma 0.995 (a horizon of 200 control intervals, 1.7 orbits: damping in an elliptic orbit
+# waits for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
 Libration-v0:
-  n_envs: 256
-  n_timesteps: !!float 1e7
+  n_envs: 32
+  n_timesteps: !!float 8e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  n_steps: 64
+  env_kwargs: {randomize: true, shaping_weight: 5.0}
+  n_steps: 512
   batch_size: 4096
-  n_epochs: 5
+  n_epochs: 10
   gamma: 0.995
   gae_lambda: 0.95
-  learning_rate: !!float 5e-5
+  learning_rate: !!float 3e-4
   ent_coef: 0.0
-  clip_range: 0.1
-  target_kl: 0.02
+  clip_range: 0.2
   max_grad_norm: 0.5
   vf_coef: 0.5
-  policy_kwargs: "dict(log_std_init=-2.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
+  policy_kwargs: "dict(log_std_init=0.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
 LibrationCircular-v0:
   n_envs: 256
@@ -48,10 +59,19 @@ LibrationCircular-v0:
   vf_coef: 0.5
   policy_kwargs: "dict(log_std_init=-2.5, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
-# Read only by agents.train (rl_zoo3 reads only the env-id entries above, whose every key is a
-# zoo key or an SB3 constructor argument): merged into those entries.
+# Read only by agents.train (rl_zoo3 reads only the env-id entries above): merged over those
+# entries, so `python -m agents.train --algo ppo --env Libration-v0` clones and fine-tunes.
 agents.train:
   Libration-v0:
+    n_envs: 256
+    n_timesteps: !!float 1e7
+    n_steps: 64
+    batch_size: 4096
+    n_epochs: 5
+    learning_rate: !!float 5e-5
+    clip_range: 0.1
+    target_kl: 0.02
+    policy_kwargs: "dict(log_std_init=-2.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
     env_kwargs: "dict(randomize='suite')"
     residual: null
     bc_teacher: tuned-tracking-pd

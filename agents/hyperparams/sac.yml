@@ -1,27 +1,34 @@
-# SAC hyperparameters in rl-baselines3-zoo format, keyed by env id
-# (use with `python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration
-# --conf-file agents/hyperparams/sac.yml --env-kwargs randomize:"'suite'"` (without --conf-file
-# rl_zoo3 trains with its own defaults), or with `python -m agents.train --algo sac --env Libration-v0`).
-# A pure agent (see ppo.yml for the agents.train keys). 64 members step together; each vector
-# step adds 64 transitions and takes 4 gradient steps of 512 (16 transitions per gradient step),
-# which keeps the learner, not the env, the bottleneck on 2 cores.
+# SAC hyperparameters in rl-baselines3-zoo format, keyed by env id.
+#
+# `Libration-v0` is the FROM-SCRATCH configuration (no teacher, no cloning, no optimizer, no
+# classical law), trained by
+#   python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration \
+#       --conf-file agents/hyperparams/sac.yml --eval-env-kwargs score_suite:"'validation'" \
+#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 50000
+# (see ppo.yml: the env keywords are the same learnability findings). 16 single envs step
+# together; each vector step adds 16 transitions and takes 2 gradient steps of 256.
+#
+# The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
+# `python -m agents.train` (see ppo.yml for its keys), merged over the entry above: 64 members,
+# each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
-  n_envs: 64
-  n_timesteps: !!float 6e5
+  n_envs: 16
+  n_timesteps: !!float 4e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  learning_rate: !!float 3e-5
+  env_kwargs: {randomize: true, shaping_weight: 5.0}
+  learning_rate: !!float 7e-4
   buffer_size: 1000000
-  batch_size: 512
-  learning_starts: 0
+  batch_size: 256
+  learning_starts: 5000
   train_freq: 1
-  gradient_steps: 4
-  gamma: 0.995
+  gradient_steps: 2
+  gamma: 0.99
   tau: 0.005
-  ent_coef: "auto_0.01"
-  target_entropy: -4.0
+  ent_coef: "auto"
+  target_entropy: "auto"
   use_sde: False
-  policy_kwargs: "dict(net_arch=[128, 128])"
+  policy_kwargs: "dict(net_arch=[256, 256])"
 
 LibrationCircular-v0:
   n_envs: 16
@@ -42,6 +49,16 @@ LibrationCircular-v0:
 
 agents.train:
   Libration-v0:
+    n_envs: 64
+    n_timesteps: !!float 6e5
+    learning_rate: !!float 3e-5
+    batch_size: 512
+    learning_starts: 0
+    gradient_steps: 4
+    gamma: 0.995
+    ent_coef: "auto_0.01"
+    target_entropy: -4.0
+    policy_kwargs: "dict(net_arch=[128, 128])"
     env_kwargs: "dict(randomize='suite')"
     residual: null
     bc_teacher: tuned-tracking-pd

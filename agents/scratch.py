@@ -1,0 +1,238 @@
+"""From-scratch agents trained by rl-baselines3-zoo: per-seed results on both suites, the
+learning curves, mean ± std over seeds, and the model to ship.
+
+Usage (from the repository root, after the README's ``python -m rl_zoo3.train`` commands)::
+
+    python -m agents.scratch logs/ppo/Libration-v0_1 logs/ppo/Libration-v0_2 \\
+        logs/ppo/Libration-v0_3 --json docs/agents/scratch/ppo.json \\
+        --ship agents/trained/scratch-ppo
+
+Each run is rl_zoo3's layout: ``best_model.zip`` (the zoo's ``EvalCallback`` kept the model
+with the highest mean eval return, which with ``--eval-env-kwargs score_suite:"'validation'"``
+is the validation suite's optimality score, :mod:`gym_libration.benchmark.suite_score`),
+``evaluations.npz`` (that score at every evaluation: the learning curve), ``Libration-v0/``
+(``config.yml``, ``args.yml``, ``vecnormalize.pkl``) and the monitor files (the wall time).
+The best model is evaluated by the project's evaluation on the validation and the standard
+suites, exactly as ``libration evaluate --policy sb3:RUN/best_model.zip`` does. The shipped
+model is the run with the highest *validation* score (never chosen on standard), with its
+observation normalisation folded into the network (:mod:`agents.fold`), so that plain
+``PPO.load`` / ``SAC.load`` acts on raw observations as the evaluation does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from gym_libration import observation as ob
+from gym_libration.benchmark.comparison import aggregate
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.sb3_models import SB3Policy, _read_yaml
+from gym_libration.envs.version import ENV_VERSION
+
+#: The zoo's file names inside a run directory.
+BEST_MODEL = "best_model.zip"
+CURVE_FILE = "evaluations.npz"
+ENV_ID = "Libration-v0"
+#: Reference policies of the learning-curve figure (SPEC, label), scored on validation.
+REFERENCES = (("paper-proportional", "paper's law"), ("tuned-proportional", "tuned proportional"),
+              ("tuned-pd", "tuned PD"), ("tuned-tracking-pd", "best classical (tuned tracking PD)"),
+              ("sb3:agents/trained/ppo", "distilled PPO"), ("sb3:agents/trained/sac", "distilled SAC"))
+
+
+def _finite(v: Any) -> float | None:
+    return float(v) if v is not None and math.isfinite(float(v)) else None
+
+
+def wall_time(run: Path) -> float | None:
+    """Training wall time [s]: from the start its monitor files record (``t_start``, written
+    when the training envs are made) to the zoo's save of the final model (``Libration-v0.zip``,
+    after the last evaluation); None when either is missing."""
+    final = Path(run) / f"{ENV_ID}.zip"
+    starts = []
+    for f in Path(run).glob("*.monitor.csv"):
+        head = f.read_text().split("\n", 1)[0]
+        if head.startswith("#"):
+            starts.append(float(json.loads(head[1:])["t_start"]))
+    if not starts or not final.is_file():
+        return None
+    return round(final.stat().st_mtime - min(starts), 1)
+
+
+def learning_curve(run: Path) -> dict[str, list]:
+    """``{"timesteps", "score"}`` from the run's ``evaluations.npz``: the mean eval return at
+    each evaluation, the validation optimality score when the eval env was ``score_suite``."""
+    f = Path(run) / CURVE_FILE
+    if not f.is_file():
+        raise FileNotFoundError(f"{run}: no {CURVE_FILE} (train with --eval-freq and "
+                                f"--eval-env-kwargs score_suite:\"'validation'\")")
+    d = np.load(f)
+    return {"timesteps": [int(t) for t in d["timesteps"]],
+            "score": [float(np.mean(r)) for r in d["results"]]}
+
+
+def zoo_run(run: Path) -> dict[str, Any]:
+    """The recorded facts of one zoo run: algorithm, seed, steps, wall time, env keywords,
+    the eval env, the curve."""
+    run = Path(run)
+    params = run / ENV_ID
+    for f in (run / BEST_MODEL, params / "args.yml", params / "config.yml"):
+        if not f.is_file():
+            raise FileNotFoundError(f"{run}: {f.name} not found (an rl_zoo3 run directory "
+                                    f"logs/<algo>/{ENV_ID}_N is expected)")
+    args = _read_yaml(params / "args.yml", "args.yml")
+    cfg = _read_yaml(params / "config.yml", "config.yml")
+    curve = learning_curve(run)
+    eval_kwargs = args.get("eval_env_kwargs") or {}
+    if not eval_kwargs.get("score_suite"):
+        raise ValueError(f"{run}: its eval env was {eval_kwargs!r}, so its curve and the zoo's "
+                         f"best model are not an optimality score; train with --eval-env-kwargs "
+                         f"score_suite:\"'validation'\"")
+    steps = int(args.get("n_timesteps") or -1)
+    return {"run": str(run), "algo": str(args["algo"]), "seed": int(args["seed"]),
+            "eval_suite": str(eval_kwargs["score_suite"]),
+            "timesteps": steps if steps > 0 else int(float(cfg["n_timesteps"])),
+            "train_wall_s": wall_time(run), "env_kwargs": cfg.get("env_kwargs"),
+            "hyperparams": {k: str(v) for k, v in cfg.items()}, "curve": curve,
+            "selected_at_timesteps": curve["timesteps"][int(np.argmax(curve["score"]))]}
+
+
+def _suite_row(res: dict[str, Any]) -> dict[str, Any]:
+    a = aggregate(res)
+    return {"optimality_score": a["optimality_score"],
+            "median_damping_time_orbits": a["median_damping_time_orbits"],
+            "mean_damping_time_capped_orbits": a["mean_damping_time_capped_orbits"],
+            "tumbles": a["tumbles"], "settled_fraction": a["settled_fraction"],
+            "by_class": res["summary"]["by_class"]}
+
+
+def seed_row(run: Path) -> dict[str, Any]:
+    """:func:`zoo_run` and the best model's results on the validation and standard suites."""
+    row = zoo_run(run)
+    agent = SB3Policy(Path(run) / BEST_MODEL)
+    for suite in ("validation", "standard"):
+        row[suite] = _suite_row(evaluate(agent, suite))
+    return row
+
+
+def over_seeds(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean ± std (population) over the runs of score, median (an infinite one counts as the
+    horizon, 10 orbits), capped mean and tumbles, per suite, plus steps and wall time."""
+    out: dict[str, Any] = {}
+    for suite in ("validation", "standard"):
+        out[suite] = {}
+        for key in ("optimality_score", "median_damping_time_orbits",
+                    "mean_damping_time_capped_orbits", "tumbles"):
+            v = np.array([np.nan if r[suite][key] is None else r[suite][key] for r in rows],
+                         float)
+            if key == "median_damping_time_orbits":
+                v = np.where(np.isnan(v), 10.0, v)
+            out[suite][key] = {"mean": _finite(np.mean(v)), "std": _finite(np.std(v)),
+                               "min": _finite(np.min(v)), "max": _finite(np.max(v))}
+    for key in ("timesteps", "train_wall_s"):
+        v = np.array([np.nan if r[key] is None else r[key] for r in rows], float)
+        out[key] = {"mean": _finite(np.mean(v)), "std": _finite(np.std(v))}
+    return out
+
+
+def references() -> list[dict[str, Any]]:
+    """The validation optimality score of each :data:`REFERENCES` policy (the figure's lines)."""
+    out = []
+    for spec, label in REFERENCES:
+        s = evaluate(spec, "validation")["summary"]
+        out.append({"policy": spec, "label": label, "optimality_score": s["optimality_score"],
+                    "median_damping_time_orbits": s["median_damping_time_orbits"],
+                    "tumbles": s["tumbles"]})
+    return out
+
+
+def ship(row: dict[str, Any], dest: Path) -> Path:
+    """Write the run's best model into ``dest`` with its normalisation folded in
+    (:func:`agents.fold.fold_normalization`, guarded) and a ``config.yml`` recording
+    ``from_scratch: true``, ``pure: true``, the algorithm, steps, seed and wall time."""
+    from .fold import MIN_STD, fold_normalization, vecnormalize_scale
+
+    run = Path(row["run"])
+    pol = SB3Policy(run / BEST_MODEL)
+    norm = pol.normalizer
+    model = pol.model
+    folded = None
+    if norm is not None:
+        mean, std = vecnormalize_scale(norm)
+        fold_normalization(model, mean, std)
+        clip = float(norm.clip_obs)
+        folded = {"from": "vecnormalize.pkl", "clip_obs": clip, "min_std": MIN_STD,
+                  "guarded": [int(i) for i in np.flatnonzero(np.sqrt(norm.obs_rms.var) < MIN_STD)],
+                  "obs_low": (mean - clip * std).tolist(), "obs_high": (mean + clip * std).tolist()}
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    model.save(dest / "model.zip")
+    cfg = {"algo": row["algo"], "env_id": ENV_ID, "env_version": ENV_VERSION,
+           "from_scratch": True, "pure": True, "residual": None,
+           "trainer": "rl_zoo3 (python -m rl_zoo3.train, the README's command)",
+           "seed": row["seed"], "timesteps": row["timesteps"], "train_wall_s": row["train_wall_s"],
+           "selected_at_timesteps": row["selected_at_timesteps"],
+           "selection": "the zoo's EvalCallback: highest validation optimality score (score_suite "
+                        "eval env) within the run; the shipped seed: highest validation score "
+                        "of the project's evaluation over the seeds",
+           "env_kwargs": row["env_kwargs"], "hyperparams": row["hyperparams"],
+           "normalize": False, "normalization_folded": folded, "observation": ob.layout()}
+    (dest / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    args = _read_yaml(run / ENV_ID / "args.yml", "args.yml")
+    (dest / "args.yml").write_text(yaml.safe_dump({k: str(v) if not isinstance(
+        v, (int, float, str, bool, type(None))) else v for k, v in args.items()}, sort_keys=False))
+    (dest / "evaluation.json").write_text(json.dumps(
+        {"suite": "validation", "summary": row["validation"], "standard": row["standard"]},
+        indent=1) + "\n")
+    return dest
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m agents.scratch", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("runs", nargs="+", type=Path, help="rl_zoo3 run directories (one per seed)")
+    p.add_argument("--json", type=Path, default=None, help="write the record here")
+    p.add_argument("--ship", type=Path, default=None,
+                   help="write the run with the best validation score here (folded)")
+    args = p.parse_args(argv)
+    try:
+        rows = [seed_row(r) for r in args.runs]
+        algos = {r["algo"] for r in rows}
+        if len(algos) != 1:
+            raise ValueError(f"the runs mix algorithms {sorted(algos)}; give one algorithm's runs")
+        other = [r["run"] for r in rows if r["eval_suite"] != "validation"]
+        if other and (args.ship or args.json):
+            raise ValueError(f"{other}: selected on score_suite other than 'validation'; only "
+                             f"runs selected on the validation suite are recorded or shipped")
+        best = max(rows, key=lambda r: (r["validation"]["optimality_score"] or 0.0,
+                                        -(r["validation"]["median_damping_time_orbits"] or 1e9)))
+        record = {"algo": algos.pop(), "from_scratch": True, "pure": True,
+                  "runs": rows, "over_seeds": over_seeds(rows), "shipped_seed": best["seed"],
+                  "references_validation": references()}
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"agents.scratch: error: {exc}", file=sys.stderr)
+        return 2
+    for r in rows:
+        v, s = r["validation"], r["standard"]
+        print(f"{r['algo']} seed {r['seed']}: validation score {v['optimality_score']} "
+              f"(median {v['median_damping_time_orbits']}, tumbles {v['tumbles']}), standard "
+              f"{s['optimality_score']} (median {s['median_damping_time_orbits']}, tumbles "
+              f"{s['tumbles']}); {r['timesteps']} steps in {r['train_wall_s']} s")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(record, indent=1) + "\n")
+    if args.ship:
+        ship(best, args.ship)
+        print(f"shipped seed {best['seed']} ({best['run']}) -> {args.ship}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
