@@ -194,6 +194,53 @@ def ship(row: dict[str, Any], dest: Path) -> Path:
     return dest
 
 
+def _pm(stat: dict[str, Any], digits: int) -> str:
+    """``mean ± std`` of an :func:`over_seeds` entry."""
+    if stat["mean"] is None:
+        return "—"
+    return f"{stat['mean']:.{digits}f} ± {stat['std']:.{digits}f}"
+
+
+def results_table(records: list[dict[str, Any]]) -> str:
+    """The from-scratch baselines table of docs/RESULTS.md: per algorithm, steps, wall time and
+    mean ± std over seeds of score, median and tumbles on both suites."""
+    lines = ["| algorithm | seeds | steps | wall [min] | validation score | validation median "
+             "[orbits] | validation tumbles | standard score | standard median [orbits] | "
+             "standard tumbles |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for rec in records:
+        o = over_seeds(rec["runs"])
+        wall = o["train_wall_s"]
+        wall_min = {"mean": None if wall["mean"] is None else wall["mean"] / 60,
+                    "std": None if wall["std"] is None else wall["std"] / 60}
+        lines.append(f"| {rec['algo'].upper()} | {len(rec['runs'])} | "
+                     f"{o['timesteps']['mean']:.3g} | {_pm(wall_min, 1)} | "
+                     + " | ".join(_pm(o[suite][k], d) for suite in ("validation", "standard")
+                                  for k, d in (("optimality_score", 3),
+                                               ("median_damping_time_orbits", 2),
+                                               ("tumbles", 1))) + " |")
+    return "\n".join(lines)
+
+
+def seeds_table(records: list[dict[str, Any]]) -> str:
+    """Every seed's row: score / median / tumbles on both suites, steps, wall time."""
+    def fmt(v: Any, d: int) -> str:
+        return "—" if v is None else f"{v:.{d}f}"
+
+    lines = ["| algorithm | seed | validation score / median / tumbles | standard score / "
+             "median / tumbles | selected at [steps] | wall [min] | shipped |",
+             "|---|---|---|---|---|---|---|"]
+    for rec in records:
+        for r in rec["runs"]:
+            cells = [" / ".join([fmt(r[s]["optimality_score"], 3),
+                                 fmt(r[s]["median_damping_time_orbits"], 2),
+                                 str(r[s]["tumbles"])]) for s in ("validation", "standard")]
+            wall = fmt(None if r["train_wall_s"] is None else r["train_wall_s"] / 60, 1)
+            lines.append(f"| {rec['algo'].upper()} | {r['seed']} | {cells[0]} | {cells[1]} | "
+                         f"{r['selected_at_timesteps']} | {wall} | "
+                         f"{'yes' if r['seed'] == rec['shipped_seed'] else ''} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.scratch", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)

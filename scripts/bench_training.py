@@ -4,6 +4,9 @@
   the gradient updates) in env-steps/s, with the shipped configuration (256 members, n_steps
   64, batch 4096, 5 epochs, one torch thread) side by side with the 16-member configuration
   of earlier releases (n_steps 256, batch 512, 10 epochs) in the same run;
+* PPO's ``learn`` loop as rl_zoo3 runs it (``DummyVecEnv`` of 32 single ``Libration-v0``
+  envs, the from-scratch entry's n_steps 512, batch 4096, 10 epochs, 64×64) side by side with
+  the same PPO on the native vector env's SB3 adapter, 32 members;
 * SAC's ``learn`` loop with the shipped configuration (64 members, 4 gradient steps of 512 per
   vector step) against 16 members with 2 gradient steps;
 * the reference motion's cost per reset: a solve (cache cleared) and a cached lookup.
@@ -21,23 +24,31 @@ import time
 import numpy as np
 
 
-def ppo_rate(n_envs: int, n_steps: int, batch_size: int, n_epochs: int, updates: int) -> dict:
-    """Env-steps/s of ``PPO.learn`` over ``updates`` rollouts (after one warm-up rollout)."""
+def ppo_rate(n_envs: int, n_steps: int, batch_size: int, n_epochs: int, updates: int,
+             zoo: bool = False, hidden: int = 128) -> dict:
+    """Env-steps/s of ``PPO.learn`` over ``updates`` rollouts (after one warm-up rollout), on
+    the native vector env's SB3 adapter, or (``zoo``) on the ``DummyVecEnv`` of single envs
+    that rl_zoo3 builds (``make_vec_env``)."""
     import torch
     from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
 
+    import gym_libration  # noqa: F401 (registers Libration-v0)
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
     torch.set_num_threads(1)
-    venv = LibrationSB3VecEnv(n_envs, randomize="suite")
+    venv = (make_vec_env("Libration-v0", n_envs=n_envs, seed=0,
+                         env_kwargs={"randomize": True, "shaping_weight": 5.0}) if zoo
+            else LibrationSB3VecEnv(n_envs, randomize=True, shaping_weight=5.0))
     model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=batch_size, n_epochs=n_epochs,
                 gamma=0.995, device="cpu", seed=0,
-                policy_kwargs={"net_arch": {"pi": [128, 128], "vf": [128, 128]}})
+                policy_kwargs={"net_arch": {"pi": [hidden, hidden], "vf": [hidden, hidden]}})
     model.learn(n_envs * n_steps)  # warm-up: compile, allocate
     t = time.perf_counter()
     model.learn(updates * n_envs * n_steps, reset_num_timesteps=False)
     wall = time.perf_counter() - t
-    return {"algo": "ppo", "n_envs": n_envs, "n_steps": n_steps, "batch_size": batch_size,
+    return {"algo": "ppo", "env": "zoo DummyVecEnv" if zoo else "native vector env",
+            "n_envs": n_envs, "n_steps": n_steps, "batch_size": batch_size,
             "n_epochs": n_epochs, "env_steps": updates * n_envs * n_steps, "wall_s": wall,
             "env_steps_per_s": updates * n_envs * n_steps / wall}
 
@@ -90,10 +101,14 @@ def rows(quick: bool = False) -> dict:
     u = 2 if quick else 6
     ppo_new = ppo_rate(256, 64, 4096, 5, u)
     ppo_old = ppo_rate(16, 256, 512, 10, u)
+    zoo = ppo_rate(32, 512, 4096, 10, u // 2, zoo=True, hidden=64)
+    native32 = ppo_rate(32, 512, 4096, 10, u // 2, hidden=64)
     sac_new = sac_rate(64, 4, 100 if quick else 300)
     sac_old = sac_rate(16, 2, 100 if quick else 300)
     return {"ppo_256": ppo_new, "ppo_16": ppo_old,
             "ppo_ratio": ppo_new["env_steps_per_s"] / ppo_old["env_steps_per_s"],
+            "ppo_zoo_32": zoo, "ppo_native_32": native32,
+            "zoo_ratio": native32["env_steps_per_s"] / zoo["env_steps_per_s"],
             "sac_64": sac_new, "sac_16": sac_old,
             "sac_ratio": sac_new["env_steps_per_s"] / sac_old["env_steps_per_s"],
             "reference": reference_ms()}
@@ -108,6 +123,11 @@ def table(r: dict) -> list[tuple[str, str, str, str]]:
          "vs 16 members", f"{r['ppo_ratio']:.1f}x"),
         ("PPO learn loop, 16 members (0.1.0 config)", f"{q['env_steps_per_s']:.3g} env-steps/s",
          "", ""),
+        ("PPO learn loop, native vector env, 32 members (from-scratch entry)",
+         f"{r['ppo_native_32']['env_steps_per_s']:.3g} env-steps/s", "vs the zoo's DummyVecEnv",
+         f"{r['zoo_ratio']:.1f}x"),
+        ("PPO learn loop under rl_zoo3 (DummyVecEnv of 32 single envs)",
+         f"{r['ppo_zoo_32']['env_steps_per_s']:.3g} env-steps/s", "", ""),
         ("SAC learn loop, 64 members, 4 grad steps", f"{s['env_steps_per_s']:.3g} env-steps/s",
          "vs 16 members", f"{r['sac_ratio']:.1f}x"),
         ("SAC learn loop, 16 members, 2 grad steps", f"{t['env_steps_per_s']:.3g} env-steps/s",
