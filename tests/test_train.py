@@ -136,7 +136,7 @@ def test_hyperparameter_files_are_zoo_format() -> None:
         entry = raw["Libration-v0"]
         assert not set(entry) & (set(SCRIPT_KEYS) - zoo_own), algo
         assert not [k for k in entry if k.startswith("bc_") or "teacher" in k], algo
-        assert isinstance(entry["env_kwargs"], dict) and entry["env_kwargs"]["randomize"] is True
+        assert isinstance(entry["env_kwargs"], dict) and entry["env_kwargs"]["randomize"] == "suite"
         assert "residual" in raw["agents.train"]["Libration-v0"]
         hp = load_hyperparams(algo, "Libration-v0")
         assert {"n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize"} <= set(hp)

@@ -9,8 +9,10 @@
 # rl_zoo3's own tuner (-optimize, Optuna TPE + median pruner, trials scored on the validation
 # suite's optimality score through the `score_suite` eval env): the study, its command and every
 # trial are in docs/agents/scratch/optuna_ppo.json. Its env keywords are the learnability
-# findings of docs/RESULTS.md (0.4.0, from scratch): the paper's perigee impulses with K, e, B_fp
-# drawn (randomize: true) and a stronger potential shaping (shaping_weight 1.0).
+# findings of docs/RESULTS.md (0.4.0, from scratch): whole scenarios of the benchmark
+# distribution (randomize: suite) and a 25x stronger potential shaping (shaping_weight 5.0;
+# the env's default is 0.2), which with gamma < 1 acts as a dense cost on the distance from
+# the reference motion.
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.train` (the 0.2.0 agents): merged over the entry above, it holds
@@ -25,12 +27,12 @@
 # gamma 0.995 (a horizon of 200 control intervals, 1.7 orbits: damping in an elliptic orbit
 # waits for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
 Libration-v0:
-  n_envs: 32
-  n_timesteps: !!float 8e6
+  n_envs: 256
+  n_timesteps: !!float 3e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: true, shaping_weight: 5.0}
-  n_steps: 512
+  env_kwargs: {randomize: suite, shaping_weight: 5.0}
+  n_steps: 64
   batch_size: 4096
   n_epochs: 10
   gamma: 0.995

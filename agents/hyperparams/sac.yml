@@ -16,7 +16,7 @@ Libration-v0:
   n_timesteps: !!float 4e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: true, shaping_weight: 5.0}
+  env_kwargs: {randomize: suite, shaping_weight: 5.0}
   learning_rate: !!float 7e-4
   buffer_size: 1000000
   batch_size: 256
