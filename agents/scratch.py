@@ -241,6 +241,38 @@ def seeds_table(records: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def standing_rows(records: list[dict[str, Any]]) -> list[str]:
+    """The README standing table's from-scratch rows (standard suite, mean ± std over seeds):
+    ``| label | score | median | capped mean | tumbles |``."""
+    out = []
+    for rec in records:
+        o = over_seeds(rec["runs"])["standard"]
+        out.append(f"| {rec['algo'].upper()} from scratch (pure, rl_zoo3, mean ± std of "
+                   f"{len(rec['runs'])} seeds) | {_pm(o['optimality_score'], 3)} | "
+                   f"{_pm(o['median_damping_time_orbits'], 3)} | "
+                   f"{_pm(o['mean_damping_time_capped_orbits'], 3)} | {_pm(o['tumbles'], 1)} |")
+    return out
+
+
+def learnability_table(record: dict[str, Any]) -> str:
+    """The probes of ``docs/agents/scratch/learnability.json``: what changed, the validation
+    score, median and tumbles at the peak and at the last evaluation, the circular class."""
+    def cell(c: dict[str, Any]) -> str:
+        med = c["median_damping_time_orbits"]
+        med_s = "—" if med is None else f"{med:.2f}"
+        return (f"{c['optimality_score']:.3f} / {med_s} / {c['tumbles']} @ "
+                f"{c['timesteps'] / 1e6:.2f}M")
+
+    lines = ["| probe | change | randomize | shaping weight | log std | peak: score / median / "
+             "tumbles @ steps | last | circular class (last) |", "|---|---|---|---|---|---|---|---|"]
+    for r in record["probes"]:
+        circ = (r["by_class_last"] or {}).get("circular")
+        circ_s = "—" if circ is None else f"{circ['optimality_score']:.3f}"
+        lines.append(f"| {r['probe']} | {r['change']} | {r['randomize']} | {r['shaping_weight']} | "
+                     f"{r['log_std_init']} | {cell(r['peak'])} | {cell(r['last'])} | {circ_s} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.scratch", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -154,6 +154,7 @@ def test_demo_table_and_readme_standing_agree_with_the_generated_bound_table():
         assert cells[:3] == gen[name][:3], name
     readme = _rows((ROOT / "README.md").read_text().split("<!-- agents-standing -->")[1]
                    .split("<!-- /agents-standing -->")[0])
+    readme = {k: v for k, v in readme.items() if "from scratch" not in k}  # tests/test_scratch.py
     names = {"paper": "paper", "tuned proportional": "tuned-proportional", "tuned PD": "tuned-pd",
              "tuned tracking PD (best classical)": "tuned-tracking-pd", "PPO (pure)": "ppo",
              "SAC (pure)": "sac"}

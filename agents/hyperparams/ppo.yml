@@ -4,7 +4,7 @@
 # classical law): what rl_zoo3 trains with
 #   python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/ppo.yml --eval-env-kwargs score_suite:"'validation'" \
-#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 250000
+#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 500000
 # (without --conf-file rl_zoo3 trains with its own defaults). Its algorithm settings come from
 # rl_zoo3's own tuner (-optimize, Optuna TPE + median pruner, trials scored on the validation
 # suite's optimality score through the `score_suite` eval env): the study, its command and every

@@ -1,0 +1,139 @@
+"""From-scratch RL on Libration-v0 (issue 25): the shipped from-scratch agents load and act in
+plain SB3 as the evaluation does; the tables of docs/RESULTS.md and the README are the shipped
+records; a short run from scratch learns; agents.scratch and the curve script work on the
+records and refuse what is not a zoo run."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import gym_libration  # noqa: F401 (registers Libration-v0)
+from agents import scratch
+
+ROOT = Path(__file__).resolve().parents[1]
+RECORDS = {algo: ROOT / "docs" / "agents" / "scratch" / f"{algo}.json" for algo in ("ppo", "sac")}
+LEARNABILITY = ROOT / "docs" / "agents" / "scratch" / "learnability.json"
+
+
+def _block(text: str, name: str) -> str:
+    return text.split(f"<!-- {name} -->")[1].split(f"<!-- /{name} -->")[0].strip()
+
+
+def _records() -> list[dict]:
+    return [json.loads(RECORDS[a].read_text()) for a in ("ppo", "sac")]
+
+
+def test_results_and_readme_tables_are_the_shipped_records():
+    results = (ROOT / "docs" / "RESULTS.md").read_text()
+    recs = _records()
+    assert _block(results, "scratch-table") == scratch.results_table(recs)
+    assert _block(results, "scratch-seeds") == scratch.seeds_table(recs)
+    assert _block(results, "learnability") == scratch.learnability_table(
+        json.loads(LEARNABILITY.read_text()))
+    standing = _block((ROOT / "README.md").read_text(), "agents-standing")
+    for row in scratch.standing_rows(recs):
+        assert row in standing.splitlines(), row
+
+
+def test_records_are_three_seeds_finite_and_bounded():
+    for rec in _records():
+        assert rec["from_scratch"] is True and rec["pure"] is True
+        assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
+        assert rec["shipped_seed"] == max(
+            rec["runs"], key=lambda r: r["validation"]["optimality_score"])["seed"]
+        for r in rec["runs"]:
+            for suite in ("validation", "standard"):
+                s = r[suite]["optimality_score"]
+                assert 0.0 <= s <= 1.0 and 0 <= r[suite]["tumbles"] <= 200
+            c = r["curve"]
+            assert len(c["timesteps"]) == len(c["score"]) >= 2
+            assert all(0.0 <= v <= 1.0 for v in c["score"])
+            assert c["timesteps"] == sorted(c["timesteps"])
+            assert max(c["score"]) == pytest.approx(
+                c["score"][c["timesteps"].index(r["selected_at_timesteps"])])
+        json.dumps(rec, allow_nan=False)  # every number finite
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_shipped_scratch_agent_config_and_plain_sb3_act_as_the_evaluation(algo):
+    from stable_baselines3 import PPO, SAC
+
+    from gym_libration.benchmark.policies import make_policy
+
+    d = ROOT / "agents" / "trained" / f"scratch-{algo}"
+    cfg = yaml.safe_load((d / "config.yml").read_text())
+    assert cfg["from_scratch"] is True and cfg["pure"] is True and cfg["algo"] == algo
+    assert cfg["residual"] is None and cfg["normalize"] is False
+    rec = json.loads(RECORDS[algo].read_text())
+    assert cfg["seed"] == rec["shipped_seed"]
+    row = next(r for r in rec["runs"] if r["seed"] == cfg["seed"])
+    assert cfg["timesteps"] == row["timesteps"] and cfg["train_wall_s"] == row["train_wall_s"]
+    assert not (d / "vecnormalize.pkl").exists()  # folded: raw observations in plain SB3
+
+    pol = make_policy(f"sb3:{d}")
+    env = gym.make("Libration-v0", randomize="suite")
+    o, _ = env.reset(seed=1)
+    batch = []
+    for k in range(500):
+        batch.append(o)
+        o, _, term, trunc, _ = env.step(pol.predict(o[None])[0][0])
+        if term or trunc:
+            o, _ = env.reset(seed=100 + k)
+    batch = np.array(batch, np.float32)
+    plain = {"ppo": PPO, "sac": SAC}[algo].load(d / "model.zip", device="cpu")
+    a_plain, _ = plain.predict(batch, deterministic=True)
+    a_eval, _ = pol.predict(batch, deterministic=True)
+    np.testing.assert_allclose(np.clip(a_plain, -1, 1), a_eval, atol=1e-6)
+
+
+def test_agents_scratch_refuses_what_is_not_a_zoo_run(tmp_path, capsys):
+    assert scratch.main([str(tmp_path)]) == 2
+    assert "best_model.zip not found" in capsys.readouterr().err
+
+
+def test_curve_script_draws_the_shipped_records(tmp_path):
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import scratch_curves
+
+    out = tmp_path / "c.png"
+    assert scratch_curves.main([str(RECORDS["ppo"]), str(RECORDS["sac"]), "--out", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+    assert scratch_curves.main([str(tmp_path / "missing.json")]) == 2
+
+
+@pytest.mark.slow
+def test_a_short_run_from_scratch_learns():
+    """About a minute of PPO from scratch with the zoo entry's env keywords and algorithm
+    settings (native vector env, 400k steps) lifts the optimality score on 40 fixed validation
+    scenarios from zero control's to at least MARGIN above it."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.train import make_vec_env
+    from agents.zoo_config import parse_expression
+    from gym_libration.benchmark.evaluation import evaluate
+    from gym_libration.benchmark.sb3_models import SB3Policy
+    from gym_libration.benchmark.scenarios import load_scenarios
+
+    margin = 0.05
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    scs = load_scenarios("validation")[:40]
+    zero = evaluate("none", scs)["summary"]["optimality_score"]
+    venv = VecNormalize(make_vec_env("Libration-v0", 256, 0, entry["env_kwargs"]),
+                        norm_obs=True, norm_reward=False, gamma=entry["gamma"])
+    keys = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate",
+            "ent_coef", "clip_range", "max_grad_norm", "vf_coef")
+    model = PPO("MlpPolicy", venv, seed=0, device="cpu",
+                policy_kwargs=parse_expression(entry["policy_kwargs"]),
+                **{k: float(entry[k]) if k not in ("n_steps", "batch_size", "n_epochs")
+                   else int(entry[k]) for k in keys})
+    model.learn(400_000)
+    learned = evaluate(SB3Policy.live(model, venv), scs)["summary"]
+    assert learned["optimality_score"] >= zero + margin, (learned["optimality_score"], zero)
