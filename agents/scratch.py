@@ -113,12 +113,35 @@ def _suite_row(res: dict[str, Any]) -> dict[str, Any]:
             "by_class": res["summary"]["by_class"]}
 
 
+def equilibrium_action(policy: Any, suite: str = "validation") -> float:
+    """max |deflection| the policy commands over one orbit while the satellite sits exactly at
+    the equilibrium of the suite's first circular scenario (e = 0; zero control keeps it
+    there). In a circular orbit the damping metric counts only the equilibrium as settled,
+    so any deflection there is a forcing that keeps the satellite from settling."""
+    import gymnasium as gym
+
+    from gym_libration.benchmark.scenarios import load_scenarios
+    from gym_libration.dynamics import equilibrium_pitch
+
+    sc = next(s for s in load_scenarios(suite) if s.e == 0)
+    env = gym.make(ENV_ID, K=sc.K, e=0.0, B_fp=sc.B_fp, tau_max=sc.tau_max).unwrapped
+    psi_e = equilibrium_pitch(0.0, sc.params().as_array())
+    o, _ = env.reset(seed=0, options={"state": [psi_e, 0.0, 0.0, 0.0], "theta0": 0.0})
+    worst = 0.0
+    for _ in range(env.config.steps_per_orbit):
+        a = np.clip(np.asarray(policy.predict(o[None], deterministic=True)[0][0]), -1.0, 1.0)
+        worst = max(worst, float(np.max(np.abs(a))))
+        o, *_ = env.step(np.zeros(2))  # stays at the equilibrium: the policy's answer there
+    return worst
+
+
 def seed_row(run: Path) -> dict[str, Any]:
     """:func:`zoo_run` and the best model's results on the validation and standard suites."""
     row = zoo_run(run)
     agent = SB3Policy(Path(run) / BEST_MODEL)
     for suite in ("validation", "standard"):
         row[suite] = _suite_row(evaluate(agent, suite))
+    row["circular_equilibrium_action_max"] = equilibrium_action(agent)
     return row
 
 

@@ -137,3 +137,15 @@ def test_a_short_run_from_scratch_learns():
     model.learn(400_000)
     learned = evaluate(SB3Policy.live(model, venv), scs)["summary"]
     assert learned["optimality_score"] >= zero + margin, (learned["optimality_score"], zero)
+
+
+def test_equilibrium_action_is_zero_for_a_pd_law_and_sees_a_bias():
+    from gym_libration.benchmark.policies import make_policy
+
+    assert scratch.equilibrium_action(make_policy("tuned-pd")) < 1e-9
+
+    class Biased:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.tile([0.0, 0.3], (len(obs), 1)) + 0.2 * obs[:, [4, 5]], state
+
+    assert scratch.equilibrium_action(Biased()) == pytest.approx(0.3 + 0.2, abs=2e-3)
