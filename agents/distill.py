@@ -11,7 +11,7 @@ form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
    :func:`~gym_libration.benchmark.optimal.solve_scenario` with ``hold="none"`` (the reference is
    the forced periodic libration the env's observation tracks: one target for every label), in
    parallel and cached on disk through the ``libration bounds`` machinery
-   (:func:`gym_libration.cli.bounds.compute`, processes or Ray), so an interrupted run resumes.
+   (:func:`gym_libration.benchmark.solves.compute`, processes or Ray), so an interrupted run resumes.
 3. **Labels.** Each solve is replayed in the vector env from the scenario start: the learner's
    own actions up to the visited state (so the observation's last-orbit entries are those the
    learner saw), then the optimizer's deflections up to its band entry, then a tracking PD
@@ -251,7 +251,7 @@ def visited_jobs(scs: list[Scenario], learner: Play, cfg: DistillConfig, rnd: in
 
 def solve_jobs(jobs: list[Job], workers: int, backend: str, progress: bool) -> list[Any]:
     """The cached ``hold="none"`` :class:`OptimalResult` of every job (solved in parallel by
-    :func:`gym_libration.cli.bounds.compute` first; ``None`` where not solved)."""
+    :func:`gym_libration.benchmark.solves.compute` first; ``None`` where not solved)."""
     from gym_libration.benchmark.optimal import cached_result
     from gym_libration.benchmark.solves import compute
 
