@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -237,3 +238,39 @@ class WallClockLimit(BaseCallback):
 
     def _on_step(self) -> bool:
         return time.perf_counter() - self.t0 < self.seconds
+
+
+class BestVecNormalize(BaseCallback):
+    """Keep the observation statistics of rl_zoo3's ``best_model.zip``.
+
+    The zoo's ``EvalCallback`` saves ``best_model.zip`` and, on each new best, the
+    ``VecNormalize`` statistics to ``<run>/<env>/vecnormalize.pkl``; when training ends the zoo
+    overwrites that file with the final statistics, so the best model would be evaluated with
+    statistics of a later time. Named in the zoo entry's ``callback``, this copies the file, as it
+    stands when ``learn`` ends (the last new best's), to ``vecnormalize_best.pkl`` beside it,
+    which ``libration evaluate --policy sb3:<run>/best_model.zip`` reads
+    (:func:`gym_libration.benchmark.sb3_models.sb3_run_files`). The run directory is the one
+    the training env's monitor files are written to.
+    """
+
+    FILE = "vecnormalize_best.pkl"
+
+    def _params_dir(self) -> Path | None:
+        env: Any = self.model.get_env()
+        while env is not None and not hasattr(env, "envs"):
+            env = getattr(env, "venv", None)
+        writer = getattr(getattr(env, "envs", [None])[0], "results_writer", None)
+        handle = getattr(writer, "file_handler", None)
+        if handle is None:
+            return None
+        run = Path(handle.name).parent
+        sub = run / run.name.rsplit("_", 1)[0]
+        return sub if sub.is_dir() else None
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        d = self._params_dir()
+        if d is not None and (d / "vecnormalize.pkl").is_file():
+            shutil.copy2(d / "vecnormalize.pkl", d / self.FILE)

@@ -28,7 +28,7 @@
 # waits for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
 Libration-v0:
   n_envs: 256
-  n_timesteps: !!float 3e6
+  n_timesteps: !!float 4e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
@@ -43,6 +43,8 @@ Libration-v0:
   max_grad_norm: 0.5
   vf_coef: 0.5
   policy_kwargs: "dict(log_std_init=0.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  callback:
+    - agents.callbacks.BestVecNormalize
 
 LibrationCircular-v0:
   n_envs: 256

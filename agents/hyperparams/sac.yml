@@ -13,7 +13,7 @@
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
   n_envs: 16
-  n_timesteps: !!float 4e5
+  n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
@@ -29,6 +29,8 @@ Libration-v0:
   target_entropy: "auto"
   use_sde: False
   policy_kwargs: "dict(net_arch=[256, 256])"
+  callback:
+    - agents.callbacks.BestVecNormalize
 
 LibrationCircular-v0:
   n_envs: 16

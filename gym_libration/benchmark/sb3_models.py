@@ -30,6 +30,9 @@ if TYPE_CHECKING:
 MODEL_FILE = "model.zip"
 CONFIG_FILE = "config.yml"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
+#: rl_zoo3 overwrites ``vecnormalize.pkl`` with the final statistics; the statistics of its
+#: ``best_model.zip``, kept by ``agents.callbacks.BestVecNormalize``.
+BEST_VECNORMALIZE_FILE = "vecnormalize_best.pkl"
 #: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
 SB3_ALGOS = ("ppo", "sac")
 #: Options of the ``sb3:PATH,key=value`` SPEC.
@@ -114,7 +117,8 @@ def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
       run's ``OUT/config.yml``;
     * rl_zoo3's layout ``logs/<algo>/<env>_<i>/<env>.zip`` (or ``best_model.zip``,
       ``rl_model_<N>_steps.zip`` in that folder): ``<env>_<i>/<env>/config.yml``,
-      ``vecnormalize.pkl`` and ``args.yml``.
+      ``vecnormalize.pkl`` and ``args.yml``; for ``best_model.zip``, ``vecnormalize_best.pkl``
+      first (the statistics at the time of the best model, which the zoo itself overwrites).
     """
     import re
 
@@ -138,6 +142,8 @@ def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
     zoo = re.fullmatch(r"(.+)_(\d+)", d.name)
     for sub in ([d / p.stem] + ([d / zoo.group(1)] if zoo else [])):
         if sub.is_dir():  # rl_zoo3: logs/<algo>/<env>_<i>/<env>/
+            if p.name == "best_model.zip":  # the best model's own statistics (BestVecNormalize)
+                take("vecnormalize", sub / BEST_VECNORMALIZE_FILE)
             take("config", sub / CONFIG_FILE)
             take("vecnormalize", sub / VECNORMALIZE_FILE)
             take("args", sub / "args.yml")
