@@ -44,41 +44,41 @@ def curves_by_algo(sources: list[Path]) -> tuple[dict[str, list[dict]], list[dic
 
 
 def plot(curves: dict[str, list[dict]], refs: list[dict[str, Any]], out: Path) -> None:
-    """Mean and min–max band over the seeds on a common step grid, one colour per algorithm."""
+    """One panel per algorithm (each has its own step budget): the mean and min–max band over
+    the seeds on a common step grid, and the reference lines, named in the legend."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8.5, 5.0))
+    algos = sorted(curves)
+    fig, axes = plt.subplots(1, len(algos), figsize=(6.0 * len(algos), 5.0), squeeze=False)
     colours = {"ppo": "tab:blue", "sac": "tab:orange", "td3": "tab:green", "a2c": "tab:purple"}
-    for algo, runs in sorted(curves.items()):
+    styles = [(0, (1, 1)), "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
+    greys = ["tab:red", "tab:brown", "tab:olive", "tab:gray", "tab:cyan", "tab:pink"]
+    for ax, algo in zip(axes[0], algos):
+        runs = curves[algo]
         grid = np.array(sorted({t for c in runs for t in c["timesteps"]}), float)
         ys = np.array([np.interp(grid, c["timesteps"], c["score"]) for c in runs])
-        c = colours.get(algo, None)
-        ax.plot(grid, ys.mean(0), color=c, lw=2, label=f"{algo.upper()} from scratch, mean of "
-                                                        f"{len(runs)} seeds")
+        c = colours.get(algo)
         ax.fill_between(grid, ys.min(0), ys.max(0), color=c, alpha=0.25, lw=0,
-                        label=f"{algo.upper()} range over seeds")
-    styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
-    for i, r in enumerate(refs):
-        if r.get("optimality_score") is None:
-            continue
-        ax.axhline(r["optimality_score"], color="0.35", lw=1, ls=styles[i % len(styles)])
-        ax.annotate(f"{r['label']} {r['optimality_score']:.3f}", (1.0, r["optimality_score"]),
-                    xycoords=("axes fraction", "data"), xytext=(4, 0),
-                    textcoords="offset points", va="center", fontsize=7)
-    ax.axhline(1.0, color="k", lw=1.2)
-    ax.annotate("limit 1.0 (best known times)", (1.0, 1.0), xycoords=("axes fraction", "data"),
-                xytext=(4, 0), textcoords="offset points", va="center", fontsize=7)
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("optimality score, validation suite (200 scenarios)")
-    ax.set_ylim(0.0, 1.05)
-    ax.set_title("Libration-v0 from scratch (rl_zoo3, the README's commands)")
-    ax.legend(loc="center right", fontsize=8, bbox_to_anchor=(0.99, 0.62))
-    fig.subplots_adjust(right=0.72)
+                        label=f"range over {len(runs)} seeds")
+        ax.plot(grid, ys.mean(0), color=c, lw=2, marker="o", ms=3,
+                label=f"{algo.upper()} from scratch, mean")
+        for i, r in enumerate(refs):
+            if r.get("optimality_score") is not None:
+                ax.axhline(r["optimality_score"], color=greys[i % len(greys)], lw=1.1,
+                           ls=styles[i % len(styles)],
+                           label=f"{r['label']} {r['optimality_score']:.3f}")
+        ax.axhline(1.0, color="k", lw=1.2, label="limit 1.0 (best known times)")
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("optimality score, validation suite")
+        ax.set_ylim(0.0, 1.05)
+        ax.set_title(f"{algo.upper()} from scratch on Libration-v0 (rl_zoo3)")
+        ax.legend(loc="center right", fontsize=7)
+    fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130)
+    fig.savefig(out, dpi=120)
     plt.close(fig)
 
 

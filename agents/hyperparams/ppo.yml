@@ -5,10 +5,12 @@
 #   python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/ppo.yml --eval-env-kwargs score_suite:"'validation'" \
 #       --n-eval-envs 187 --eval-episodes 187 --eval-freq 500000
-# (without --conf-file rl_zoo3 trains with its own defaults). Its algorithm settings come from
-# rl_zoo3's own tuner (-optimize, Optuna TPE + median pruner, trials scored on the validation
-# suite's optimality score through the `score_suite` eval env): the study, its command and every
-# trial are in docs/agents/scratch/optuna_ppo.json. Its env keywords are the learnability
+# (without --conf-file rl_zoo3 trains with its own defaults). Its algorithm settings are the
+# hand-set ones of the learnability probes (docs/RESULTS.md, probe K); rl_zoo3's own tuner
+# (-optimize, Optuna TPE + median pruner, trials scored on the validation suite's optimality
+# score through the `score_suite` eval env; the command is in docs/training.md) ran on this
+# entry, 6 trials, none as good as the probe's settings at the same budget (0.055 against
+# 0.154 at 5e5 steps): its command and every trial are in docs/agents/scratch/optuna_ppo.json. Its env keywords are the learnability
 # findings of docs/RESULTS.md (0.4.0, from scratch): whole scenarios of the benchmark
 # distribution (randomize: suite) and a 25x stronger potential shaping (shaping_weight 5.0;
 # the env's default is 0.2), which with gamma < 1 acts as a dense cost on the distance from
