@@ -10,6 +10,7 @@ import pytest
 from scipy.optimize import least_squares
 
 from gym_libration import simulate
+from gym_libration.benchmark.bounds import SETTINGS_KEY
 from gym_libration.benchmark.evaluation import rollout, summarize
 from gym_libration.benchmark.optimal import OptimalPolicy, minimum_time, optimal_bounds, solve_scenario
 from gym_libration.benchmark.policies import make_policy
@@ -172,7 +173,9 @@ def test_cli_bounds_matches_optimal_on_each_scenario(tmp_path, monkeypatch, caps
     assert main(["bounds", "--scenarios", str(f), "--out", str(out), "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "solved 2" in text and "0 from the cache" in text
-    bounds = {k: r["bound_orbits"] for k, r in json.loads(out.read_text()).items()}  # records
+    data = json.loads(out.read_text())
+    assert data.pop(SETTINGS_KEY)["step_deg"] == 3.0  # the settings the bounds were computed for
+    bounds = {k: r["bound_orbits"] for k, r in data.items()}  # records
     assert list(bounds) == ["c1", "c2"] and all(v > 0 for v in bounds.values())
     for i, name in enumerate(bounds):  # the solver of `libration optimal`, without the cache
         assert main(["optimal", "--scenario", str(f), "--index", str(i), "--json",
