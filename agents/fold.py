@@ -101,6 +101,16 @@ def vecnormalize_scale(norm: Any) -> tuple[np.ndarray, np.ndarray]:
     return mean, np.where(np.sqrt(var) >= MIN_STD, np.sqrt(var + norm.epsilon), 1.0)
 
 
+def folded_record(norm: Any) -> dict[str, Any]:
+    """What a folded run's ``config.yml`` records as ``normalization_folded``: the clip box on
+    the raw observation (mean ∓ clip_obs · std, as the fold scales it) and the guarded entries."""
+    mean, std = vecnormalize_scale(norm)
+    clip = float(norm.clip_obs)
+    return {"from": "vecnormalize.pkl", "clip_obs": clip, "min_std": MIN_STD,
+            "guarded": [int(i) for i in np.flatnonzero(np.sqrt(norm.obs_rms.var) < MIN_STD)],
+            "obs_low": (mean - clip * std).tolist(), "obs_high": (mean + clip * std).tolist()}
+
+
 def fold_run(run: Path, out: Path) -> Path:
     """Fold a saved run's ``vecnormalize.pkl`` into its ``model.zip`` (guarded, module
     docstring); ``out`` gets the folded model and the run's other files, its ``config.yml``
@@ -126,11 +136,7 @@ def fold_run(run: Path, out: Path) -> Path:
             shutil.copy2(f, out / f.name)
     cfg = dict(pol.config)
     cfg["normalize"] = False
-    clip = float(norm.clip_obs)
-    cfg["normalization_folded"] = {
-        "from": "vecnormalize.pkl", "clip_obs": clip, "min_std": MIN_STD,
-        "guarded": [int(i) for i in np.flatnonzero(np.sqrt(norm.obs_rms.var) < MIN_STD)],
-        "obs_low": (mean - clip * std).tolist(), "obs_high": (mean + clip * std).tolist()}
+    cfg["normalization_folded"] = folded_record(norm)
     (out / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     return out
 

@@ -180,7 +180,7 @@ def ship(row: dict[str, Any], dest: Path) -> Path:
     """Write the run's best model into ``dest`` with its normalisation folded in
     (:func:`agents.fold.fold_normalization`, guarded) and a ``config.yml`` recording
     ``from_scratch: true``, ``pure: true``, the algorithm, steps, seed and wall time."""
-    from .fold import MIN_STD, fold_normalization, vecnormalize_scale
+    from .fold import fold_normalization, folded_record, vecnormalize_scale
 
     run = Path(row["run"])
     pol = SB3Policy(run / BEST_MODEL)
@@ -188,12 +188,8 @@ def ship(row: dict[str, Any], dest: Path) -> Path:
     model = pol.model
     folded = None
     if norm is not None:
-        mean, std = vecnormalize_scale(norm)
-        fold_normalization(model, mean, std)
-        clip = float(norm.clip_obs)
-        folded = {"from": "vecnormalize.pkl", "clip_obs": clip, "min_std": MIN_STD,
-                  "guarded": [int(i) for i in np.flatnonzero(np.sqrt(norm.obs_rms.var) < MIN_STD)],
-                  "obs_low": (mean - clip * std).tolist(), "obs_high": (mean + clip * std).tolist()}
+        fold_normalization(model, *vecnormalize_scale(norm))
+        folded = folded_record(norm)
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     model.save(dest / "model.zip")
