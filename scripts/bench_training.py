@@ -4,9 +4,13 @@
   the gradient updates) in env-steps/s, with the shipped configuration (256 members, n_steps
   64, batch 4096, 5 epochs, one torch thread) side by side with the 16-member configuration
   of earlier releases (n_steps 256, batch 512, 10 epochs) in the same run;
-* PPO's ``learn`` loop as rl_zoo3 runs it (``DummyVecEnv`` of 32 single ``Libration-v0``
-  envs, the from-scratch entry's n_steps 512, batch 4096, 10 epochs, 64×64) side by side with
-  the same PPO on the native vector env's SB3 adapter, 32 members;
+* PPO's ``learn`` loop as the README's from-scratch command runs it: the model and env stack
+  that rl_zoo3's ``ExperimentManager`` builds from the ``Libration-v0`` entry of
+  ``agents/hyperparams/ppo.yml`` (256 members, n_steps 64, batch 4096, 10 epochs, 64×64),
+  whose ``vec_env_wrapper`` puts the native vector env under the zoo's ``VecNormalize``;
+  side by side with the same entry on the zoo's own ``DummyVecEnv`` of 256 single envs
+  (``vec_env_wrapper: None``) and with the reference, the same PPO built directly on
+  ``LibrationSB3VecEnv`` under SB3's ``VecNormalize``;
 * SAC's ``learn`` loop with the shipped configuration (64 members, 4 gradient steps of 512 per
   vector step) against 16 members with 2 gradient steps;
 * the reference motion's cost per reset: a solve (cache cleared) and a cached lookup.
@@ -19,27 +23,26 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def ppo_rate(n_envs: int, n_steps: int, batch_size: int, n_epochs: int, updates: int,
-             zoo: bool = False, hidden: int = 128) -> dict:
+             hidden: int = 128) -> dict:
     """Env-steps/s of ``PPO.learn`` over ``updates`` rollouts (after one warm-up rollout), on
-    the native vector env's SB3 adapter, or (``zoo``) on the ``DummyVecEnv`` of single envs
-    that rl_zoo3 builds (``make_vec_env``)."""
+    the native vector env's SB3 adapter."""
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
 
-    import gym_libration  # noqa: F401 (registers Libration-v0)
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
     torch.set_num_threads(1)
-    venv = (make_vec_env("Libration-v0", n_envs=n_envs, seed=0,
-                         env_kwargs={"randomize": True, "shaping_weight": 5.0}) if zoo
-            else LibrationSB3VecEnv(n_envs, randomize=True, shaping_weight=5.0))
+    venv = LibrationSB3VecEnv(n_envs, randomize=True, shaping_weight=5.0)
     model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=batch_size, n_epochs=n_epochs,
                 gamma=0.995, device="cpu", seed=0,
                 policy_kwargs={"net_arch": {"pi": [hidden, hidden], "vf": [hidden, hidden]}})
@@ -47,10 +50,56 @@ def ppo_rate(n_envs: int, n_steps: int, batch_size: int, n_epochs: int, updates:
     t = time.perf_counter()
     model.learn(updates * n_envs * n_steps, reset_num_timesteps=False)
     wall = time.perf_counter() - t
-    return {"algo": "ppo", "env": "zoo DummyVecEnv" if zoo else "native vector env",
+    return {"algo": "ppo", "env": "native vector env",
             "n_envs": n_envs, "n_steps": n_steps, "batch_size": batch_size,
             "n_epochs": n_epochs, "env_steps": updates * n_envs * n_steps, "wall_s": wall,
             "env_steps_per_s": updates * n_envs * n_steps / wall}
+
+
+def zoo_ppo_rate(updates: int, wrapper: bool | None) -> dict:
+    """Env-steps/s of ``PPO.learn`` over ``updates`` rollouts (after one warm-up rollout) with
+    the from-scratch ``Libration-v0`` entry of ``agents/hyperparams/ppo.yml``: the model that
+    rl_zoo3's ``ExperimentManager`` builds, with the entry's ``vec_env_wrapper`` (``True``) or
+    the zoo's ``DummyVecEnv`` (``False``); ``None``: the reference, the same PPO built without
+    the zoo on ``LibrationSB3VecEnv`` under ``VecNormalize``."""
+    import torch
+    import yaml
+    from rl_zoo3.exp_manager import ExperimentManager
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+    from torch import nn
+
+    import gym_libration  # noqa: F401 (registers Libration-v0)
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+
+    torch.set_num_threads(1)
+    conf = ROOT / "agents" / "hyperparams" / "ppo.yml"
+    entry = yaml.safe_load(conf.read_text())["Libration-v0"]
+    n = entry["n_envs"] * entry["n_steps"]
+    with tempfile.TemporaryDirectory() as log:
+        if wrapper is None:
+            venv = VecNormalize(LibrationSB3VecEnv(entry["n_envs"], **entry["env_kwargs"]),
+                                **eval(entry["normalize"]))
+            keys = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate",
+                    "ent_coef", "clip_range", "max_grad_norm", "vf_coef")
+            model = PPO("MlpPolicy", venv, device="cpu", seed=0,
+                        policy_kwargs=eval(entry["policy_kwargs"], {"nn": nn, "dict": dict}),
+                        **{k: entry[k] for k in keys})
+            env = "native vector env (reference)"
+        else:
+            manager = ExperimentManager(
+                argparse.Namespace(), "ppo", "Libration-v0", log, n_timesteps=n, eval_freq=-1,
+                hyperparams={} if wrapper else {"vec_env_wrapper": None}, config=str(conf),
+                seed=0, verbose=0, device="cpu")
+            model, _ = manager.setup_experiment()
+            env = "zoo, vec_env_wrapper" if wrapper else "zoo, DummyVecEnv"
+        model.learn(n)  # warm-up: compile, allocate
+        t = time.perf_counter()
+        model.learn(updates * n, reset_num_timesteps=False)
+        wall = time.perf_counter() - t
+    return {"algo": "ppo", "env": env, "n_envs": entry["n_envs"], "n_steps": entry["n_steps"],
+            "batch_size": entry["batch_size"], "n_epochs": entry["n_epochs"],
+            "env_steps": updates * n, "wall_s": wall, "env_steps_per_s": updates * n / wall}
 
 
 def sac_rate(n_envs: int, gradient_steps: int, vector_steps: int) -> dict:
@@ -101,14 +150,16 @@ def rows(quick: bool = False) -> dict:
     u = 2 if quick else 6
     ppo_new = ppo_rate(256, 64, 4096, 5, u)
     ppo_old = ppo_rate(16, 256, 512, 10, u)
-    zoo = ppo_rate(32, 512, 4096, 10, u // 2, zoo=True, hidden=64)
-    native32 = ppo_rate(32, 512, 4096, 10, u // 2, hidden=64)
+    zoo = zoo_ppo_rate(u, wrapper=True)
+    dummy = zoo_ppo_rate(u, wrapper=False)
+    native = zoo_ppo_rate(u, wrapper=None)
     sac_new = sac_rate(64, 4, 100 if quick else 300)
     sac_old = sac_rate(16, 2, 100 if quick else 300)
     return {"ppo_256": ppo_new, "ppo_16": ppo_old,
             "ppo_ratio": ppo_new["env_steps_per_s"] / ppo_old["env_steps_per_s"],
-            "ppo_zoo_32": zoo, "ppo_native_32": native32,
-            "zoo_ratio": native32["env_steps_per_s"] / zoo["env_steps_per_s"],
+            "ppo_zoo": zoo, "ppo_zoo_dummy": dummy, "ppo_native": native,
+            "zoo_ratio": native["env_steps_per_s"] / zoo["env_steps_per_s"],
+            "dummy_ratio": native["env_steps_per_s"] / dummy["env_steps_per_s"],
             "sac_64": sac_new, "sac_16": sac_old,
             "sac_ratio": sac_new["env_steps_per_s"] / sac_old["env_steps_per_s"],
             "reference": reference_ms()}
@@ -123,11 +174,14 @@ def table(r: dict) -> list[tuple[str, str, str, str]]:
          "vs 16 members", f"{r['ppo_ratio']:.1f}x"),
         ("PPO learn loop, 16 members (0.1.0 config)", f"{q['env_steps_per_s']:.3g} env-steps/s",
          "", ""),
-        ("PPO learn loop, native vector env, 32 members (from-scratch entry)",
-         f"{r['ppo_native_32']['env_steps_per_s']:.3g} env-steps/s", "vs the zoo's DummyVecEnv",
-         f"{r['zoo_ratio']:.1f}x"),
-        ("PPO learn loop under rl_zoo3 (DummyVecEnv of 32 single envs)",
-         f"{r['ppo_zoo_32']['env_steps_per_s']:.3g} env-steps/s", "", ""),
+        ("PPO from scratch, the README's zoo command (vec_env_wrapper)",
+         f"{r['ppo_zoo']['env_steps_per_s']:.3g} env-steps/s", "native <= 1.25x zoo",
+         f"{r['zoo_ratio']:.2f}x"),
+        ("PPO from scratch, the zoo's DummyVecEnv (0.4.0)",
+         f"{r['ppo_zoo_dummy']['env_steps_per_s']:.3g} env-steps/s", "native / DummyVecEnv",
+         f"{r['dummy_ratio']:.2f}x"),
+        ("PPO from scratch, native vector env (reference)",
+         f"{r['ppo_native']['env_steps_per_s']:.3g} env-steps/s", "", ""),
         ("SAC learn loop, 64 members, 4 grad steps", f"{s['env_steps_per_s']:.3g} env-steps/s",
          "vs 16 members", f"{r['sac_ratio']:.1f}x"),
         ("SAC learn loop, 16 members, 2 grad steps", f"{t['env_steps_per_s']:.3g} env-steps/s",

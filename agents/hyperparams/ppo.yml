@@ -34,6 +34,7 @@ Libration-v0:
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
+  vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   n_steps: 64
   batch_size: 4096
   n_epochs: 10

@@ -17,6 +17,7 @@ Libration-v0:
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
+  vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   learning_rate: !!float 7e-4
   buffer_size: 1000000
   batch_size: 256

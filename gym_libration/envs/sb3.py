@@ -8,6 +8,7 @@ truncation), so the adapter runs :class:`~gym_libration.envs.vector.LibrationVec
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -15,7 +16,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.envs.registration import load_env_creator
 from gymnasium.vector import AutoresetMode
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvObs, VecEnvStepReturn
+from stable_baselines3.common.vec_env.base_vec_env import (
+    VecEnv,
+    VecEnvObs,
+    VecEnvStepReturn,
+    VecEnvWrapper,
+)
 
 from .vector import LibrationVectorEnv
 
@@ -124,3 +130,57 @@ class LibrationSB3VecEnv(VecEnv):
                     or not 0 <= i < self.num_envs:
                 raise IndexError(f"member index {i!r} out of range [0, {self.num_envs})")
         return [int(i) for i in sel]
+
+
+def native_vec_env(venv: VecEnv) -> VecEnv:
+    """rl_zoo3's ``vec_env_wrapper``: the zoo's ``DummyVecEnv`` of single libration envs
+    replaced by the native vector env (:class:`LibrationSB3VecEnv`), same members, same seeds.
+
+    Named in a zoo entry (``vec_env_wrapper: gym_libration.envs.sb3.native_vec_env``), the zoo
+    applies it to every ``VecEnv`` it builds, before ``VecNormalize``. It reads the registered
+    id and keywords from the first member's spec (``make_vec_env`` made every member alike),
+    the per-member seeds that ``make_vec_env`` set (member ``i``: ``seed + i``, as the native
+    env seeds them), and the monitor folder; it closes the single envs and returns the native
+    env under SB3's ``VecMonitor``, which writes one ``0.monitor.csv`` in the run folder and
+    reports each finished episode in ``info["episode"]`` (the zoo's ``rollout/ep_rew_mean``).
+
+    An env that the native vector env does not step keeps its single envs, under a
+    pass-through wrapper (so that the training and eval envs have the same depth of wrappers,
+    as SB3's ``sync_envs_normalization`` requires): the ``score_suite`` evaluation env (one
+    scored scenario per member, ``--eval-env-kwargs score_suite:"'validation'"``), a
+    ``render_mode``, or an id without a vector entry point.
+    The same seed and settings give the same learning curve on both paths
+    (tests/test_zoo.py).
+    """
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    if not isinstance(venv, DummyVecEnv) or not venv.envs:
+        return _SingleEnvs(venv)
+    first = venv.envs[0]
+    spec = first.spec
+    kwargs = dict(spec.kwargs) if spec is not None else {}
+    if (spec is None or spec.vector_entry_point is None or kwargs.get("score_suite") is not None
+            or kwargs.get("render_mode") is not None):
+        return _SingleEnvs(venv)
+    seeds = list(venv._seeds)
+    monitor_files = [e.results_writer.file_handler.name for e in venv.envs
+                     if isinstance(e, Monitor) and e.results_writer is not None]
+    venv.close()
+    for path in monitor_files:  # the header-only files of the discarded single envs
+        os.remove(path)
+    native = LibrationSB3VecEnv(venv.num_envs, max_episode_steps=spec.max_episode_steps,
+                                env_id=spec.id, **kwargs)
+    native._seeds = seeds  # applied at the first reset, as DummyVecEnv applies its own
+    folder = os.path.dirname(monitor_files[0]) if monitor_files else None
+    return VecMonitor(native, os.path.join(folder, "0") if folder is not None else None)
+
+
+class _SingleEnvs(VecEnvWrapper):
+    """The zoo's own ``VecEnv`` of single envs, passed through by :func:`native_vec_env`."""
+
+    def reset(self) -> VecEnvObs:
+        return self.venv.reset()
+
+    def step_wait(self) -> VecEnvStepReturn:
+        return self.venv.step_wait()
