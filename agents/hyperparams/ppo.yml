@@ -30,7 +30,7 @@
 # waits for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
 Libration-v0:
   n_envs: 256
-  n_timesteps: !!float 4e6
+  n_timesteps: !!float 1.4e7
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
