@@ -302,7 +302,7 @@ def cases(tmp: Path) -> list[Case]:
     # -- bounds files ---------------------------------------------------------------------------
     for f, frag in [(tmp / "binary.json", "UTF-8"), (tmp / "sub", "is a directory"),
                     ("", "is empty"), (tmp / "nan_bounds.json", "finite"),
-                    (bad_settings, "step_deg"), (short_settings, "exactly the keys"),
+                    (bad_settings, "step_deg"), (short_settings, "missing required key"),
                     (bad_status, "status"), (tmp / "none.json", "not found")]:
         add("files", f"read_bounds({str(f)[-30:]!r})", lambda f=f: read_bounds(f, tiny),
             "raises:" + frag)

@@ -88,11 +88,12 @@ def test_shipped_suites_have_bounds_by_default():
 @pytest.mark.parametrize("data, match", [
     ([1, 2], "must be a JSON object"),
     ({"nope": 1.0}, "entry 'nope' names no scenario"),
-    ({"easy": -0.5}, "entry 'easy'.*finite number >= 0.*got -0.5"),
-    ({"easy": "fast"}, "entry 'easy'.*number of orbits or null, got 'fast'"),
-    ({"easy": True}, "entry 'easy'.*number of orbits or null"),
+    ({"easy": -0.5}, r"entry 'easy': bound_orbits=-0.5 is outside the allowed range \[0, inf\)"),
+    ({"easy": "fast"}, r"entry 'easy': bound_orbits must be a number of orbits in \[0, inf\) "
+                       r"or null, got 'fast'"),
+    ({"easy": True}, "entry 'easy': bound_orbits must be a number of orbits"),
     ({"easy": float("inf")}, "entry 'easy'.*finite"),
-    ({"easy": {"bound_orbits": 0.2, "source": "optimizer"}}, "entry 'easy' must have exactly"),
+    ({"easy": {"bound_orbits": 0.2, "source": "optimizer"}}, "entry 'easy': missing required key 'status'"),
     ({"easy": {"bound_orbits": 0.2, "source": "optimizer", "status": "great"}},
      "entry 'easy': status must be one of"),
     ({"easy": {"bound_orbits": 0.2, "source": "optimizer", "status": "tumbling_start"}},
@@ -103,7 +104,7 @@ def test_shipped_suites_have_bounds_by_default():
     ({"easy": {"bound_orbits": None, "source": "tuned-pd", "status": "no_reference"}},
      "entry 'easy': an entry without a bound has source null"),
     ({"easy": {"bound_orbits": -1, "source": "optimizer", "status": "solved"}},
-     "entry 'easy'.*finite number >= 0"),
+     "entry 'easy': bound_orbits=-1 is outside the allowed range"),
 ])
 def test_bad_bounds_are_one_line_errors(data, match):
     with pytest.raises(ValueError, match=match) as err:

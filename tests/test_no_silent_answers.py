@@ -100,7 +100,7 @@ def test_shipped_bounds_files_record_their_settings():
     assert bound_settings({"a": 1.0}) == DEFAULT_SETTINGS  # 0.3.0's files: the defaults
     with pytest.raises(ValueError, match=r"_settings\.step_deg"):
         bound_settings({"_settings": {**DEFAULT_SETTINGS, "step_deg": "3"}})
-    with pytest.raises(ValueError, match="exactly the keys"):
+    with pytest.raises(ValueError, match="missing required key 'lift_curve'; the required keys"):
         bound_settings({"_settings": {"step_deg": 3.0}})
 
 

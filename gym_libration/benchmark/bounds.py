@@ -57,16 +57,15 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..checks import InputError
+from ..inputs import load_json, validate
+from .inputs import STATUSES, BoundRecord, BoundSettings, PlainBound
 from .scenarios import SUITES, Scenario, load_scenarios
 
 #: Package data file of a shipped suite's bounds.
 BOUNDS_FILE = "bounds_{suite}.json"
 
 Bounds = Mapping[str, "float | None"]
-#: The solver's statuses (:class:`gym_libration.benchmark.optimal.OptimalResult`), and
-#: ``"error"`` for a scenario the solver could not set up (``libration bounds``).
-STATUSES = ("solved", "tumbling_start", "horizon_too_short", "no_reference", "no_solution",
-            "error")
 #: ``source`` of a bound the optimizer found (any other source names a classical law).
 OPTIMIZER = "optimizer"
 #: Slack [orbits] below which a damping time equal to the bound does not count as beating it.
@@ -117,76 +116,29 @@ def best_known(bound: float | None, source: str | None, status: str) -> BestKnow
     return BestKnown(b, src, status)
 
 
-def _bound_value(name: str, v: Any, source: str) -> float | None:
-    if v is None:
-        return None
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"{source}: entry {name!r}: the bound must be a number of orbits "
-                         f"or null, got {v!r}")
-    x = float(v)
-    if not math.isfinite(x) or x < 0:
-        raise ValueError(f"{source}: entry {name!r}: the bound must be a finite number "
-                         f">= 0 orbits or null, got {v!r}")
-    return x
-
-
 def _record(name: str, v: Any, source: str) -> BestKnown:
-    """One entry: a record ``{bound_orbits, source, status}`` or a plain number / null."""
+    """One entry: a record ``{bound_orbits, source, status}`` (:class:`~gym_libration.
+    benchmark.inputs.BoundRecord`) or a plain number / null (0.3.0's files)."""
+    where = f"{source}: entry {name!r}: "
     if not isinstance(v, dict):
-        return BestKnown(_bound_value(name, v, source))
-    keys = {"bound_orbits", "source", "status"}
-    if set(v) != keys:
-        raise ValueError(f"{source}: entry {name!r} must have exactly the keys {sorted(keys)}, "
-                         f"got {sorted(v)}")
-    b = _bound_value(name, v["bound_orbits"], source)
-    status, src = v["status"], v["source"]
-    if status not in STATUSES:
-        raise ValueError(f"{source}: entry {name!r}: status must be one of {list(STATUSES)}, "
-                         f"got {status!r}")
-    if (status == "solved") != (b is not None):
-        raise ValueError(f"{source}: entry {name!r}: a bound goes with status 'solved' and "
-                         f"only with it, got bound {b!r} and status {status!r}")
-    if b is not None and not (isinstance(src, str) and src):
-        raise ValueError(f"{source}: entry {name!r}: source must be 'optimizer' or the name of "
-                         f"a law, got {src!r}")
-    if b is None and src is not None:
-        raise ValueError(f"{source}: entry {name!r}: an entry without a bound has source null, "
-                         f"got {src!r}")
-    return BestKnown(b, src, status)
+        return BestKnown(validate(PlainBound, {"bound_orbits": v}, where=where).bound_orbits)
+    r = validate(BoundRecord, v, where=where)
+    return BestKnown(r.bound_orbits, r.source, r.status)
 
 
 def bound_settings(data: Any, source: str = "<bounds>") -> dict[str, Any]:
-    """The settings a decoded bounds document records (:data:`SETTINGS_KEY`), validated;
+    """The settings a decoded bounds document records (:data:`SETTINGS_KEY`), validated by
+    :class:`~gym_libration.benchmark.inputs.BoundSettings` (every key, each once);
     :data:`DEFAULT_SETTINGS` for a document without them (what ``libration bounds`` solves
-    for). ValueError naming ``source`` for unknown or missing keys or bad values."""
-    from ..checks import check_number
-    from ..params import LIFT_CURVES
-
+    for). InputError naming ``source`` and the key for a missing, unknown or bad value."""
     if not isinstance(data, dict) or SETTINGS_KEY not in data:
         return dict(DEFAULT_SETTINGS)
     rec = data[SETTINGS_KEY]
-    if not isinstance(rec, dict) or set(rec) != set(DEFAULT_SETTINGS):
-        raise ValueError(f"{source}: {SETTINGS_KEY!r} must be an object with exactly the keys "
-                         f"{sorted(DEFAULT_SETTINGS)}, got {rec!r}")
-    out = dict(rec)
-    out["step_deg"] = check_number(f"{source}: {SETTINGS_KEY}.step_deg", rec["step_deg"], 0.0,
-                                   90.0, lo_open=True)
-    for k in ("band_tol", "band_rate_tol"):
-        out[k] = check_number(f"{source}: {SETTINGS_KEY}.{k}", rec[k], 0.0, 1.0, lo_open=True)
-    if rec["lift_curve"] not in LIFT_CURVES:
-        raise ValueError(f"{source}: {SETTINGS_KEY}.lift_curve must be one of "
-                         f"{list(LIFT_CURVES)}, got {rec['lift_curve']!r}")
-    if rec["horizon_orbits"] is not None:
-        h = check_number(f"{source}: {SETTINGS_KEY}.horizon_orbits", rec["horizon_orbits"],
-                         2, 1000)
-        if h != int(h):
-            raise ValueError(f"{source}: {SETTINGS_KEY}.horizon_orbits must be a whole number "
-                             f"in [2, 1000] or null, got {rec['horizon_orbits']!r}")
-        out["horizon_orbits"] = int(h)
-    if not isinstance(rec["hold"], str) or not rec["hold"]:
-        raise ValueError(f"{source}: {SETTINGS_KEY}.hold must be a non-empty string, got "
-                         f"{rec['hold']!r}")
-    return out
+    if not isinstance(rec, dict):
+        raise InputError(f"{source}: {SETTINGS_KEY!r} must be an object with the keys "
+                         f"{sorted(DEFAULT_SETTINGS)}, got {type(rec).__name__}")
+    return validate(BoundSettings, rec, label=f"{SETTINGS_KEY}.{{}}",
+                    where=f"{source}: ").model_dump()
 
 
 def settings_mismatch(run: Mapping[str, Any], bounds: Mapping[str, Any],
@@ -224,25 +176,32 @@ def parse_bound_records(data: Any, scenarios: Sequence[Scenario] | None = None,
     """Validate a decoded bounds document (see the module docstring) into records.
 
     :param scenarios: when given, every name must be one of theirs.
-    :raises ValueError: one line naming ``source`` and the offending entry: not an object,
-        a name not in the suite, a bound that is not a number or null, negative or not finite,
-        a record with other keys, an unknown status, a bound without status "solved" or
-        without a source.
+    :raises InputError: one line naming ``source`` and the offending entry: not an object,
+        a name not in the suite, a bound that is not a number or null, negative, not finite
+        or beyond the scenario's horizon (the settings' ``horizon_orbits``, else its
+        ``orbits``), a record with other keys, an unknown status, a bound without status
+        "solved" or without a source.
     """
     if not isinstance(data, dict):
-        raise ValueError(f"{source}: a bounds file must be a JSON object "
+        raise InputError(f"{source}: a bounds file must be a JSON object "
                          f"{{scenario name: {{bound_orbits, source, status}}}}, got "
                          f"{type(data).__name__}")
-    names = None if scenarios is None else {s.name for s in scenarios}
+    by_name = None if scenarios is None else {s.name: s for s in scenarios}
     out: dict[str, BestKnown] = {}
-    bound_settings(data, source)  # validated; read with bound_settings
+    horizon = bound_settings(data, source)["horizon_orbits"]
     for name, v in data.items():
         if name == SETTINGS_KEY:
             continue
-        if names is not None and name not in names:
-            raise ValueError(f"{source}: entry {name!r} names no scenario of the suite "
-                             f"({len(names)} scenarios)")
-        out[name] = _record(name, v, source)
+        if by_name is not None and name not in by_name:
+            raise InputError(f"{source}: entry {name!r} names no scenario of the suite "
+                             f"({len(by_name)} scenarios)")
+        out[name] = r = _record(name, v, source)
+        if by_name is not None and r.bound_orbits is not None:
+            h = horizon or by_name[name].orbits
+            if r.bound_orbits > h:
+                raise InputError(f"{source}: entry {name!r}: bound_orbits={r.bound_orbits!r} "
+                                 f"is outside the allowed range [0, {h}]: a best known damping "
+                                 f"time lies within the scenario's horizon of {h} orbits")
     return out
 
 
@@ -268,27 +227,13 @@ def read_bound_settings(path: str | Path) -> dict[str, Any]:
 def _read_json(path: str | Path) -> Any:
     from .scenarios import read_text_file
 
-    text = read_text_file(path, "bounds file")
-    try:
-        return json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: invalid JSON: {exc}") from None
-    except _NonFinite as exc:
-        raise ValueError(f"{path}: the bound {exc} is not a finite number (use null)") from None
+    return load_json(read_text_file(path, "bounds file"), str(path))
 
 
 def read_bounds(path: str | Path, scenarios: Sequence[Scenario] | None = None
                 ) -> dict[str, float | None]:
     """The bounds of a bounds file, ``{name: bound or None}`` (:func:`read_bound_records`)."""
     return {k: r.bound_orbits for k, r in read_bound_records(path, scenarios).items()}
-
-
-class _NonFinite(ValueError):
-    pass
-
-
-def _reject_constant(token: str) -> float:
-    raise _NonFinite(token)
 
 
 def bounds_json(records: Mapping[str, BestKnown], settings: Mapping[str, Any] | None = None
@@ -308,7 +253,7 @@ def _shipped(suite: str) -> tuple[tuple[Scenario, BestKnown], ...]:
     if not f.is_file():
         return ()
     scs = load_scenarios(suite)
-    data = json.loads(f.read_text())
+    data = load_json(f.read_text(), f"gym_libration/data/{f.name}")
     b = parse_bound_records(data, scs, f"gym_libration/data/{f.name}")
     if bound_settings(data) != DEFAULT_SETTINGS:  # default_bounds' promise
         raise ValueError(f"gym_libration/data/{f.name}: the shipped bounds must be computed for "
@@ -354,13 +299,15 @@ def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
     return out
 
 
-def bounds_for(scenarios: Sequence[Scenario], bounds: Bounds | None = None
-               ) -> list[float | None]:
+def bounds_for(scenarios: Sequence[Scenario], bounds: Bounds | None = None,
+               settings: Mapping[str, Any] | None = None) -> list[float | None]:
     """Bounds in the order of ``scenarios``: from the mapping ``bounds`` (validated against the
-    scenario names; a scenario it does not name has none), or :func:`default_bounds`."""
+    scenario names and horizons, the ``horizon_orbits`` of ``settings`` when given; a
+    scenario it does not name has none), or :func:`default_bounds`."""
     if bounds is None:
         return default_bounds(scenarios)
-    b = parse_bounds(dict(bounds), scenarios)
+    data = dict(bounds) if settings is None else {**bounds, SETTINGS_KEY: dict(settings)}
+    b = parse_bounds(data, scenarios, "bounds")
     return [b.get(s.name) for s in scenarios]
 
 

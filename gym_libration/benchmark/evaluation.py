@@ -16,7 +16,6 @@ known times and ``beats_best_known``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,11 +23,13 @@ from typing import Any
 import numpy as np
 
 from .. import defaults as D
-from ..checks import check_number, finite_or_none
+from ..checks import InputError, check_number, finite_or_none
 from ..envs.vector import LibrationVectorEnv
+from ..inputs import check_samples
 from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
 from .callables import CallablePolicy
+from .inputs import bound_settings_of, evaluate_args
 from .policies import Policy, make_policy
 from .scenarios import CLASSES, Scenario, as_scenarios, scenario_class
 
@@ -105,23 +106,20 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
         keywords that the scenarios set (:data:`SET_BY_SCENARIOS`: the parameters, the initial
         state, the horizon) are a ValueError naming the scenario field.
     """
+    args = evaluate_args(horizon_orbits=horizon_orbits, progress=progress)
+    horizon_orbits, progress = args.horizon_orbits, args.progress
+    settings = run_settings(horizon_orbits, env_kwargs)
     pol = as_policy(policy)
     scs = as_scenarios(scenarios)
     n = len(scs)
-    settings = run_settings(horizon_orbits, env_kwargs)
     step_deg = settings["step_deg"]
     per_orbit = samples_per_orbit(step_deg)
-    if horizon_orbits is not None:
-        h = float(horizon_orbits)
-        # the scenario files' rule for 'orbits': the metrics compare the last orbit with the
-        # one before, so fewer than 2 orbits cannot settle
-        if not (math.isfinite(h) and 2 <= h <= 1000 and h == int(h)):
-            raise ValueError(f"horizon_orbits={horizon_orbits!r} must be a whole number in "
-                             f"[2, 1000] (the scenario files' rule for 'orbits')")
-        horizons = np.full(n, int(round(h * per_orbit)))
+    if horizon_orbits is not None:  # a whole number in [2, 1000] (EvaluateArgs)
+        horizons = np.full(n, horizon_orbits * per_orbit)
     else:
         horizons = np.array([s.orbits * per_orbit for s in scs])
     total = int(horizons.max())
+    check_samples("rollout: scenarios x control intervals", n, total)
     env = LibrationVectorEnv(n, max_episode_steps=total, params=[
         s.params().replace(lift_curve=settings["lift_curve"]) for s in scs], **env_kwargs)
     obs, _ = env.reset(seed=0, options={"theta0": [s.theta0 for s in scs],
@@ -161,13 +159,15 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
 
 def _actions(action: Any, n: int, pol: Any) -> np.ndarray:
     """A policy's actions as (n, 2) float64, by the one number rule (a string, boolean or
-    complex action is a ValueError, as in the env)."""
+    complex action is an InputError, as in the env); any other shape is refused, a (2, n)
+    batch included."""
     from ..checks import check_array
 
     a = check_array(f"the actions of policy {pol!r}", action)
-    if a.size != 2 * n:
-        raise ValueError(f"the actions of policy {pol!r} must have shape ({n}, 2), got "
-                         f"{a.shape}")
+    if a.shape != (n, 2) and not (n == 1 and a.shape == (2,)):
+        # a (2, N) batch has the right size but would be read column for row: scrambled
+        raise InputError(f"the actions of policy {pol!r} must have shape ({n}, 2) (one row "
+                         f"[a1, a2] per scenario), got {a.shape}")
     return a.reshape(n, 2)
 
 
@@ -177,12 +177,12 @@ def run_settings(horizon_orbits: float | None, env_kwargs: Mapping[str, Any]) ->
     keyword that the scenarios set (:data:`SET_BY_SCENARIOS`) or that is no env keyword."""
     fixed = [k for k in env_kwargs if k in SET_BY_SCENARIOS]
     if fixed:
-        raise ValueError("; ".join(f"rollout: keyword {k!r} is set by {SET_BY_SCENARIOS[k]}, "
+        raise InputError("; ".join(f"rollout: keyword {k!r} is set by {SET_BY_SCENARIOS[k]}, "
                                    f"not by a keyword (write a scenario file with it)"
                                    for k in fixed))
     unknown = sorted(set(env_kwargs) - set(D.ENV_KWARGS))
     if unknown:
-        raise ValueError(f"rollout: unknown keyword(s) {unknown}; the keywords a run takes: "
+        raise InputError(f"rollout: unknown keyword(s) {unknown}; the keywords a run takes: "
                          f"{sorted(set(D.ENV_KWARGS) - set(SET_BY_SCENARIOS))}")
     out: dict[str, Any] = {k: D.ENV_KWARGS[k] for k in RUN_KEYWORDS}
     out.update(env_kwargs)
@@ -221,10 +221,21 @@ def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
         ``optimality_score`` (the fraction of the best known time, capped at 1), ``n_bounds``,
         ``beats_best_known`` and ``mean_damping_time_capped_orbits``.
     """
-    pol = as_policy(policy, batched)
-    ro = rollout(pol, scenarios, horizon_orbits, progress, **env_kwargs)
-    return summarize(ro, policy if isinstance(policy, str) else repr(pol), horizon_orbits,
-                     bounds=bounds, bounds_settings=bounds_settings)
+    args = evaluate_args(horizon_orbits=horizon_orbits, progress=progress, bounds=bounds,
+                         bounds_settings=bounds_settings, batched=batched)
+    settings = _bounds_settings(args.bounds_settings)
+    pol = as_policy(policy, args.batched)
+    ro = rollout(pol, scenarios, args.horizon_orbits, args.progress, **env_kwargs)
+    return summarize(ro, policy if isinstance(policy, str) else repr(pol), args.horizon_orbits,
+                     bounds=args.bounds, bounds_settings=settings)
+
+
+def _bounds_settings(given: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The settings of ``evaluate(bounds_settings=given)``: the shipped bounds' settings
+    updated with ``given`` (an unknown key or a bad value is an InputError)."""
+    from .bounds import DEFAULT_SETTINGS
+
+    return bound_settings_of(given, DEFAULT_SETTINGS, "evaluate: ")
 
 
 def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None,
@@ -256,7 +267,6 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
     score).
     """
     from .bounds import (
-        DEFAULT_SETTINGS,
         beats_best_known,
         bounds_for,
         capped_mean_damping_time,
@@ -266,9 +276,10 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
 
     settings = dict(ro.settings) or run_settings(horizon_orbits, {"step_deg": ro.step_deg})
     settings["horizon_orbits"] = horizon_orbits
-    reason = settings_mismatch(settings, bounds_settings or DEFAULT_SETTINGS, ro.scenarios)
+    of_bounds = _bounds_settings(bounds_settings)
+    reason = settings_mismatch(settings, of_bounds, ro.scenarios)
     bound_list = ([None] * len(ro.scenarios) if reason is not None
-                  else bounds_for(ro.scenarios, bounds))
+                  else bounds_for(ro.scenarios, bounds, of_bounds))
     if reason is None and all(b is None for b in bound_list):
         reason = "no optimality score: no scenario has a known bound"
     rows = []

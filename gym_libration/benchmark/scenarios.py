@@ -42,14 +42,13 @@ from typing import Any
 import numpy as np
 
 from .. import defaults as D
-from ..checks import check_number
+from ..checks import InputError
 from ..dynamics import equilibrium_pitch
+from ..inputs import ScenarioFields, load_json, validate
 from ..params import LibrationParams
 
 #: Names of the shipped suites (files ``gym_libration/data/<name>.json``).
 SUITES = ("standard", "validation")
-
-_HALF_PI = 0.5 * math.pi
 
 
 @dataclass(frozen=True)
@@ -90,55 +89,27 @@ class Scenario:
         return asdict(self)
 
 
-def _number(name: str, v: Any, lo: float, hi: float, lo_open: bool = False,
-            hi_open: bool = False) -> float:
-    """:func:`~gym_libration.checks.check_number` for the scenario field ``name``."""
-    return check_number(f"field {name!r}", v, lo, hi, lo_open, hi_open)
-
-
 def _validate(s: Scenario) -> None:
-    """Check every field (ValueError naming the field and its allowed range)."""
-    set_ = lambda k, v: object.__setattr__(s, k, v)
-    if not isinstance(s.name, str) or not s.name.strip():
-        raise ValueError(f"field 'name' must be a non-empty string, got {s.name!r}")
-    set_("K", _number("K", s.K, 0.0, 1.0, lo_open=True))
-    set_("e", _number("e", s.e, 0.0, 1.0, hi_open=True))
-    set_("B_fp", _number("B_fp", s.B_fp, 0.0, 1e3))
-    set_("n", _number("n", s.n, -20.0, 0.0))
-    set_("perigee_alt_km", _number("perigee_alt_km", s.perigee_alt_km, 0.0, 1e5, lo_open=True))
-    set_("tau_max", _number("tau_max", s.tau_max, 0.0, 1e3))
-    set_("theta0", _number("theta0", s.theta0, -2 * math.pi, 2 * math.pi))
-    if s.psi0 != "equilibrium":
-        if isinstance(s.psi0, str):
-            raise ValueError(f"field 'psi0' must be a number in (-pi/2, pi/2) or "
-                             f"'equilibrium', got {s.psi0!r}")
-        set_("psi0", _number("psi0", s.psi0, -_HALF_PI, _HALF_PI, True, True))
-    set_("dpsi0", _number("dpsi0", s.dpsi0, -10.0, 10.0))
-    set_("phi0", _number("phi0", s.phi0, -_HALF_PI, _HALF_PI, True, True))
-    set_("dphi0", _number("dphi0", s.dphi0, -10.0, 10.0))
-    orbits = _number("orbits", s.orbits, 2, 1000)
-    if orbits != int(orbits):
-        raise ValueError(f"field 'orbits' must be a whole number in [2, 1000], got {s.orbits!r}")
-    set_("orbits", int(orbits))
+    """Check every field by :class:`gym_libration.inputs.ScenarioFields` (InputError naming the
+    field and its allowed range) and store the checked values (``orbits`` an ``int``)."""
+    fields_ = validate(ScenarioFields, asdict(s), label="field {!r}")
+    for k, v in fields_.model_dump().items():
+        object.__setattr__(s, k, v)
     try:
         s.params()
     except ValueError as exc:  # a combination LibrationParams rejects
-        raise ValueError(f"invalid parameters: {exc}") from None
+        raise InputError(f"invalid parameters: {exc}") from None
 
 
 FIELDS = tuple(f.name for f in fields(Scenario))
 
 
 def scenario_from_dict(entry: Any) -> Scenario:
-    """Build one :class:`Scenario` from a JSON object (ValueError on unknown keys or bad values)."""
+    """Build one :class:`Scenario` from a JSON object (InputError on unknown keys or bad
+    values, :class:`gym_libration.inputs.ScenarioFields`)."""
     if not isinstance(entry, dict):
-        raise ValueError(f"must be a JSON object, got {type(entry).__name__}")
-    unknown = sorted(set(entry) - set(FIELDS))
-    if unknown:
-        raise ValueError(f"unknown key(s) {unknown}; allowed keys: {list(FIELDS)}")
-    if "name" not in entry:
-        raise ValueError("missing required key 'name'")
-    return Scenario(**entry)
+        raise InputError(f"must be a JSON object, got {type(entry).__name__}")
+    return Scenario(**validate(ScenarioFields, entry, label="field {!r}").model_dump())
 
 
 def parse_scenarios(data: Any, source: str = "<scenarios>") -> list[Scenario]:
@@ -147,10 +118,10 @@ def parse_scenarios(data: Any, source: str = "<scenarios>") -> list[Scenario]:
     Errors name the source, the entry index and name, the field and the allowed range.
     """
     if not isinstance(data, list):
-        raise ValueError(f"{source}: a scenario file must be a JSON list of objects, "
+        raise InputError(f"{source}: a scenario file must be a JSON list of objects, "
                          f"got {type(data).__name__}")
     if not data:
-        raise ValueError(f"{source}: the scenario list is empty")
+        raise InputError(f"{source}: the scenario list is empty")
     out: list[Scenario] = []
     seen: set[str] = set()
     for i, entry in enumerate(data):
@@ -160,9 +131,9 @@ def parse_scenarios(data: Any, source: str = "<scenarios>") -> list[Scenario]:
         try:
             sc = scenario_from_dict(entry)
         except (ValueError, TypeError) as exc:
-            raise ValueError(f"{source}: {label}: {exc}") from None
+            raise InputError(f"{source}: {label}: {exc}") from None
         if sc.name in seen:
-            raise ValueError(f"{source}: {label}: duplicate name {sc.name!r}")
+            raise InputError(f"{source}: {label}: duplicate name {sc.name!r}")
         seen.add(sc.name)
         out.append(sc)
     return out
@@ -174,7 +145,7 @@ def read_text_file(path: str | Path, what: str, hint: str = "") -> str:
     (``FileNotFoundError``), a file that is not UTF-8 text (``ValueError``)."""
     spec_s = str(path)
     if not spec_s.strip():
-        raise ValueError(f"{what} path {spec_s!r} is empty; give a file{hint}")
+        raise InputError(f"{what} path {spec_s!r} is empty; give a file{hint}")
     p = Path(spec_s)
     if p.is_dir():
         raise IsADirectoryError(f"{what} {spec_s!r} is a directory, not a file{hint}")
@@ -183,14 +154,14 @@ def read_text_file(path: str | Path, what: str, hint: str = "") -> str:
     try:
         return p.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
-        raise ValueError(f"{what} {spec_s!r} is not a UTF-8 text (JSON) file: byte "
+        raise InputError(f"{what} {spec_s!r} is not a UTF-8 text (JSON) file: byte "
                          f"{exc.start} is {exc.object[exc.start:exc.start + 1]!r}") from None
 
 
 def load_scenarios(spec: str | Path) -> list[Scenario]:
     """Scenarios of a shipped suite (``"standard"``, ``"validation"``) or of a JSON file path."""
     if not isinstance(spec, (str, os.PathLike)):
-        raise ValueError(f"scenarios must be a shipped suite's name {list(SUITES)} or a "
+        raise InputError(f"scenarios must be a shipped suite's name {list(SUITES)} or a "
                          f"scenario JSON file path, got {type(spec).__name__}")
     spec_s = str(spec)
     if isinstance(spec, str) and spec_s in SUITES:
@@ -200,11 +171,7 @@ def load_scenarios(spec: str | Path) -> list[Scenario]:
         text = read_text_file(spec_s, "scenario file", f" (or use one of the suites "
                                                         f"{list(SUITES)})")
         source = spec_s
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{source}: invalid JSON: {exc}") from None
-    return parse_scenarios(data, source)
+    return parse_scenarios(load_json(text, source), source)
 
 
 def as_scenarios(scenarios: Any) -> list[Scenario]:
@@ -216,7 +183,7 @@ def as_scenarios(scenarios: Any) -> list[Scenario]:
     if isinstance(scenarios, Scenario):
         return [scenarios]
     if isinstance(scenarios, (dict, bytes)) or not hasattr(scenarios, "__iter__"):
-        raise ValueError(f"scenarios must be a shipped suite's name {list(SUITES)}, a scenario "
+        raise InputError(f"scenarios must be a shipped suite's name {list(SUITES)}, a scenario "
                          f"JSON file path, or a list of Scenario objects or of JSON objects "
                          f"(dicts), got {type(scenarios).__name__}: {scenarios!r:.80}")
     items = list(scenarios)
@@ -224,10 +191,10 @@ def as_scenarios(scenarios: Any) -> list[Scenario]:
         return parse_scenarios(items, "scenarios")
     for i, x in enumerate(items):
         if not isinstance(x, Scenario):
-            raise ValueError(f"scenarios: entry {i} must be a Scenario (or every entry a JSON "
+            raise InputError(f"scenarios: entry {i} must be a Scenario (or every entry a JSON "
                              f"object), got {type(x).__name__}")
     if not items:
-        raise ValueError("no scenarios to evaluate")
+        raise InputError("no scenarios to evaluate")
     return items
 
 
