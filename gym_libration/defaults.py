@@ -47,7 +47,7 @@ RATE_TOL = 0.02
 #: Flap lift curve and reward of the environments.
 LIFT_CURVE = "linear"
 REWARD = "min_time"
-#: The min-time reward (:mod:`gym_libration.envs.step`): tumble penalty (a tumble costs more
+#: The min-time reward (:mod:`gym_libration.envs.reward`): tumble penalty (a tumble costs more
 #: than an episode of staying up unsettled), potential shaping weight, discount and cap.
 TUMBLE_PENALTY = 20.0
 SHAPING_WEIGHT = 0.2

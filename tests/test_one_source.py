@@ -15,7 +15,7 @@ from gym_libration.benchmark.scenarios import parse_scenarios
 from gym_libration.benchmark.tuned import TUNED_LAWS, tuned_gains
 from gym_libration.checks import check_number, finite_or_none, none_as_inf
 from gym_libration.envs.config import EnvConfig
-from gym_libration.envs.step import RW_ANGLE
+from gym_libration.envs.reward import RW_ANGLE
 from gym_libration.reference import samples_per_orbit
 
 #: Every user of the number rule, as ``value -> result`` (K or a gain in (0, 1]).

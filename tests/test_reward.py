@@ -16,6 +16,14 @@ from gym_libration import observation as ob
 from gym_libration.analysis.periodic import continue_in_e
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.scenarios import load_scenarios
+from gym_libration.envs.reward import (
+    REWARD_COMPONENTS,
+    REWARD_KEYWORDS,
+    REWARDS,
+    RW_ACTION,
+    RW_FORM,
+    reward_weights,
+)
 from gym_libration.envs.vector import LibrationVectorEnv
 from gym_libration.reference import reference_motion
 
@@ -123,6 +131,54 @@ def test_legacy_reward_is_kept_and_bounded_on_a_blow_up():
     assert term and math.isfinite(r) and r >= -(PENALTY + 1.0)
     with pytest.raises(ValueError, match="reward must be one of"):
         gym.make("Libration-v0", reward="dense")
+
+
+@pytest.mark.parametrize("form", REWARDS)
+def test_single_and_vector_env_read_the_same_reward_components_on_one_trajectory(form):
+    """Both envs read ``info["rewards"]`` and the reward from :mod:`gym_libration.envs.reward`'s
+    slots: equal bit for bit on the same trajectory (member ``i`` seeded ``s + i``), through a
+    tumble, and the reward is the sum of the form's components in their order."""
+    n, steps = 3, 150
+    single = [gym.make("Libration-v0", reward=form, disturbance=2.5) for _ in range(n)]
+    vec = LibrationVectorEnv(n, reward=form, disturbance=2.5)
+    vec.reset(seed=5)
+    for i, env in enumerate(single):
+        env.reset(seed=5 + i)
+    rng = np.random.default_rng(2)
+    names = [name for name, _ in REWARD_COMPONENTS[form]]
+    done = np.zeros(n, dtype=bool)
+    tumbles = 0
+    for _ in range(steps):
+        a = rng.uniform(-1.0, 1.0, (n, 2)).astype(np.float32)
+        _, rv, term_v, trunc_v, info_v = vec.step(a)
+        for i, env in enumerate(single):
+            if done[i]:  # NextStep autoreset: member i restarts, from the same generator
+                assert not info_v["_rewards"][i]
+                env.reset()
+                continue
+            _, r, term, _, info = env.step(a[i])
+            assert list(info["rewards"]) == names
+            assert info["rewards"] == {k: float(info_v["rewards"][k][i]) for k in names}
+            assert r == float(rv[i])
+            total = 0.0
+            for k in names:
+                total += info["rewards"][k]
+            assert r == total
+            tumbles += term
+        done = term_v | trunc_v
+    assert tumbles > 0  # the tumble term was exercised
+
+
+def test_reward_keywords_are_checked_with_their_field_and_range():
+    with pytest.raises(ValueError, match=r"shaping_gamma=1.5 is outside the allowed range \[0, 1\]"):
+        gym.make("Libration-v0", shaping_gamma=1.5)
+    with pytest.raises(ValueError, match=r"band_tol=0.0 is outside the allowed range \(0, 1\]"):
+        LibrationVectorEnv(1, band_tol=0.0)
+    rw = reward_weights("legacy", **{k: None if k == "action_cost" else 0.5
+                                     for k in REWARD_KEYWORDS})
+    assert rw[RW_ACTION] == 0.01 and rw[RW_FORM] == REWARDS.index("legacy")
+    with pytest.raises(TypeError, match="missing \\['w_rate'\\]"):
+        reward_weights("min_time", **{k: 0.5 for k in REWARD_KEYWORDS if k != "w_rate"})
 
 
 def test_time_term_counts_the_intervals_outside_the_band():

@@ -21,26 +21,10 @@ from .. import defaults as D
 from .. import observation as ob
 from ..checks import check_array, check_number
 from ..dynamics import equilibrium_pitch
+from ..observation import RATE_BOUND
 from ..params import LibrationParams
 from ..reference import KINDS, reference_grid_cached, samples_per_orbit
-from .step import (
-    N_RW,
-    RATE_BOUND,
-    REWARD_LEGACY,
-    REWARD_MIN_TIME,
-    REWARDS,
-    RW_ACTION,
-    RW_ANGLE,
-    RW_DCAP,
-    RW_DELTA,
-    RW_FORM,
-    RW_GAMMA,
-    RW_RATE,
-    RW_RATE_TOL,
-    RW_SHAPING,
-    RW_TOL,
-    RW_TUMBLE,
-)
+from .reward import N_RW, REWARD_KEYWORDS, reward_weights
 
 #: Parameters that domain randomization may draw, with the widest range allowed [-].
 RANDOMIZABLE = {"K": (0.0, 1.0), "e": (0.0, 0.9), "B_fp": (0.0, 10.0)}
@@ -162,7 +146,7 @@ class EnvConfig:
 
         ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;
         ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
-        ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.step`).
+        ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.reward`).
         """
         check_number("tau_max", tau_max, 0.0, 1e3)  # named as given, not as tau1_max
         params = LibrationParams(
@@ -171,22 +155,7 @@ class EnvConfig:
             tau2_max=tau_max if tau2_max is None else tau2_max, lift_curve=lift_curve)
         step_deg = check_number("step_deg", step_deg, 0.0, 90.0, lo_open=True)
         samples_per_orbit(step_deg)  # ValueError unless it divides 360
-        if reward not in REWARDS:
-            raise ValueError(f"reward must be one of {list(REWARDS)}, got {reward!r}")
-        if action_cost is None:
-            action_cost = 0.0 if reward == "min_time" else 0.01
-        rw = np.zeros(N_RW)
-        rw[RW_FORM] = REWARD_MIN_TIME if reward == "min_time" else REWARD_LEGACY
-        rw[RW_ANGLE] = check_number("w_angle", w_angle, 0.0, 1e6)
-        rw[RW_RATE] = check_number("w_rate", w_rate, 0.0, 1e6)
-        rw[RW_DELTA] = check_number("huber_delta", huber_delta, 0.0, 1e3, lo_open=True)
-        rw[RW_ACTION] = check_number("action_cost", action_cost, 0.0, 1e3)
-        rw[RW_TUMBLE] = check_number("tumble_penalty", tumble_penalty, 0.0, 1e6)
-        rw[RW_SHAPING] = check_number("shaping_weight", shaping_weight, 0.0, 1e3)
-        rw[RW_GAMMA] = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
-        rw[RW_DCAP] = check_number("shaping_cap", shaping_cap, 0.0, 10.0, lo_open=True)
-        rw[RW_TOL] = check_number("band_tol", band_tol, 0.0, 1.0, lo_open=True)
-        rw[RW_RATE_TOL] = check_number("band_rate_tol", band_rate_tol, 0.0, 1.0, lo_open=True)
+        rw = reward_weights(reward, **{k: v for k, v in locals().items() if k in REWARD_KEYWORDS})
         return cls(params=params, step_deg=step_deg,
                    disturbance=check_number("disturbance", disturbance, 0.0, 10.0),
                    randomize=_ranges(randomize), reward_weights=rw, reward=reward,

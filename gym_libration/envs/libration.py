@@ -19,15 +19,11 @@ from ..checks import check_array
 from ..integrators import AXIS_NAMES
 from ..params import LibrationParams
 from .config import EnvConfig, env_keywords, episode_steps, observation_space, records_given
+from .reward import O_REWARD, REWARD_COMPONENTS
 from .step import (
     N_OUT,
     O_AXIS,
     O_PSI_E,
-    O_R_ACTION,
-    O_R_SHAPING,
-    O_R_STATE,
-    O_R_TIME,
-    O_R_TUMBLE,
     O_SIGN,
     O_TAU1,
     O_TAU2,
@@ -36,23 +32,6 @@ from .step import (
     start_member,
     step_member,
 )
-
-
-def _min_time_rewards(v: list[float]) -> tuple[dict[str, float], float]:
-    """``(info["rewards"], reward)`` of the min-time form from the step outputs ``v``
-    (layout ``O_*``), summed in the vector env's order (``REWARD_COMPONENTS``)."""
-    return ({"time": v[O_R_TIME], "shaping": v[O_R_SHAPING], "action": v[O_R_ACTION],
-             "tumble": v[O_R_TUMBLE]},
-            v[O_R_TIME] + v[O_R_SHAPING] + v[O_R_ACTION] + v[O_R_TUMBLE])
-
-
-def _legacy_rewards(v: list[float]) -> tuple[dict[str, float], float]:
-    """As :func:`_min_time_rewards`, for ``reward="legacy"``."""
-    return ({"state": v[O_R_STATE], "action": v[O_R_ACTION], "tumble": v[O_R_TUMBLE]},
-            v[O_R_STATE] + v[O_R_ACTION] + v[O_R_TUMBLE])
-
-
-_REWARD_READERS = {"min_time": _min_time_rewards, "legacy": _legacy_rewards}
 
 
 def _has_display() -> bool:
@@ -119,7 +98,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Rewards
 
     ``reward="min_time"`` (default), per control interval ``[θ, θ+h]`` (components in
-    ``info["rewards"]``, details in :mod:`gym_libration.envs.step`)::
+    ``info["rewards"]``, details in :mod:`gym_libration.envs.reward`)::
 
         time    = −h/2π unless the end state is settled: within the damping metric's band
                   (0.02 rad, 0.02 rad/rad) of the reference motion, or (e > 0) of the state
@@ -263,7 +242,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._ref = np.zeros((n, 2))
         self._buf = np.zeros((n, 4))
         self._reference = "equilibrium_circular"
-        self._rewards = _REWARD_READERS[self.config.reward]
+        self._components = REWARD_COMPONENTS[self.config.reward]
         self._last_action: np.ndarray | None = None
         self._tumbled = self._warned_after_tumble = False
         self._suite = None
@@ -355,7 +334,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_action = a
         axis = int(v[O_AXIS])
         self._tumbled = self._tumbled or axis != 0
-        rewards, reward = self._rewards(v)
+        rewards = {name: v[slot] for name, slot in self._components}  # as the vector env
+        reward = v[O_REWARD]
         truncated = self._k >= self.max_episode_steps
         if self._suite is not None:  # the scenario's score on the last step, else 0
             reward = self._suite.record(theta + self._h, self._x.copy(), (v[O_U1], v[O_U2]),

@@ -15,28 +15,9 @@ states over the last orbit (initialised to the reference, with the start state a
 Step ``k → k+1`` reads phase ``j = (k+1) mod n``: ``ref[j]`` and ``buf[j]`` (the state one
 orbit earlier), then stores the new state in ``buf[j]``.
 
-Reward of one interval ``[θ, θ + h]``, ``reward="min_time"`` (default; components in
-``info["rewards"]``)::
-
-    r_time    = −h/2π   unless the end state x' is settled:
-                        |x' − x_ref| ≤ band  (the reference motion), or, for e > 0,
-                        |x' − x(θ + h − 2π)| ≤ band  (2π-periodic: any limit cycle)
-    r_shaping = γ Φ(x') − Φ(x),   Φ(x) = −w · min(|x − x_ref|₂, d_cap)
-    r_action  = −(h/2π) · c_a · (a_1² + a_2²)
-    r_tumble  = −P   on the interval where |ψ| or |φ| passes π/2, else 0
-
-``band`` is the damping metric's (0.02 rad, 0.02 rad/rad, :mod:`gym_libration.metrics`), so
-the undiscounted time term is minus the time spent unsettled, in orbits: the metric's damping
-time, which counts any periodic motion (the tuned PD's limit cycle too) as settled. Φ is a
-potential (Ng, Harada & Russell 1999): the shaping does not change the optimal policy, and
-gives a dense signal toward the reference motion. Every term is bounded: ``|r_time| ≤ h/2π``,
-``|r_shaping| ≤ w·d_cap``, so a tumbling step costs at most ``P + w·d_cap + h/2π (1 + 2c_a)``.
-
-``reward="legacy"`` (the reward of earlier releases, now computed on the clipped observation
-so that it stays bounded)::
-
-    r_state  = −(h/2π) · (√(w_a (Δψ² + φ²) + w_r (ψ'² + φ'²) + δ²) − δ),   Δψ = ψ − ψ_e(θ)
-    r_action, r_tumble as above
+The reward of each interval is :mod:`gym_libration.envs.reward`'s
+(:func:`~gym_libration.envs.reward.reward_terms`; its components and their sum head the output
+layout ``O_*``).
 """
 
 from __future__ import annotations
@@ -53,66 +34,23 @@ from ..dynamics import (
     equilibrium_pitch,
     equilibrium_start,
 )
-from ..integrators import AXIS_NONE, CHUNK, orbit_factors, rk4_scalar, rk4_step, tumble_check
-from ..observation import (
-    CYC_DPHI,
-    CYC_DPSI,
-    CYC_PHI,
-    CYC_PSI,
-    DEV_PSI,
-    DPHI,
-    DPSI,
-    PHI,
-    RATE_BOUND,
-    REF_DPSI,
-    REF_PSI,
-    observe_scalars,
-    observe_terms,
-)
+from ..integrators import CHUNK, orbit_factors, rk4_scalar, rk4_step, tumble_check
+from ..observation import observe_scalars, observe_terms
 from ..orbit import b_fe_ratio, lift
 from ..params import P_BFP, P_C1, P_E, P_K, P_LIFT, P_TAU1, P_TAU2
+from .reward import N_REWARD_OUT, potential, reward_terms
 
-__all__ = ["RATE_BOUND", "REWARDS", "start_batch", "start_member", "step_chunk", "step_chunks",
-           "step_member"]
+__all__ = ["N_OUT", "start_batch", "start_member", "step_chunk", "step_chunks", "step_member"]
 
-#: Reward forms (``reward=`` keyword of the envs).
-REWARDS = ("min_time", "legacy")
-REWARD_MIN_TIME, REWARD_LEGACY = range(2)
-#: Reward-weight vector layout: form, angle and rate weights and pseudo-Huber knee (legacy),
-#: action cost, tumble penalty, settling band on angles and rates, shaping weight, shaping
-#: discount γ, shaping distance cap.
-(RW_FORM, RW_ANGLE, RW_RATE, RW_DELTA, RW_ACTION, RW_TUMBLE, RW_TOL, RW_RATE_TOL, RW_SHAPING,
- RW_GAMMA, RW_DCAP) = range(11)
-N_RW = 11
-#: Output layout of one step: reward components, torques applied over the interval,
-#: τ_max at the start of the interval, ψ_e at its end, tumble axis and sign, the reward (the
-#: sum of the form's components in the order of ``REWARD_COMPONENTS``), and, written by
-#: :func:`step_chunk` only, θ [rad] and the orbits since the episode start at the end.
-(O_R_TIME, O_R_SHAPING, O_R_STATE, O_R_ACTION, O_R_TUMBLE, O_U1, O_U2, O_TAU1, O_TAU2, O_PSI_E,
- O_AXIS, O_SIGN, O_REWARD, O_THETA, O_ORBIT) = range(15)
-N_OUT = 15
-#: The components of ``info["rewards"]`` of each form, with their output slots.
-REWARD_COMPONENTS = {"min_time": (("time", O_R_TIME), ("shaping", O_R_SHAPING),
-                                  ("action", O_R_ACTION), ("tumble", O_R_TUMBLE)),
-                     "legacy": (("state", O_R_STATE), ("action", O_R_ACTION),
-                                ("tumble", O_R_TUMBLE))}
+#: Output layout of one step after the reward's slots (the components and ``O_REWARD`` of
+#: :mod:`gym_libration.envs.reward`): torques applied over the interval, τ_max at the start
+#: of the interval, ψ_e at its end, tumble axis and sign, and, written by :func:`step_chunk`
+#: only, θ [rad] and the orbits since the episode start at the end.
+(O_U1, O_U2, O_TAU1, O_TAU2, O_PSI_E, O_AXIS, O_SIGN, O_THETA, O_ORBIT) = range(
+    N_REWARD_OUT, N_REWARD_OUT + 9)
+N_OUT = N_REWARD_OUT + 9
 
 _TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True, inline="always")
-def potential(x0: float, x1: float, x2: float, x3: float, r0: float, r1: float,
-              rw: np.ndarray) -> float:
-    """Φ(x) = −w · min(|x − x_ref|₂, d_cap) (0 for the legacy reward) [-], for the state
-    ``(x0 … x3)`` and the reference ``(r0, r1, 0, 0)``."""
-    if rw[RW_FORM] != REWARD_MIN_TIME:
-        return 0.0
-    d0 = x0 - r0
-    d1 = x1 - r1
-    d = math.sqrt(d0 * d0 + d1 * d1 + x2 * x2 + x3 * x3)
-    if not (d < rw[RW_DCAP]):  # also NaN
-        d = rw[RW_DCAP]
-    return -rw[RW_SHAPING] * d
 
 
 @njit(cache=True, inline="always")
@@ -152,33 +90,7 @@ def _finish_terms(psi_e: float, cos_th: float, sin_th: float, ratio: float, x: n
     ``B_fE(θ)/B_fp`` [-] (:func:`gym_libration.observation.observe_terms`)."""
     axis, sign = tumble_check(x[0], x[2])
     observe_terms(psi_e, cos_th, sin_th, ratio, x, p, r0, r1, q0, q1, q2, q3, obs)
-    frac = h / _TWO_PI
-    phi = 0.0
-    out[O_R_ACTION] = -frac * rw[RW_ACTION] * (a1 * a1 + a2 * a2)
-    out[O_R_TUMBLE] = -rw[RW_TUMBLE] if axis != AXIS_NONE else 0.0
-    if rw[RW_FORM] == REWARD_MIN_TIME:
-        tol = rw[RW_TOL]
-        rtol = rw[RW_RATE_TOL]
-        on_ref = (abs(obs[REF_PSI]) <= tol and abs(obs[REF_DPSI]) <= rtol
-                  and abs(obs[PHI]) <= tol and abs(obs[DPHI]) <= rtol)
-        periodic = (p[P_E] != 0.0 and abs(obs[CYC_PSI]) <= tol and abs(obs[CYC_DPSI]) <= rtol
-                    and abs(obs[CYC_PHI]) <= tol and abs(obs[CYC_DPHI]) <= rtol)
-        settled = axis == AXIS_NONE and (on_ref or periodic)
-        out[O_R_TIME] = 0.0 if settled else -frac
-        phi = potential(x[0], x[1], x[2], x[3], r0, r1, rw)
-        out[O_R_SHAPING] = rw[RW_GAMMA] * phi - phi0
-        out[O_R_STATE] = 0.0
-        out[O_REWARD] = 0.0 + out[O_R_TIME] + out[O_R_SHAPING] + out[O_R_ACTION] \
-            + out[O_R_TUMBLE]
-    else:
-        dev = obs[DEV_PSI]
-        q = (rw[RW_ANGLE] * (dev * dev + obs[PHI] * obs[PHI])
-             + rw[RW_RATE] * (obs[DPSI] * obs[DPSI] + obs[DPHI] * obs[DPHI]))
-        d = rw[RW_DELTA]
-        out[O_R_STATE] = -frac * (math.sqrt(q + d * d) - d)
-        out[O_R_TIME] = 0.0
-        out[O_R_SHAPING] = 0.0
-        out[O_REWARD] = 0.0 + out[O_R_STATE] + out[O_R_ACTION] + out[O_R_TUMBLE]
+    phi = reward_terms(axis, x, p, a1, a2, h, rw, r0, r1, phi0, obs, out)
     out[O_PSI_E] = psi_e
     out[O_AXIS] = axis
     out[O_SIGN] = sign

@@ -26,19 +26,18 @@ from .config import (
     observation_space,
     records_given,
 )
+from .reward import O_REWARD, REWARD_COMPONENTS
 from .step import (
     N_OUT,
     O_AXIS,
     O_ORBIT,
     O_PSI_E,
-    O_REWARD,
     O_SIGN,
     O_TAU1,
     O_TAU2,
     O_THETA,
     O_U1,
     O_U2,
-    REWARD_COMPONENTS,
     start_batch,
 )
 from .threads import step_members
