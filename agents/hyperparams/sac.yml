@@ -12,19 +12,19 @@
 # `python -m agents.train` (see ppo.yml for its keys), merged over the entry above: 64 members,
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
-  n_envs: 16
-  n_timesteps: !!float 2e5
+  n_envs: 32
+  n_timesteps: !!float 3e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 3e-4
   buffer_size: 1000000
   batch_size: 256
-  learning_starts: 5000
+  learning_starts: 10000
   train_freq: 1
-  gradient_steps: 2
-  gamma: 0.99
+  gradient_steps: 1
+  gamma: 0.995
   tau: 0.005
   ent_coef: "auto"
   target_entropy: "auto"
