@@ -76,14 +76,15 @@ def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> N
     scen.write_text(json.dumps([s.to_dict() for s in handful[:3]]))
     assert cli_main(["demo", "--out", str(tmp_path / "out"), "--scenarios", str(scen)]) == 0
     out = capsys.readouterr().out
-    rows = {"paper", "tuned-proportional", "tuned-pd", "tuned-tracking-pd", "ppo", "sac"}
+    rows = {"paper", "tuned-proportional", "tuned-pd", "tuned-tracking-pd", "ppo", "sac",
+            "scratch-ppo", "scratch-sac"}  # the from-scratch agents beside the distilled ones
     for name in rows:
         assert name in out
     assert "optimality" in out and "capped mean" in out
     doc = json.loads((tmp_path / "out" / "demo.json").read_text())
     assert set(doc["policies"]) == rows
-    assert {"ppo", "sac", "best_classical"} <= set(doc["targets"])
-    for algo in ("ppo", "sac"):
+    assert {"ppo", "sac", "scratch-ppo", "scratch-sac", "best_classical"} <= set(doc["targets"])
+    for algo in ("ppo", "sac", "scratch-ppo", "scratch-sac"):
         assert set(doc["targets"][algo]["tier1"]) == {
             "score_above_paper", "score_above_tuned_proportional", "median_below_paper",
             "median_below_tuned_proportional", "tumbles_at_most_paper"}

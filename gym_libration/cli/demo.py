@@ -1,11 +1,14 @@
 """``libration demo``: the paper's controller, the tuned baselines (proportional, PD, tracking
-PD) and the shipped pure PPO and SAC agents on the standard suite, one table, a JSON file, a
-figure and a video of one controlled episode. The table has the median
+PD), the shipped pure PPO and SAC agents (distilled from the optimizer) and the from-scratch
+PPO and SAC agents (standard RL with rl_zoo3, no teacher) on the standard suite, one table, a
+JSON file, a figure and a video of one controlled episode: did standard RL beat the paper's
+proportional controller, and did the distilled agents beat the best classical law? The table has the median
 damping time and, against the shipped best known damping times (the bounds,
 :mod:`gym_libration.benchmark.bounds`), the optimality score and the mean damping time capped at the horizon.
 
 Every policy runs through :func:`gym_libration.benchmark.comparison.compare` (the evaluation's batched
-rollout and damping metrics). The agents (``ppo/`` and ``sac/`` model directories) are looked
+rollout and damping metrics). The agents (the ``ppo/``, ``sac/``, ``scratch-ppo/`` and
+``scratch-sac/`` model directories, :data:`AGENTS`) are looked
 up, first found wins (:func:`agents_dir`): ``--agents DIR``, the environment variable
 ``GYM_LIBRATION_AGENTS``, ``agents/trained`` under the current directory (a clone, whatever
 the install), and ``agents/trained`` beside the package (an editable install). The models are
@@ -50,14 +53,18 @@ DEFAULT_AGENTS = Path(__file__).resolve().parents[2] / REPO_AGENTS
 #: Baseline rows: name → SPEC of :func:`gym_libration.benchmark.policies.make_policy`.
 BASELINES = {"paper": "paper-proportional", "tuned-proportional": "tuned-proportional",
              "tuned-pd": "tuned-pd", "tuned-tracking-pd": "tuned-tracking-pd"}
-AGENTS = ("ppo", "sac")
+#: The shipped agents' rows, each a model directory of the agents folder: distilled from the
+#: minimum-time optimizer (``ppo``, ``sac``) and trained from scratch with rl_zoo3
+#: (``scratch-ppo``, ``scratch-sac``).
+AGENTS = ("ppo", "sac", "scratch-ppo", "scratch-sac")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "demo", help="compare the paper's controller, tuned baselines and the shipped agents",
         description="Evaluate the paper's proportional controller, the tuned proportional and "
-                    "PD laws and the shipped PPO and SAC agents on the standard suite; print "
+                    "PD laws, the shipped PPO and SAC agents (distilled) and the from-scratch "
+                    "PPO and SAC agents (rl_zoo3) on the standard suite; print "
                     "one table, write OUT/demo.json, OUT/demo.png and OUT/demo.mp4 (the "
                     "best-scoring policy on the overlaid scenario).")
     p.add_argument("--out", required=True, help="output directory")  # str: "" is refused
@@ -65,7 +72,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)} "
                         f"(default standard)")
     p.add_argument("--agents", type=Path, default=None, metavar="DIR",
-                   help=f"folder holding ppo/ and sac/ model directories (default: "
+                   help=f"folder holding the {', '.join(a + '/' for a in AGENTS)} model directories "
+                        f"(default: "
                         f"${AGENTS_ENV}, else ./{REPO_AGENTS}, else the {REPO_AGENTS} of the "
                         f"repository the package is installed from in editable mode)")
     p.add_argument("--no-agents", action="store_true", help="baselines only")
@@ -103,7 +111,8 @@ def policies(agents_dir: Path, with_agents: bool = True,
             if not model.is_file():
                 raise FileNotFoundError(f"shipped agent {str(model)!r} not found: run from the "
                                         f"repository's root, point --agents or ${AGENTS_ENV} "
-                                        f"at a folder of ppo/ and sac/ (the repository's "
+                                        f"at a folder of {', '.join(a + '/' for a in AGENTS)} "
+                                        f"(the repository's "
                                         f"{REPO_AGENTS}), train one with python -m "
                                         f"agents.train, or pass --no-agents")
             out[algo] = f"sb3:{model}"
