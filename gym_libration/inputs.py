@@ -219,7 +219,7 @@ def check_samples(what: str, members: int, steps: int, limit: int = MAX_SAMPLES)
 
 # -- the scenario file entry ----------------------------------------------------------------------
 class ScenarioFields(BaseModel):
-    """One entry of a scenario file (:mod:`gym_libration.benchmark.scenarios`' table)."""
+    """One entry of a scenario file (:mod:`gym_libration.suites.scenarios`' table)."""
 
     model_config = STRICT
 

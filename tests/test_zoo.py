@@ -58,7 +58,7 @@ def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     assert train[:3] == ["python", "-m", "rl_zoo3.train"] and enjoy[:3] == ["python", "-m", "rl_zoo3.enjoy"]
     assert train[train.index("--eval-env-kwargs") + 1] == "score_suite:'validation'"
     (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
-    from gym_libration.benchmark.scenarios import load_scenarios
+    from gym_libration.suites.scenarios import load_scenarios
 
     eval_file = tmp_path / "two.json"  # two validation scenarios with best known times
     eval_file.write_text(json.dumps([s.to_dict() for s in load_scenarios("validation")[:2]]))
@@ -104,3 +104,46 @@ def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     assert row["algo"] == "ppo" and row["seed"] == 0 and row["eval_suite"] == str(eval_file)
     assert row["curve"]["timesteps"] == [128, 256] and row["train_wall_s"] is not None
     assert row["standard"]["optimality_score"] == report["summary"]["optimality_score"]
+
+
+def _train_tiny(tmp_path: Path, folder: str, *extra: str) -> Path:
+    """The README's PPO command with a small budget (4 members, 4 rollouts, 2 evaluations on
+    two validation scenarios), into ``tmp_path/folder``; the run directory."""
+    train = documented_commands()[0]
+    eval_file = tmp_path / "two.json"
+    if not eval_file.exists():
+        from gym_libration.suites.scenarios import load_scenarios
+
+        eval_file.write_text(json.dumps([s.to_dict() for s in load_scenarios("validation")[:2]]))
+    if not (tmp_path / "agents").exists():
+        (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
+    argv = train + ["-n", "1024", "-params", "n_envs:4", "n_steps:64", "batch_size:64", *extra,
+                    "--eval-freq", "512", "--n-eval-envs", "2", "--eval-episodes", "2",
+                    "--eval-env-kwargs", f"score_suite:'{eval_file}'", "--seed", "5",
+                    "--log-folder", folder]
+    out = _run(argv, tmp_path).stdout
+    assert "ep_rew_mean" in out  # episode statistics reach the zoo's logger
+    return tmp_path / folder / "ppo" / "Libration-v0_1"
+
+
+@pytest.mark.slow
+def test_native_vec_env_wrapper_gives_the_dummy_vec_env_learning_curve(tmp_path):
+    """The entry's ``vec_env_wrapper`` (the native vector env) and the zoo's own DummyVecEnv of
+    single envs (``vec_env_wrapper:None``): same seed, same settings, the same curve."""
+    import numpy as np
+    import torch
+    from stable_baselines3 import PPO
+
+    project = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())
+    assert project["Libration-v0"]["vec_env_wrapper"] == "gym_libration.envs.sb3.native_vec_env"
+    native = _train_tiny(tmp_path, "native")
+    dummy = _train_tiny(tmp_path, "dummy", "vec_env_wrapper:None")
+    a, b = np.load(native / "evaluations.npz"), np.load(dummy / "evaluations.npz")
+    assert list(a["timesteps"]) == list(b["timesteps"]) == [512, 1024]
+    np.testing.assert_array_equal(a["results"], b["results"])
+    pa = PPO.load(native / "Libration-v0.zip", device="cpu").policy.state_dict()
+    pb = PPO.load(dummy / "Libration-v0.zip", device="cpu").policy.state_dict()
+    assert all(torch.equal(pa[k], pb[k]) for k in pa)  # the same learner, step for step
+    rows = (native / "0.monitor.csv").read_text().splitlines()
+    assert len(rows) > 2 and rows[1] == "r,l,t"  # VecMonitor: one file, finished episodes
+    assert [p.name for p in native.glob("*.monitor.csv")] == ["0.monitor.csv"]

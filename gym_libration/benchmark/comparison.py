@@ -32,7 +32,7 @@ import numpy as np
 
 from ..checks import check_number, none_as_inf
 from .evaluation import Rollout, make_policy, rollout, summarize
-from .scenarios import Scenario
+from ..suites.scenarios import Scenario
 
 #: The project's published targets for the learned agents (standard suite, checked by
 #: :func:`target_check`). Tier 1, the user's goal, for each pure agent: a higher optimality

@@ -31,7 +31,7 @@ from ..reference import samples_per_orbit
 from .callables import CallablePolicy
 from .inputs import bound_settings_of, evaluate_args
 from .policies import Policy, make_policy
-from .scenarios import CLASSES, Scenario, as_scenarios, scenario_class
+from ..suites.scenarios import CLASSES, Scenario, as_scenarios, scenario_class
 
 #: Environment keywords that the scenarios set, with what sets them: a rollout refuses them
 #: (write a scenario file instead), rather than run without them.
@@ -233,7 +233,7 @@ def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
 def _bounds_settings(given: Mapping[str, Any] | None) -> dict[str, Any]:
     """The settings of ``evaluate(bounds_settings=given)``: the shipped bounds' settings
     updated with ``given`` (an unknown key or a bad value is an InputError)."""
-    from .bounds import DEFAULT_SETTINGS
+    from ..suites.bounds import DEFAULT_SETTINGS
 
     return bound_settings_of(given, DEFAULT_SETTINGS, "evaluate: ")
 
@@ -266,7 +266,7 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
     ``beats_best_known`` 0) and ``optimality_score_reason`` says why (null when there is a
     score).
     """
-    from .bounds import (
+    from ..suites.bounds import (
         beats_best_known,
         bounds_for,
         capped_mean_damping_time,
@@ -324,7 +324,7 @@ def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
               bounds: Sequence[float | None], tumbled: Sequence[bool]) -> dict[str, Any]:
     """``{class: {"n_scenarios", "optimality_score", "n_bounds", "tumbles"}}`` over the classes of
     :func:`~gym_libration.benchmark.scenarios.scenario_class` present: where the score is lost."""
-    from .bounds import optimality_score
+    from ..suites.bounds import optimality_score
 
     out: dict[str, Any] = {}
     for c in CLASSES:

@@ -4,7 +4,7 @@ PPO and SAC agents (standard RL with rl_zoo3, no teacher) on the standard suite,
 JSON file, a figure and a video of one controlled episode: did standard RL beat the paper's
 proportional controller, and did the distilled agents beat the best classical law? The table has the median
 damping time and, against the shipped best known damping times (the bounds,
-:mod:`gym_libration.benchmark.bounds`), the optimality score and the mean damping time capped at the horizon.
+:mod:`gym_libration.suites.bounds`), the optimality score and the mean damping time capped at the horizon.
 
 Every policy runs through :func:`gym_libration.benchmark.comparison.compare` (the evaluation's batched
 rollout and damping metrics). The agents (the ``ppo/``, ``sac/``, ``scratch-ppo/`` and
@@ -40,7 +40,7 @@ from gym_libration.benchmark.comparison import (
     target_check,
 )
 from gym_libration.benchmark.policies import make_policy
-from gym_libration.benchmark.scenarios import SUITES, load_scenarios
+from gym_libration.suites.scenarios import SUITES, load_scenarios
 from gym_libration.benchmark.video import record_episode
 from gym_libration.cli import dumps_json, output_dir
 
