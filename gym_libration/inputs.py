@@ -150,6 +150,8 @@ def error_message(model: type[BaseModel], exc: ValidationError, label: str = "{}
     if allowed is not None and isinstance(v, (int, float, np.number)) and not isinstance(
             v, (bool, np.bool_)):
         if err["type"] in _RANGE_ERRORS:
+            if not form.startswith("a real number"):  # a whole number, a count: say so
+                return f"{where}{name}={shown(v)} must be {form}"
             return f"{where}{name}={shown(v)} is outside the allowed range {allowed}"
         if err["type"] == "finite_number" or (isinstance(v, int) and err["type"] == "float_type"):
             return f"{where}{name}={shown(v)} must be a finite number in {allowed}"

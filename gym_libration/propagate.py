@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_array, check_number
+from .checks import InputError, check_array, check_number
 from .control import (
     N_CTRL,
     PD,
@@ -29,6 +29,7 @@ from .control import (
     TrackingPD,
 )
 from .dynamics import derivatives
+from .inputs import MIN_STEP_DEG, check_samples
 from .integrators import (
     AXIS_NAMES,
     AXIS_NONE,
@@ -140,6 +141,17 @@ def _real_array(name: str, x: Any, finite: bool = True) -> np.ndarray:
     return check_array(name, x, finite=finite)
 
 
+#: The entries of a state, and the magnitudes :func:`simulate` accepts at the start: angles
+#: within 2π [rad], rates within 1e4 [rad/rad] (a satellite that fast tumbles in its first
+#: step; beyond, the integration's squares of the rates overflow into NaN).
+STATE_NAMES = ("psi0", "dpsi0", "phi0", "dphi0")
+MAX_ANGLE = 2.0 * math.pi
+MAX_RATE = 1e4
+#: The initial true anomalies :func:`simulate` accepts [rad]: beyond 1e6 a step of 3°
+#: (0.05 rad) is lost to rounding (1e17 + h == 1e17).
+MAX_THETA0 = 1e6
+
+
 def _check_state(x: np.ndarray) -> np.ndarray:
     x = _real_array("initial_state", x, finite=False)
     if x.ndim not in (1, 2) or x.shape[-1] != 4 or (x.ndim == 2 and x.shape[0] == 0):
@@ -147,9 +159,18 @@ def _check_state(x: np.ndarray) -> np.ndarray:
                          f"[psi, dpsi, phi, dphi], got shape {x.shape}")
     bad = ~np.isfinite(x)
     if np.any(bad):
-        names = sorted({("psi0", "dpsi0", "phi0", "dphi0")[j] for j in np.flatnonzero(bad) % 4})
-        raise ValueError(f"initial_state must be finite: {', '.join(names)} is not "
+        names = sorted({STATE_NAMES[j] for j in np.flatnonzero(bad) % 4})
+        raise InputError(f"initial_state must be finite: {', '.join(names)} is not "
                          f"(allowed: finite numbers [rad, rad/rad])")
+    limit = np.array([MAX_ANGLE, MAX_RATE, MAX_ANGLE, MAX_RATE])
+    big = np.abs(x) > limit
+    if np.any(big):
+        k = int(np.flatnonzero(big)[0])
+        j = k % 4
+        raise InputError(f"initial_state: {STATE_NAMES[j]}={float(x.ravel()[k])!r} is outside "
+                         f"the allowed range [{-limit[j]:g}, {limit[j]:g}] "
+                         f"(angles within 2 pi, rates within {MAX_RATE:g} rad/rad: beyond, "
+                         f"the integration overflows into NaN)")
     return x
 
 
@@ -196,7 +217,8 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    step_deg = check_number("step_deg", step_deg, 0.0, 90.0, lo_open=True)  # "3" refused
+    # "3" refused; the lower limit bounds the steps a call allocates
+    step_deg = check_number("step_deg", step_deg, MIN_STEP_DEG, 90.0)
     orbits = check_number("orbits", orbits, 0.0, 1e5, lo_open=True)
     X0 = _check_state(initial_state)
     single = X0.ndim == 1
@@ -209,12 +231,16 @@ def simulate(params: LibrationParams | list[LibrationParams], initial_state: Any
         if not isinstance(q, LibrationParams):
             raise TypeError(f"params must be LibrationParams, got {type(q).__name__}")
     P = np.ascontiguousarray(np.array([q.as_array() for q in plist]).reshape(n, N_PARAMS))
-    th0 = np.broadcast_to(np.asarray(theta0, dtype=float) if isinstance(theta0, (int, float))
-                          else _real_array("theta0", theta0), (n,)).copy()
-    if not np.all(np.isfinite(th0)):
-        raise ValueError("theta0 must be finite")
+    th0 = np.broadcast_to(np.asarray(
+        check_number("theta0", theta0, -MAX_THETA0, MAX_THETA0))
+        if isinstance(theta0, (int, float, np.number)) else _real_array("theta0", theta0),
+        (n,)).copy()
+    if not np.all(np.abs(th0) <= MAX_THETA0):
+        raise InputError(f"theta0 must be finite numbers in [{-MAX_THETA0:g}, {MAX_THETA0:g}] "
+                         f"[rad], got {th0}")
     h = math.radians(step_deg)
     nsteps = whole_steps(orbits, step_deg)
+    check_samples("simulate: trajectories x steps", n, nsteps)
     store = single or bool(store_history)
     out = _Outputs(n, nsteps, store)
     out.x0 = X0

@@ -31,7 +31,9 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from .checks import InputError, check_number
 from .dynamics import equilibrium_pitch
+from .inputs import MIN_STEP_DEG
 from .integrators import rk4_step
 from .params import P_E, LibrationParams
 
@@ -159,12 +161,17 @@ class ReferenceMotion:
 
 def samples_per_orbit(step_deg: float, rtol: float = 1e-9) -> int:
     """Whole number of control intervals (samples) per orbit of ``step_deg`` [deg]: the one
-    steps-per-orbit rule of the package (120 at 3°); ValueError unless ``360/step_deg`` is a
-    whole number >= 1 within the relative tolerance ``rtol``."""
-    s = float(step_deg)
-    n = 360.0 / s if s > 0 else math.nan
-    if not (math.isfinite(n) and n >= 1 and abs(n - round(n)) < rtol * n):
-        raise ValueError(f"step_deg={step_deg!r} must divide 360 into a whole number of "
+    steps-per-orbit rule of the package (120 at 3°); InputError unless ``step_deg`` is a real
+    number of at least :data:`gym_libration.inputs.MIN_STEP_DEG` (the resource limit: at most
+    36 000 samples per orbit) and ``360/step_deg`` a whole number >= 1 within the relative
+    tolerance ``rtol``."""
+    s = check_number("step_deg", step_deg, 0.0, 360.0, lo_open=True)
+    if s < MIN_STEP_DEG:
+        raise InputError(f"step_deg={step_deg!r} is below the lower limit {MIN_STEP_DEG:g} deg "
+                         f"({round(360 / MIN_STEP_DEG)} control intervals per orbit at most)")
+    n = 360.0 / s
+    if not (n >= 1 and abs(n - round(n)) < rtol * n):
+        raise InputError(f"step_deg={step_deg!r} must divide 360 into a whole number of "
                          f"control intervals (e.g. 1, 2, 3, 4, 5, 6)")
     return round(n)
 

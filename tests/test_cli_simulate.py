@@ -81,17 +81,20 @@ def test_argparse_errors_and_help_via_console_script():
     assert ok.returncode == 0 and "simulate" in ok.stdout
 
 
-def test_overflowing_state_is_valid_json_and_tumbles_at_step_0(capsys):
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # no RuntimeWarning either
-        assert main(["simulate", "--dpsi0", "1e100", "--orbits", "1", "--json"]) == 0
-    text = capsys.readouterr().out
-    out = json.loads(text, parse_constant=lambda c: pytest.fail(f"invalid JSON token {c}"))
-    assert out["tumbled"] is True and out["tumble_orbit"] == 0.0
-    assert out["tumble_axis"] == "pitch" and out["tumble_sign"] == 1
-    assert out["max_abs_psi"] is None and out["jacobi_drift"] is None  # unknown, not 0.0
+@pytest.mark.parametrize("argv,fragment", [
+    (["--dpsi0", "1e100"], "dpsi0=1e+100 is outside the allowed range [-10000, 10000]"),
+    (["--dpsi0", "1e300"], "dpsi0=1e+300 is outside the allowed range [-10000, 10000]"),
+    (["--phi0", "1e17"], "phi0=1e+17 is outside the allowed range [-6.28319, 6.28319]"),
+    (["--theta0", "1e17"], "theta0=1e+17 is outside the allowed range [-1e+06, 1e+06]"),
+    (["--step-deg", "1e-9"], "step_deg=1e-09 is outside the allowed range [0.01, 90]"),
+])
+def test_meaningless_starts_are_refused_naming_the_range(argv, fragment, capsys):
+    """0.4.0 integrated ``--dpsi0 1e300`` into NaN (written as null, printed as nan) and never
+    advanced ``--theta0 1e17`` (1e17 + h == 1e17); a start the integration cannot represent
+    is refused with its allowed range."""
+    assert main(["simulate", *argv, "--orbits", "1", "--json"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("libration simulate: error:") and fragment in err, err
 
 
 @pytest.mark.parametrize("argv,fragment", [

@@ -114,8 +114,11 @@ def test_missing_config_or_vecnormalize_is_refused_with_how_to_pass_it(saved, tm
     # a model trained without either
     pol = make_policy(f"sb3:{saved / 'model.zip'},config=none")
     assert isinstance(pol, SB3Policy) and pol.config == {}
-    with pytest.raises(ValueError, match="expected sb3:PATH"):
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['normalise'\]; allowed keys: "
+                                         r"\['config', 'vecnormalize', 'algo'\]"):
         make_policy(f"sb3:{bare / 'model.zip'},normalise=yes")
+    with pytest.raises(ValueError, match="option config= is given twice"):
+        make_policy(f"sb3:{bare / 'model.zip'},config=none,config={saved / 'config.yml'}")
 
 
 def test_loads_by_the_recorded_algo(saved, tmp_path):

@@ -11,17 +11,15 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from .. import observation as ob
+from ..checks import InputError
 from ..envs.version import check_env_version
+from .inputs import SB3_OPTIONS, sb3_options  # noqa: F401 (SB3_OPTIONS: re-exported)
 from .residual import ResidualPolicy
-
-if TYPE_CHECKING:
-    from .policies import Policy
-
 
 #: The files of a model directory (written by :mod:`agents.train`, shipped in
 #: ``agents/trained/{ppo,sac}/``): the SB3 zip, the run's configuration (algorithm,
@@ -34,9 +32,7 @@ VECNORMALIZE_FILE = "vecnormalize.pkl"
 #: ``best_model.zip``, kept by ``agents.callbacks.BestVecNormalize``.
 BEST_VECNORMALIZE_FILE = "vecnormalize_best.pkl"
 #: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
-SB3_ALGOS = ("ppo", "sac")
-#: Options of the ``sb3:PATH,key=value`` SPEC.
-SB3_OPTIONS = ("config", "vecnormalize", "algo")
+SB3_ALGOS = ("ppo", "sac", "tqc", "crossq")
 
 
 #: Module prefixes whose ``!!python/name:`` tags a zoo YAML may hold (rl_zoo3 writes them for
@@ -151,17 +147,17 @@ def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
 
 
 def _sb3_spec(arg: str) -> tuple[Path, dict[str, str]]:
-    """``PATH[,key=value...]`` of ``sb3:`` into the path and its options."""
+    """``PATH[,key=value...]`` of ``sb3:`` into the path and its options
+    (:func:`gym_libration.benchmark.inputs.sb3_options`: each option once)."""
     path, *items = arg.split(",")
-    opts: dict[str, str] = {}
+    pairs: list[tuple[str, str]] = []
     for item in items:
         key, eq, val = item.partition("=")
-        key = key.strip()
-        if not eq or key not in SB3_OPTIONS or not val.strip():
-            raise ValueError(f"sb3: expected sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none]"
-                             f"[,algo=ppo|sac], got {item!r}")
-        opts[key] = val.strip()
-    return Path(path.strip()), opts
+        if not eq:
+            raise InputError(f"sb3: expected sb3:PATH[,config=FILE|none][,vecnormalize=FILE|none]"
+                             f"[,algo={'|'.join(SB3_ALGOS)}], got {item!r}")
+        pairs.append((key.strip(), val.strip()))
+    return Path(path.strip()), sb3_options(pairs, arg)
 
 
 def _zip_algo(p: Path) -> str | None:
@@ -175,6 +171,10 @@ def _zip_algo(p: Path) -> str | None:
         return None
     if not isinstance(data, dict):
         return None
+    if "top_quantiles_to_drop_per_net" in data:  # TQC's own attributes (sb3-contrib)
+        return "tqc"
+    if "target_entropy" in data and "policy_delay" in data:  # CrossQ's (sb3-contrib)
+        return "crossq"
     if "target_entropy" in data:  # SAC's own attributes
         return "sac"
     if "clip_range" in data:  # PPO's
@@ -245,7 +245,12 @@ class SB3Policy:
         self.algo = self._algo(p, algo, found["args"])
         from stable_baselines3 import PPO, SAC
 
-        cls = {"ppo": PPO, "sac": SAC}[self.algo]
+        if self.algo in ("tqc", "crossq"):
+            from sb3_contrib import TQC, CrossQ  # the zoo's off-policy learners (zoo extra)
+
+            cls = {"tqc": TQC, "crossq": CrossQ}[self.algo]
+        else:
+            cls = {"ppo": PPO, "sac": SAC}[self.algo]
         try:
             model = cls.load(p, device="cpu")
         except Exception as exc:  # noqa: BLE001 (a corrupt zip or one of another algorithm)
@@ -262,7 +267,7 @@ class SB3Policy:
 
     @classmethod
     def live(cls, model: Any, normalizer: Any = None,
-             config: Mapping[str, Any] | None = None) -> Policy:
+             config: Mapping[str, Any] | None = None) -> SB3Policy | ResidualPolicy:
         """A model being trained, with the live ``VecNormalize`` statistics, as the policy it
         will be once saved and loaded (with its residual base when ``config`` names one).
 
@@ -284,7 +289,7 @@ class SB3Policy:
             recorded = _zip_algo(p)
         if recorded is None:
             raise ValueError(f"sb3 model {str(p)!r}: the algorithm is not recorded; pass "
-                             f"sb3:{p},algo=ppo or algo=sac")
+                             f"sb3:{p},algo=ALGO, one of {list(SB3_ALGOS)}")
         a = str(recorded).lower()
         if a not in SB3_ALGOS:
             raise ValueError(f"sb3 model {str(p)!r}: algo={recorded!r} is not supported; "
@@ -369,7 +374,7 @@ def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
     return data
 
 
-def _with_residual(pol: SB3Policy) -> Policy:
+def _with_residual(pol: SB3Policy) -> SB3Policy | ResidualPolicy:
     """``pol``, or the residual agent (tuned law + learned correction) its config names."""
     if pol.config.get("residual"):
         return ResidualPolicy.from_config(pol, pol.config)
@@ -377,7 +382,8 @@ def _with_residual(pol: SB3Policy) -> Policy:
 
 
 def load_sb3_policy(path: str | Path, config: str | Path | None = None,
-                    vecnormalize: str | Path | None = None, algo: str | None = None) -> Policy:
+                    vecnormalize: str | Path | None = None, algo: str | None = None
+                    ) -> SB3Policy | ResidualPolicy:
     """A saved model (a model directory or its ``model.zip``, arguments of
     :class:`SB3Policy`) as the policy it was trained to be: with its residual base when its
     ``config.yml`` names one. FileNotFoundError for a missing model, ValueError for a file
@@ -385,7 +391,7 @@ def load_sb3_policy(path: str | Path, config: str | Path | None = None,
     return _with_residual(SB3Policy(path, config=config, vecnormalize=vecnormalize, algo=algo))
 
 
-def from_spec(arg: str) -> Policy:
+def from_spec(arg: str) -> SB3Policy | ResidualPolicy:
     """The policy of the SPEC ``sb3:ARG`` (``ARG = PATH[,key=value...]``,
     :func:`load_sb3_policy`)."""
     if not arg:

@@ -40,9 +40,9 @@ from gym_libration.benchmark.comparison import (
     target_check,
 )
 from gym_libration.benchmark.policies import make_policy
-from gym_libration.suites.scenarios import SUITES, load_scenarios
 from gym_libration.benchmark.video import record_episode
-from gym_libration.cli import dumps_json, output_dir
+from gym_libration.cli import CliError, dumps_json, output_dir
+from gym_libration.suites.scenarios import SUITES, load_scenarios
 
 #: Environment variable naming the folder of the shipped agents (``ppo/``, ``sac/``).
 AGENTS_ENV = "GYM_LIBRATION_AGENTS"
@@ -126,13 +126,23 @@ def policies(agents_dir: Path, with_agents: bool = True,
 
 
 def best_row(result: dict) -> str:
-    """The row with the highest optimality score (the first row on ties or without bounds)."""
+    """The row with the highest optimality score (the first row on ties); without any score
+    (no scenario has a bound), the row with the lowest capped mean damping time (an
+    unsettled or tumbled scenario counting as its horizon), so that the filmed policy is
+    the best-scoring one either way."""
     rows = result["policies"]
-    return max(rows, key=lambda name: rows[name]["aggregate"].get("optimality_score") or 0.0)
+    agg = {name: rows[name]["aggregate"] for name in rows}
+    if any(a.get("optimality_score") is not None for a in agg.values()):
+        return max(agg, key=lambda name: agg[name].get("optimality_score") or 0.0)
+    return min(agg, key=lambda name: agg[name]["mean_damping_time_capped_orbits"])
 
 
 def run(args: argparse.Namespace) -> int:
     out_dir = Path(output_dir(args.out, "--out"))  # checked before any work
+    if args.no_agents and args.agents is not None:
+        raise CliError(f"--no-agents and --agents {args.agents} contradict each other: "
+                       f"--no-agents runs the baselines only, so --agents would be ignored; "
+                       f"give one of them")
     specs = policies(agents_dir(args.agents), not args.no_agents, args.policy)
     scenarios = load_scenarios(args.scenarios)
     result, rollouts = compare(specs, scenarios)

@@ -21,7 +21,7 @@ from gym_libration.analysis.stability import (
     stability_map,
     sweep,
 )
-from gym_libration.cli import dumps_json, figure_formats, output_file, report_written
+from gym_libration.cli import CliError, dumps_json, figure_formats, output_file, report_written
 from gym_libration.params import VACUUM, LibrationParams
 
 
@@ -47,9 +47,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--theta0", type=float, default=0.0, help="true anomaly of the impulse [rad]")
     p.add_argument("--step-deg", type=float, default=3.0)
     p.add_argument("--method", choices=["rk4", "abm4"], default="rk4")
-    p.add_argument("--backend", choices=list(BACKENDS), default="process",
-                   help="executor of a sweep (default: local processes)")
-    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--backend", choices=list(BACKENDS), default=None,
+                   help="executor of a sweep of several maps (default: local processes)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="workers of a sweep of several maps, >= 1 (default: one per core)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--npz", metavar="FILE", help="write the arrays (mask, boundary, ...)")
     p.add_argument("--png", metavar="FILE", help="draw the map(s)")
@@ -83,6 +84,15 @@ def run(args: argparse.Namespace) -> int:
     png = (output_file(args.png, "--png", suffix=".png", formats=figure_formats())
            if args.png is not None else None)
     sets = [LibrationParams(K=k, e=e, B_fp=b) for k in args.K for e in args.e for b in args.Bfp]
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers must be an integer >= 1, got {args.workers}")
+    if len(sets) == 1:
+        given = [f"--{k} {getattr(args, k)}" for k in ("backend", "workers")
+                 if getattr(args, k) is not None]
+        if given:  # a single map runs in this process: they would be ignored
+            raise CliError(f"{' and '.join(given)} appl{'y' if len(given) > 1 else 'ies'} to a sweep of several maps (several "
+                           f"values of --K, --e or --Bfp); a single map runs in this process, "
+                           f"so drop {' and '.join(g.split()[0] for g in given)}")
     kw = {"orbits": args.orbits, "grid": grid, "dpsi_range": args.dpsi_range,
               "dphi_range": args.dphi_range, "n_rays": args.rays, "tol": args.tol, "theta0": args.theta0,
               "step_deg": args.step_deg, "method": args.method}
@@ -92,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
             maps = [stability_map(sets[0], progress=bar.update, **kw)]
     else:
         with tqdm(total=len(sets), unit="map", disable=args.no_progress, leave=False) as bar:
-            maps = sweep(sets, backend=args.backend, workers=args.workers,
+            maps = sweep(sets, backend=args.backend or "process", workers=args.workers,
                          progress=lambda _m: bar.update(1), **kw)
     if npz:
         _save_npz(npz, maps)
