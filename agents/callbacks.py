@@ -16,10 +16,11 @@ import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
-from gym_libration.benchmark.bounds import bounds_for
 from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy
-from gym_libration.benchmark.scenarios import load_scenarios
+from gym_libration.suites.bounds import bounds_for
+from gym_libration.suites.scenarios import load_scenarios
 
 from .bc import policy_parameters
 
@@ -71,7 +72,8 @@ class ValidationCallback(BaseCallback):
         self.scenarios = load_scenarios(SELECTION_SUITE)
         # The bounds are fixed for the whole run (the on-disk cache may fill meanwhile), so
         # that every evaluation of a run is scored on the same scenarios.
-        self.bounds = dict(zip((s.name for s in self.scenarios), bounds_for(self.scenarios)))
+        self.bounds = dict(zip((s.name for s in self.scenarios), bounds_for(self.scenarios,
+                                                                            cached=cached_bound)))
         self.best: tuple[float, float, float] = (math.inf, math.inf, math.inf)
         self.last = -eval_freq
         self.history = self.out / "evaluations.csv"

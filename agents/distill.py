@@ -3,7 +3,7 @@
 The teacher is :mod:`gym_libration.benchmark.optimal` (guided policy search in its simplest
 form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
 
-1. **Scenarios.** ``n_scenarios`` draws of :func:`~gym_libration.benchmark.scenarios.sample_scenario`
+1. **Scenarios.** ``n_scenarios`` draws of :func:`~gym_libration.suites.scenarios.sample_scenario`
    (the benchmark distribution) from ``seed``, disjoint from the shipped suites' seeds
    (``scripts/make_suites.py``), with a horizon of ``horizon`` orbits.
 2. **Teacher solves.** Every scenario start (round 0), and in round ``r > 0`` ``states_per_scenario``
@@ -51,8 +51,8 @@ import numpy as np
 
 from gym_libration import defaults as D
 from gym_libration import observation as ob
-from gym_libration.benchmark.scenarios import Scenario, sample_scenario
 from gym_libration.envs.version import ENV_VERSION
+from gym_libration.suites.scenarios import Scenario, sample_scenario
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "distill.yml"
 ALGOS = ("ppo", "sac")
@@ -124,9 +124,9 @@ class DistillConfig:
 
 def check_selection_suite(spec: Any, what: str) -> None:
     """Refuse selection scenarios (a suite name or file) that hold the benchmark's test suite,
-    by content (:func:`gym_libration.benchmark.scenarios.refuse_test_suite`): the name
+    by content (:func:`gym_libration.suites.scenarios.refuse_test_suite`): the name
     ``"standard"``, its file, or a renamed copy."""
-    from gym_libration.benchmark.scenarios import load_scenarios, refuse_test_suite
+    from gym_libration.suites.scenarios import load_scenarios, refuse_test_suite
 
     if not isinstance(spec, str) or not spec.strip():
         raise ValueError(f"{what} must be a suite name or a scenario file, got {spec!r}")
@@ -466,10 +466,10 @@ def distill(cfg: DistillConfig, out: Path, workers: int = 1, backend: str = "pro
     stays the first seed's."""
     import torch
 
-    from gym_libration.benchmark.bounds import read_bounds
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.policies import SB3Policy
-    from gym_libration.benchmark.scenarios import load_scenarios
+    from gym_libration.suites.bounds import read_bounds
+    from gym_libration.suites.scenarios import load_scenarios
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()

@@ -146,8 +146,8 @@ def perturbation_scores(model: Any, scenarios: list[Any], times: dict[str, float
     """The optimality score on ``scenarios`` (against their teacher ``times``) of each variant
     ``params[g]`` of the output layer: one batched rollout of ``G × B`` members, every variant
     on the same scenarios (common random numbers)."""
-    from gym_libration.benchmark.bounds import optimality_score
     from gym_libration.benchmark.evaluation import evaluate
+    from gym_libration.suites.bounds import optimality_score
 
     reps = [dataclasses.replace(s, name=f"{s.name}~{g}") for g in range(len(params))
             for s in scenarios]
@@ -197,10 +197,10 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     from stable_baselines3 import PPO, SAC
 
     from agents.train import package_versions
-    from gym_libration.benchmark.bounds import read_bounds
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.policies import SB3Policy
-    from gym_libration.benchmark.scenarios import load_scenarios
+    from gym_libration.suites.bounds import read_bounds
+    from gym_libration.suites.scenarios import load_scenarios
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()

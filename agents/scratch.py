@@ -9,7 +9,7 @@ Usage (from the repository root, after the README's ``python -m rl_zoo3.train`` 
 
 Each run is rl_zoo3's layout: ``best_model.zip`` (the zoo's ``EvalCallback`` kept the model
 with the highest mean eval return, which with ``--eval-env-kwargs score_suite:"'validation'"``
-is the validation suite's optimality score, :mod:`gym_libration.benchmark.suite_score`),
+is the validation suite's optimality score, :mod:`gym_libration.suites.score`),
 ``evaluations.npz`` (that score at every evaluation: the learning curve), ``Libration-v0/``
 (``config.yml``, ``args.yml``, ``vecnormalize.pkl``) and the monitor files (the wall time).
 The best model is evaluated by the project's evaluation on the validation and the standard
@@ -120,8 +120,8 @@ def equilibrium_action(policy: Any, suite: str = "validation") -> float:
     so any deflection there is a forcing that keeps the satellite from settling."""
     import gymnasium as gym
 
-    from gym_libration.benchmark.scenarios import load_scenarios
     from gym_libration.dynamics import equilibrium_pitch
+    from gym_libration.suites.scenarios import load_scenarios
 
     sc = next(s for s in load_scenarios(suite) if s.e == 0)
     env = gym.make(ENV_ID, K=sc.K, e=0.0, B_fp=sc.B_fp, tau_max=sc.tau_max).unwrapped

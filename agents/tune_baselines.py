@@ -16,7 +16,7 @@ native vector env, the law applied at the control interval with a zero-order hol
 step), exactly what ``libration evaluate --policy tuned-pd`` measures afterwards.
 
 Objective (maximised): the optimality score of
-:func:`gym_libration.benchmark.bounds.optimality_score`, the headline metric, against the
+:func:`gym_libration.suites.bounds.optimality_score`, the headline metric, against the
 minimum-time bounds of the tuning scenarios (the shipped bounds of the validation suite, or
 ``--bounds FILE``): per scenario ``min(1, b/t)``, a tumble or a motion that never settles
 scoring 0 (a failure); ties are broken by ``1e-4 ×`` the mean damping time clipped at the
@@ -52,10 +52,11 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from gym_libration.benchmark.bounds import bounds_for, read_bounds
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.scenarios import Scenario, load_scenarios, refuse_test_suite
+from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.tuned import TUNED_LAWS, TunedLaw
+from gym_libration.suites.bounds import bounds_for, read_bounds
+from gym_libration.suites.scenarios import Scenario, load_scenarios, refuse_test_suite
 
 #: Version of the ``tuned_gains.json`` layout.
 GAINS_VERSION = 1
@@ -120,9 +121,9 @@ def tuning_bounds(scenarios: Sequence[Scenario], bounds_file: str | Path | None 
                   ) -> dict[str, float | None]:
     """Scenario name → minimum-time bound [orbits] of the tuning scenarios: from
     ``bounds_file`` (``libration bounds``' output), else the shipped bounds
-    (:func:`gym_libration.benchmark.bounds.bounds_for`); ValueError when no scenario has one."""
+    (:func:`gym_libration.suites.bounds.bounds_for`); ValueError when no scenario has one."""
     b = (read_bounds(bounds_file, scenarios) if bounds_file is not None else None)
-    out = dict(zip((s.name for s in scenarios), bounds_for(scenarios, b)))
+    out = dict(zip((s.name for s in scenarios), bounds_for(scenarios, b, cached=cached_bound)))
     if all(v is None for v in out.values()):
         raise ValueError("no minimum-time bound is known for any tuning scenario, so the "
                          "optimality score is undefined: tune on a shipped suite "
@@ -233,7 +234,7 @@ def gains_document(results: dict[str, TuneResult], scenarios_spec: str, n_scenar
     prev = previous or {}
     objective = dict(prev.get("objective", {}))
     objective.update({
-        "name": "optimality score (gym_libration.benchmark.bounds.optimality_score, maximised) "
+        "name": "optimality score (gym_libration.suites.bounds.optimality_score, maximised) "
                 "against the minimum-time bounds of the tuning scenarios: min(1, bound / damping "
                 "time) per scenario with a bound, tumbles and unsettled motions scoring 0 "
                 "(gym_libration.metrics.damping_time, tol 0.02 rad, rate_tol 0.02)",

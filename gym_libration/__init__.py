@@ -31,11 +31,11 @@ def _register_envs() -> None:
 
 
 _register_envs()
-_moved.install()  # `import gym_libration.scenarios` (0.2.0) names the new module
+_moved.install()  # `import gym_libration.benchmark.scenarios` (0.4.0) names the new module
 #: The subpackages and the laws' controllers (:mod:`gym_libration.benchmark.laws`) load on
 #: first access, so that ``import gym_libration`` loads no benchmark.
 __getattr__, __dir__ = lazy_submodules(
-    __name__, ("analysis", "benchmark", "envs"), globals(),
+    __name__, ("analysis", "benchmark", "envs", "suites"), globals(),
     {name: ".benchmark.laws" for name in ("PDController", "ProportionalController",
                                           "TrackingPDController", "ZeroController")})
 
@@ -44,6 +44,7 @@ __all__ = [
     "analysis",
     "benchmark",
     "envs",
+    "suites",
     "PD",
     "FixedDeflection",
     "LibrationParams",

@@ -54,11 +54,11 @@ def cases(tmp: Path) -> list[Case]:
 
     import gym_libration  # noqa: F401 (registers the envs)
     from gym_libration import LibrationParams, simulate
-    from gym_libration.benchmark.bounds import DEFAULT_SETTINGS, bounds_json, read_bounds
     from gym_libration.benchmark.callables import CallablePolicy
     from gym_libration.benchmark.evaluation import evaluate, rollout
     from gym_libration.benchmark.policies import make_policy
-    from gym_libration.benchmark.scenarios import Scenario, dump_scenarios, load_scenarios
+    from gym_libration.suites.bounds import DEFAULT_SETTINGS, bounds_json, read_bounds
+    from gym_libration.suites.scenarios import Scenario, dump_scenarios, load_scenarios
 
     tiny = [Scenario(name="tiny", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=2)]
     tiny_file = tmp / "tiny.json"
@@ -67,7 +67,7 @@ def cases(tmp: Path) -> list[Case]:
     std2_file = tmp / "std2.json"
     dump_scenarios(std2, std2_file)
     b1 = tmp / "b_step1.json"
-    from gym_libration.benchmark.bounds import shipped_records
+    from gym_libration.suites.bounds import shipped_records
 
     recs = {k: v for k, v in shipped_records("standard").items() if k in {s.name for s in std2}}
     b1.write_text(bounds_json(recs, {"step_deg": 1.0}))
@@ -274,7 +274,7 @@ def cases(tmp: Path) -> list[Case]:
                      ({"theta0": ["0"]}, "theta0"), ({"method": "euler"}, "method")]:
         add("api", f"simulate({kw})", sim(**kw), "raises:" + frag)
     # -- the removed paths ----------------------------------------------------------------------
-    for old, new in [("gym_libration.scenarios", "gym_libration.benchmark.scenarios"),
+    for old, new in [("gym_libration.scenarios", "gym_libration.suites.scenarios"),
                      ("gym_libration.optimal.solver", "gym_libration.benchmark.optimal"),
                      ("gym_libration.envs.defaults", "gym_libration.defaults"),
                      ("gym_libration.stability", "gym_libration.analysis.stability")]:

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from gym_libration.benchmark.optimal import minimum_time, solve_scenario
-from gym_libration.benchmark.scenarios import Scenario, load_scenarios
+from gym_libration.suites.scenarios import Scenario, load_scenarios
 
 #: Two circular and two eccentric standard scenarios (solve times 5–50 s with solver v2).
 SUBSET = ("paper-circular-K0.5-B0.3", "std-13-nominal", "std-30-nominal", "std-18-nominal")

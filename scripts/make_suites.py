@@ -7,7 +7,7 @@ from different seeds, so they are disjoint:
 * ``paper``: the paper's worst case (circular, τ_max = 2, ψ0' = φ0' = 2.0) at three (K, B_fp),
   standard suite only;
 * then 70 % ``nominal``, 15 % ``offset``, 15 % ``hard``
-  (:func:`gym_libration.benchmark.scenarios.draw_scenario`, the one definition of the distribution).
+  (:func:`gym_libration.suites.scenarios.draw_scenario`, the one definition of the distribution).
 
 Usage: ``python scripts/make_suites.py`` compares the generated suites with the shipped files
 and writes nothing; ``--write`` rewrites the shipped files, ``--out DIR`` writes the two files
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gym_libration.benchmark.scenarios import Scenario, draw_scenario, dump_scenarios
+from gym_libration.suites.scenarios import Scenario, draw_scenario, dump_scenarios
 
 #: Recorded seeds of the two suites.
 SEEDS = {"standard": 20260101, "validation": 20260202}

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from gym_libration.benchmark.evaluation import rollout, summarize
 from gym_libration.benchmark.optimal import cached_result, solve_scenario
-from gym_libration.benchmark.scenarios import load_scenarios
+from gym_libration.suites.scenarios import load_scenarios
 
 BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 BASELINES = ("tuned-pd", "tuned-proportional")

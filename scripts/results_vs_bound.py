@@ -3,7 +3,7 @@
 For every policy (no control, paper, tuned proportional, tuned PD, and the shipped PPO and SAC
 agents unless ``--no-agents``) on a suite: the median damping time, the optimality score (mean
 over the scenarios with a bound of ``min(1, bound / damping time)``, 0 when unsettled or
-tumbled, :mod:`gym_libration.benchmark.bounds`), the mean damping time capped at the horizon, and the
+tumbled, :mod:`gym_libration.suites.bounds`), the mean damping time capped at the horizon, and the
 median of the per-scenario ratio (policy damping time / bound) where both settle. The bounds
 are the shipped ones of the suite (``gym_libration/data/bounds_<suite>.json``, written by
 ``libration bounds``), or ``--bounds FILE``.
@@ -22,10 +22,11 @@ import math
 import statistics
 from pathlib import Path
 
-from gym_libration.benchmark.bounds import bounds_for, read_bounds
 from gym_libration.benchmark.comparison import TARGET_VS_PD, compare, reachability
-from gym_libration.benchmark.scenarios import load_scenarios
+from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.cli.demo import policies
+from gym_libration.suites.bounds import bounds_for, read_bounds
+from gym_libration.suites.scenarios import load_scenarios
 
 BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
 
@@ -49,7 +50,7 @@ def table(bounds: list[float | None], result: dict, suite: str) -> str:
                     f"{_fmt(statistics.median(ratios) if ratios else None, '.2f')} | "
                     f"{_fmt(max(ratios) if ratios else None, '.1f')} | {len(ratios)} |")
     rows += ["", "Where the score is lost: the optimality score per scenario class "
-             "(`benchmark.scenarios.scenario_class`), tumbles in brackets.", "",
+             "(`suites.scenarios.scenario_class`), tumbles in brackets.", "",
              "| policy | " + " | ".join(f"{c} ({n})" for c, n in _class_sizes(result).items())
              + " |", "|---" * (1 + len(_class_sizes(result))) + "|"]
     for name, entry in result["policies"].items():
@@ -94,7 +95,7 @@ def render(scenarios: str = "standard", bounds_file: str | None = None,
     given = read_bounds(bounds_file, scs) if bounds_file else None
     specs = {"none": "none", **policies(agents, with_agents)}
     result, _ = compare(specs, scs, bounds=given)
-    return table(bounds_for(scs, given), result, scenarios)
+    return table(bounds_for(scs, given, cached=cached_bound), result, scenarios)
 
 
 def block(path: Path, marker: str) -> str:

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.scenarios import load_scenarios
+from gym_libration.suites.scenarios import load_scenarios
 
 POLICIES = ("none", "paper-proportional", "tuned-proportional", "tuned-pd", "tuned-tracking-pd")
 

@@ -15,9 +15,9 @@ import yaml
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import ResidualPolicy, SB3Policy
 from gym_libration.benchmark.sb3_models import load_sb3_policy
-from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.cli import main as cli_main
 from gym_libration.observation import OBS_DIM
+from gym_libration.suites.scenarios import load_scenarios
 
 TRAINED = Path(__file__).resolve().parents[1] / "agents" / "trained"
 ALGOS = ("ppo", "sac")

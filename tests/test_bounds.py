@@ -1,11 +1,13 @@
-"""The optimality score and the bounds files (gym_libration.benchmark.bounds), in the evaluation's JSON
+"""The optimality score and the bounds files (gym_libration.suites.bounds), in the evaluation's JSON
 and on the command line."""
 
 import json
 
 import pytest
 
-from gym_libration.benchmark.bounds import (
+from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.cli import main
+from gym_libration.suites.bounds import (
     DEFAULT_SETTINGS,
     STATUSES,
     BestKnown,
@@ -24,9 +26,7 @@ from gym_libration.benchmark.bounds import (
     shipped_bounds,
     shipped_records,
 )
-from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.scenarios import SUITES, Scenario, load_scenarios
-from gym_libration.cli import main
+from gym_libration.suites.scenarios import SUITES, Scenario, load_scenarios
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
        Scenario(name="tumbles", K=0.5, e=0.05, dpsi0=2.0, dphi0=2.0, orbits=4)]
@@ -82,7 +82,7 @@ def test_shipped_suites_have_bounds_by_default():
     std = load_scenarios("standard")
     # a changed scenario under a shipped name is not the shipped one
     moved = Scenario(**{**std[0].to_dict(), "dpsi0": std[0].dpsi0 + 0.01})
-    assert default_bounds([moved], cache=False) == [None]
+    assert default_bounds([moved]) == [None]
 
 
 @pytest.mark.parametrize("data, match", [

@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gym_libration.benchmark.bounds import beats_best_known, optimality_score, shipped_bounds
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import make_policy
-from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.observation import OBS_DIM
+from gym_libration.suites.bounds import beats_best_known, optimality_score, shipped_bounds
+from gym_libration.suites.scenarios import load_scenarios
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from gym_libration.benchmark.scenarios import Scenario, dump_scenarios
 from gym_libration.cli import CliError, dumps_json, main, output_dir, output_file
+from gym_libration.suites.scenarios import Scenario, dump_scenarios
 
 ONE = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=2)]
 
@@ -118,8 +118,8 @@ def test_evaluate_plot_band_is_about_the_reference_and_the_title_fits():
     import matplotlib.pyplot as plt
 
     from gym_libration.benchmark.evaluation import rollout
-    from gym_libration.benchmark.scenarios import Scenario
     from gym_libration.cli.evaluate import plot_figure
+    from gym_libration.suites.scenarios import Scenario
 
     sc = [Scenario(name="elliptic", K=0.9, e=0.1, B_fp=0.1, dpsi0=0.5, dphi0=0.3, orbits=6)]
     ro = rollout("tuned-tracking-pd", sc)

@@ -18,7 +18,7 @@ from agents.fold import fold_normalization  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.evaluation import evaluate  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
-from gym_libration.benchmark.scenarios import dump_scenarios, load_scenarios, scenario_class  # noqa: E402,E501
+from gym_libration.suites.scenarios import dump_scenarios, load_scenarios, scenario_class  # noqa: E402,E501
 
 ROOT = Path(__file__).resolve().parents[1]
 TRAINED = ROOT / "agents" / "trained"

@@ -118,7 +118,7 @@ def test_no_raw_sphinx_role_on_any_page(site):
     for page in pages:
         m = RAW_ROLE.search(page.read_text())
         assert m is None, f"{page.relative_to(site)}: {page.read_text()[m.start():m.end() + 60]}"
-    bounds = (site / "api" / "gym_libration.benchmark.bounds" / "index.html").read_text()
+    bounds = (site / "api" / "gym_libration.suites.bounds" / "index.html").read_text()
     assert 'href="../gym_libration.benchmark.optimal.solver/#gym_libration.benchmark.optimal.' \
            'solver.minimum_time"' in bounds  # a full path
     opt = (site / "api" / "gym_libration.benchmark.optimal" / "index.html").read_text()
@@ -164,11 +164,11 @@ def test_cli_pages_show_each_subcommands_generated_help(site, monkeypatch):
 
 def test_api_reference_is_generated_for_every_module(site):
     mods = modules()
-    assert "gym_libration.envs.threads" in mods and "gym_libration.benchmark.bounds" in mods
+    assert "gym_libration.envs.threads" in mods and "gym_libration.suites.bounds" in mods
     for m in mods:
         page = site / "api" / m / "index.html"
         assert page.is_file(), m
-    bounds = (site / "api" / "gym_libration.benchmark.bounds" / "index.html").read_text()
+    bounds = (site / "api" / "gym_libration.suites.bounds" / "index.html").read_text()
     assert "beats_best_known" in bounds and "fraction of the best known time" in bounds
 
 

@@ -33,7 +33,7 @@ def test_report_scripts_print_and_write_no_file_without_out(script, tmp_path):
     import json
     import os
 
-    from gym_libration.benchmark.scenarios import Scenario
+    from gym_libration.suites.scenarios import Scenario
 
     sc = tmp_path / "one.json"
     sc.write_text(json.dumps([Scenario(name="one", e=0.0, dpsi0=1.0).to_dict()]))

@@ -19,10 +19,10 @@ from gym_libration.benchmark.policies import (
     register_policy,
     tuned_gains,
 )
-from gym_libration.benchmark.scenarios import Scenario, load_scenarios
 from gym_libration.cli import main
 from gym_libration.metrics import damping_metrics
 from gym_libration.observation import OBS_DIM
+from gym_libration.suites.scenarios import Scenario, load_scenarios
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
        Scenario(name="tumbles", K=0.5, e=0.05, dpsi0=2.0, dphi0=2.0, orbits=4)]

@@ -13,9 +13,9 @@ pytest.importorskip("stable_baselines3")
 
 from agents import distill as dist  # noqa: E402
 from agents import finetune as ft  # noqa: E402
-from gym_libration.benchmark.bounds import shipped_bounds  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
-from gym_libration.benchmark.scenarios import dump_scenarios, load_scenarios  # noqa: E402
+from gym_libration.suites.bounds import shipped_bounds  # noqa: E402
+from gym_libration.suites.scenarios import dump_scenarios, load_scenarios  # noqa: E402
 
 TRAINED = Path(__file__).resolve().parents[1] / "agents" / "trained"
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import gym_libration  # noqa: F401 (registers the envs)
-from gym_libration.benchmark.scenarios import parse_scenarios
 from gym_libration.params import LibrationParams
+from gym_libration.suites.scenarios import parse_scenarios
 
 
 @pytest.mark.parametrize("kwargs,fragment", [

@@ -8,7 +8,9 @@ import re
 import numpy as np
 import pytest
 
-from gym_libration.benchmark.bounds import (
+from gym_libration.benchmark.evaluation import evaluate, rollout
+from gym_libration.cli import main
+from gym_libration.suites.bounds import (
     DEFAULT_SETTINGS,
     bound_settings,
     bounds_json,
@@ -16,9 +18,7 @@ from gym_libration.benchmark.bounds import (
     settings_mismatch,
     shipped_records,
 )
-from gym_libration.benchmark.evaluation import evaluate, rollout
-from gym_libration.benchmark.scenarios import Scenario, dump_scenarios, load_scenarios
-from gym_libration.cli import main
+from gym_libration.suites.scenarios import Scenario, dump_scenarios, load_scenarios
 
 TWO = [Scenario(name="easy", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=4),
        Scenario(name="fast", K=0.8, e=0.05, dpsi0=-0.5, dphi0=0.5, orbits=4)]

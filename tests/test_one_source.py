@@ -11,12 +11,12 @@ import gym_libration
 from gym_libration import PD, LibrationParams
 from gym_libration.benchmark.policies import make_policy, policy_prefixes
 from gym_libration.benchmark.residual import BASES, ResidualPolicy
-from gym_libration.benchmark.scenarios import parse_scenarios
 from gym_libration.benchmark.tuned import TUNED_LAWS, tuned_gains
 from gym_libration.checks import check_number, finite_or_none, none_as_inf
 from gym_libration.envs.config import EnvConfig
 from gym_libration.envs.reward import RW_ANGLE
 from gym_libration.reference import samples_per_orbit
+from gym_libration.suites.scenarios import parse_scenarios
 
 #: Every user of the number rule, as ``value -> result`` (K or a gain in (0, 1]).
 USERS = {
@@ -114,9 +114,9 @@ def test_two_named_physical_default_sets():
     import argparse
 
     from gym_libration import defaults as D
-    from gym_libration.benchmark.scenarios import Scenario
     from gym_libration.cli import periodic, simulate, stability_map
     from gym_libration.params import PAPER_N, PAPER_TAU_MAX, VACUUM
+    from gym_libration.suites.scenarios import Scenario
 
     p = LibrationParams()
     assert (p.K, p.e, p.B_fp) == (VACUUM["K"], VACUUM["e"], VACUUM["B_fp"]) == (1.0, 0.0, 0.0)

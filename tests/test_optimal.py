@@ -10,14 +10,14 @@ import pytest
 from scipy.optimize import least_squares
 
 from gym_libration import simulate
-from gym_libration.benchmark.bounds import SETTINGS_KEY
 from gym_libration.benchmark.evaluation import rollout, summarize
 from gym_libration.benchmark.optimal import OptimalPolicy, minimum_time, optimal_bounds, solve_scenario
 from gym_libration.benchmark.policies import make_policy
-from gym_libration.benchmark.scenarios import Scenario, dump_scenarios, load_scenarios
 from gym_libration.cli import main
 from gym_libration.control import PD
 from gym_libration.params import LibrationParams
+from gym_libration.suites.bounds import SETTINGS_KEY
+from gym_libration.suites.scenarios import Scenario, dump_scenarios, load_scenarios
 
 H = math.radians(3.0)  # the control interval [rad]
 
@@ -208,7 +208,7 @@ def test_a_policy_that_settles_bounds_the_solve():
     res = minimum_time(params, x0, orbits=2, max_nfev=1, laws=[("stand-in", law)])
     assert res.status == "solved" and res.replayed_damping_time_orbits is not None
     tr = simulate(params, np.array(x0), 2.0, controller=law)
-    from gym_libration.benchmark.metrics import damping_metrics
+    from gym_libration.metrics import damping_metrics
 
     m = damping_metrics(tr.theta, tr.states, tr.torques, params, tr.tumbled)
     assert res.replayed_damping_time_orbits <= m.damping_time_orbits + 1e-9

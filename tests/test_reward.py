@@ -15,7 +15,6 @@ from gym_libration import LibrationParams, NoControl, simulate
 from gym_libration import observation as ob
 from gym_libration.analysis.periodic import continue_in_e
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.envs.reward import (
     REWARD_COMPONENTS,
     REWARD_KEYWORDS,
@@ -26,6 +25,7 @@ from gym_libration.envs.reward import (
 )
 from gym_libration.envs.vector import LibrationVectorEnv
 from gym_libration.reference import reference_motion
+from gym_libration.suites.scenarios import load_scenarios
 
 PENALTY = 20.0
 
@@ -251,7 +251,7 @@ def test_pure_ppo_learns_to_damp_a_circular_orbit(tmp_path):
     import yaml
 
     import agents.train as tr
-    from gym_libration.benchmark.scenarios import Scenario
+    from gym_libration.suites.scenarios import Scenario
 
     hp = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / "ppo.yml").read_text())
     entry = {**hp["LibrationCircular-v0"], **hp["agents.train"]["LibrationCircular-v0"],

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from gym_libration import defaults as D
-from gym_libration.benchmark.scenarios import Scenario, dump_scenarios, load_scenarios, parse_scenarios
 from gym_libration.dynamics import equilibrium_pitch
+from gym_libration.suites.scenarios import Scenario, dump_scenarios, load_scenarios, parse_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 

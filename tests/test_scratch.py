@@ -120,7 +120,7 @@ def test_a_short_run_from_scratch_learns():
     from agents.zoo_config import parse_expression
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.sb3_models import SB3Policy
-    from gym_libration.benchmark.scenarios import load_scenarios
+    from gym_libration.suites.scenarios import load_scenarios
 
     margin = 0.05
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]

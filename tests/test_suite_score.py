@@ -11,9 +11,9 @@ import pytest
 
 import gym_libration  # noqa: F401 (registers the envs)
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.scenarios import load_scenarios
-from gym_libration.benchmark.suite_score import n_scored
 from gym_libration.observation import DPHI, DPSI
+from gym_libration.suites.scenarios import load_scenarios
+from gym_libration.suites.score import n_scored
 
 
 def _damp(obs: np.ndarray) -> np.ndarray:

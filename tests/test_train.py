@@ -17,9 +17,9 @@ from agents.zoo_config import load_hyperparams, parse_expression, split_hyperpar
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import ResidualPolicy, base_controller
 from gym_libration.benchmark.sb3_models import load_sb3_policy
-from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.envs.version import ENV_VERSION
 from gym_libration.observation import OBS_DIM
+from gym_libration.suites.scenarios import load_scenarios
 
 SMALL = {
     "ppo": {"n_envs": 4, "n_timesteps": 1024, "policy": "MlpPolicy",

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from agents import tune_baselines as tb
-from gym_libration.benchmark.bounds import shipped_bounds
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.laws import ProportionalController
 from gym_libration.benchmark.policies import tuned_gains
-from gym_libration.benchmark.scenarios import Scenario, dump_scenarios, load_scenarios
+from gym_libration.suites.bounds import shipped_bounds
+from gym_libration.suites.scenarios import Scenario, dump_scenarios, load_scenarios
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import imageio
 import numpy as np
 import pytest
 
-from gym_libration.benchmark.scenarios import load_scenarios
 from gym_libration.benchmark.video import record_episode
+from gym_libration.suites.scenarios import load_scenarios
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,7 @@ Aggregates of one policy over the suite:
 * ``median_control_effort`` [-]: median of ``∫(|u1| + |u2|) dθ`` over all scenarios;
 * ``optimality_score``: the fraction of the best known time, capped at 1: mean over the
   scenarios with a bound (best known damping time) of ``min(1, bound / damping time)``, 0 when
-  unsettled or tumbled (:mod:`gym_libration.benchmark.bounds`; null without bounds), with
+  unsettled or tumbled (:mod:`gym_libration.suites.bounds`; null without bounds), with
   ``n_bounds`` and ``beats_best_known`` (scenarios settled strictly faster than the bound);
 * ``mean_damping_time_capped_orbits``: mean damping time, unsettled or tumbled counting as the
   horizon.
@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 
 from ..checks import check_number, none_as_inf
-from .evaluation import Rollout, make_policy, rollout, summarize
 from ..suites.scenarios import Scenario
+from .evaluation import Rollout, make_policy, rollout, summarize
 
 #: The project's published targets for the learned agents (standard suite, checked by
 #: :func:`target_check`). Tier 1, the user's goal, for each pure agent: a higher optimality

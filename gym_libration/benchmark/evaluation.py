@@ -28,10 +28,11 @@ from ..envs.vector import LibrationVectorEnv
 from ..inputs import check_samples
 from ..metrics import damping_metrics
 from ..reference import samples_per_orbit
-from .callables import CallablePolicy
-from .inputs import bound_settings_of, evaluate_args
-from .policies import Policy, make_policy
+from ..suites.inputs import bound_settings_of
 from ..suites.scenarios import CLASSES, Scenario, as_scenarios, scenario_class
+from .callables import CallablePolicy
+from .inputs import evaluate_args
+from .policies import Policy, make_policy
 
 #: Environment keywords that the scenarios set, with what sets them: a rollout refuses them
 #: (write a scenario file instead), rather than run without them.
@@ -50,7 +51,7 @@ SET_BY_SCENARIOS = {
 #: Keywords that change the physics or the metric: applied (``lift_curve`` to every scenario's
 #: flaps, ``band_tol``/``band_rate_tol`` to the damping metric as well as the reward) and
 #: reported in the result's ``settings``; with values other than the shipped bounds' the
-#: result has no optimality score (:func:`gym_libration.benchmark.bounds.settings_mismatch`).
+#: result has no optimality score (:func:`gym_libration.suites.bounds.settings_mismatch`).
 RUN_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol")
 
 
@@ -211,7 +212,7 @@ def evaluate(policy: Policy | str | Callable[[np.ndarray], Any],
     :param bounds: scenario name → best known damping time [orbits]; default the shipped
         bounds of the suites (:func:`summarize`).
     :param bounds_settings: the settings ``bounds`` were computed for
-        (:data:`gym_libration.benchmark.bounds.DEFAULT_SETTINGS` when not given, as every
+        (:data:`gym_libration.suites.bounds.DEFAULT_SETTINGS` when not given, as every
         shipped bound and ``libration bounds`` file); a run with other settings
         (``step_deg``, ``lift_curve``, ``band_tol``, ``band_rate_tol``, ``horizon_orbits``) gets
         ``optimality_score`` null, with the reason in ``optimality_score_reason``.
@@ -238,6 +239,14 @@ def _bounds_settings(given: Mapping[str, Any] | None) -> dict[str, Any]:
     return bound_settings_of(given, DEFAULT_SETTINGS, "evaluate: ")
 
 
+def _cached_bound(scenario: Scenario) -> float | None:
+    """:func:`gym_libration.benchmark.optimal.cached_bound`, the optimizer imported only when a
+    scenario no suite ships needs it (a suite's evaluation does not load the solver)."""
+    from .optimal import cached_bound
+
+    return cached_bound(scenario)
+
+
 def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None,
               bounds: Mapping[str, float | None] | None = None,
               bounds_settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
@@ -252,16 +261,17 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
 
     ``bound_orbits`` is the scenario's best known damping time (null: none known), from ``bounds``
     (scenario name → bound or None, validated: names outside the suite, negative or
-    non-numeric values are a ValueError) or, without it, :func:`gym_libration.benchmark.bounds.
-    default_bounds` (shipped suites: their shipped bounds; other scenarios: the cache).
-    ``optimality_score`` (:func:`gym_libration.benchmark.bounds.optimality_score`, the fraction of
+    non-numeric values are a ValueError) or, without it,
+    :func:`gym_libration.suites.bounds.default_bounds` (shipped suites: their shipped bounds;
+    other scenarios: the optimizer's cache, :func:`_cached_bound`).
+    ``optimality_score`` (:func:`gym_libration.suites.bounds.optimality_score`, the fraction of
     the best known time, capped at 1) is null when no scenario has a bound;
     ``beats_best_known`` counts the scenarios settled strictly faster than their best known
-    time (:func:`gym_libration.benchmark.bounds.beats_best_known`);
+    time (:func:`gym_libration.suites.bounds.beats_best_known`);
     ``mean_damping_time_capped_orbits`` counts an unsettled or tumbled scenario as its horizon.
 
     ``settings`` records the run's (:func:`run_settings`). Bounds computed for other settings
-    (``bounds_settings``, default :data:`~gym_libration.benchmark.bounds.DEFAULT_SETTINGS`)
+    (``bounds_settings``, default :data:`~gym_libration.suites.bounds.DEFAULT_SETTINGS`)
     do not score it: every ``bound_orbits`` and ``optimality_score`` is null (and
     ``beats_best_known`` 0) and ``optimality_score_reason`` says why (null when there is a
     score).
@@ -279,7 +289,7 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
     of_bounds = _bounds_settings(bounds_settings)
     reason = settings_mismatch(settings, of_bounds, ro.scenarios)
     bound_list = ([None] * len(ro.scenarios) if reason is not None
-                  else bounds_for(ro.scenarios, bounds, of_bounds))
+                  else bounds_for(ro.scenarios, bounds, of_bounds, cached=_cached_bound))
     if reason is None and all(b is None for b in bound_list):
         reason = "no optimality score: no scenario has a known bound"
     rows = []
@@ -323,7 +333,7 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
 def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
               bounds: Sequence[float | None], tumbled: Sequence[bool]) -> dict[str, Any]:
     """``{class: {"n_scenarios", "optimality_score", "n_bounds", "tumbles"}}`` over the classes of
-    :func:`~gym_libration.benchmark.scenarios.scenario_class` present: where the score is lost."""
+    :func:`~gym_libration.suites.scenarios.scenario_class` present: where the score is lost."""
     from ..suites.bounds import optimality_score
 
     out: dict[str, Any] = {}

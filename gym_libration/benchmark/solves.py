@@ -15,7 +15,7 @@ import sys
 from collections import Counter
 from typing import Any
 
-from gym_libration.benchmark.scenarios import Scenario
+from gym_libration.suites.scenarios import Scenario
 
 #: Where the solves run: ``"process"`` (local processes) or ``"ray"`` (Ray tasks).
 BACKENDS = ("process", "ray")
@@ -26,7 +26,7 @@ def _solve(index: int, entry: dict[str, Any], hold: str) -> dict[str, Any]:
     import numpy as np
 
     from gym_libration.benchmark.optimal import solve_scenario
-    from gym_libration.benchmark.scenarios import scenario_from_dict
+    from gym_libration.suites.scenarios import scenario_from_dict
 
     try:
         res = solve_scenario(scenario_from_dict(entry), hold=hold)

@@ -22,8 +22,8 @@ import numpy as np
 
 from .. import defaults as D
 from ..reference import samples_per_orbit
+from ..suites.scenarios import Scenario
 from .policies import Policy, make_policy
-from .scenarios import Scenario
 
 #: Length of the filmed episode [orbits]: long enough to watch a libration damp.
 VIDEO_ORBITS = 4.0

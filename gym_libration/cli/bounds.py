@@ -5,7 +5,7 @@ read from / written to the on-disk cache, so an interrupted run resumes where it
 Scenarios run in ``--workers N`` processes, or as Ray tasks (``--backend ray``, on the cluster
 of ``RAY_ADDRESS`` or a local one). The file written is a JSON object
 ``{scenario name: {"bound_orbits": best known time [orbits] or null, "source": "optimizer" or
-the law's name, "status": the solver's}}`` (:mod:`gym_libration.benchmark.bounds`), read by
+the law's name, "status": the solver's}}`` (:mod:`gym_libration.suites.bounds`), read by
 ``libration evaluate --bounds FILE``.
 """
 
@@ -16,8 +16,8 @@ import sys
 import time
 from collections import Counter
 
-from gym_libration.benchmark.scenarios import SUITES, load_scenarios
 from gym_libration.benchmark.solves import BACKENDS, compute
+from gym_libration.suites.scenarios import SUITES, load_scenarios
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -49,8 +49,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from gym_libration.benchmark.bounds import best_known, bounds_json
     from gym_libration.cli import output_file
+    from gym_libration.suites.bounds import best_known, bounds_json
 
     scenarios = load_scenarios(args.scenarios)
     out = output_file(args.out, "--out")  # checked before any solve

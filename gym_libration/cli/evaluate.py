@@ -7,7 +7,7 @@ import math
 
 from gym_libration.benchmark.evaluation import Rollout, rollout, summarize
 from gym_libration.benchmark.policies import make_policy
-from gym_libration.benchmark.scenarios import SUITES, load_scenarios
+from gym_libration.suites.scenarios import SUITES, load_scenarios
 
 #: The SPEC of each registered policy prefix as ``--help`` shows it
 #: (tests/test_cli_outputs.py holds it against ``policy_prefixes()``).
@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     scenarios = load_scenarios(args.scenarios)
     bounds = bounds_settings = None
     if args.bounds is not None:  # "" is refused, not taken for "no file"
-        from gym_libration.benchmark.bounds import read_bound_settings, read_bounds
+        from gym_libration.suites.bounds import read_bound_settings, read_bounds
 
         bounds = read_bounds(args.bounds, scenarios)  # validated before the rollout
         bounds_settings = read_bound_settings(args.bounds)

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from gym_libration.benchmark.optimal import SCENARIO_HOLDS, cache_dir, solve_scenario
-from gym_libration.benchmark.scenarios import SUITES, load_scenarios
+from gym_libration.suites.scenarios import SUITES, load_scenarios
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:

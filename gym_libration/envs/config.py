@@ -186,7 +186,7 @@ class EnvConfig:
         Randomized parameters first (uniform over ``randomize``, in the order K, e, B_fp),
         then the impulsive disturbance ``ψ0', φ0' ~ U[−d, d]`` from ``ψ0 = ψ_e(θ0)``,
         ``φ0 = 0``. With ``randomize="suite"`` a whole scenario of the benchmark distribution
-        (:func:`gym_libration.benchmark.scenarios.sample_scenario`: K, e, B_fp, θ0 and the initial
+        (:func:`gym_libration.suites.scenarios.sample_scenario`: K, e, B_fp, θ0 and the initial
         state) is drawn instead. The fields in ``fixed`` keep their configured value.
         ``options`` may fix ``"params"`` (a :class:`LibrationParams` or a dict of
         fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
@@ -205,7 +205,7 @@ class EnvConfig:
                                        for k in RANDOMIZABLE if k in self.randomize})
         drawn = None
         if self.suite:
-            from ..benchmark.scenarios import sample_scenario
+            from ..suites.scenarios import sample_scenario
 
             drawn = sample_scenario(rng)
             params = params.replace(**{k: getattr(drawn, k) for k in RANDOMIZABLE

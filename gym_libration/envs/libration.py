@@ -126,7 +126,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     nonzero reward, on the episode's last step, is that scenario's optimality score
     (fraction of its best known damping time, capped at 1; 0 when it tumbles or does not
     settle). ``N`` instances, one episode each, have a mean return equal to the suite's
-    optimality score (:mod:`gym_libration.benchmark.suite_score`): the objective rl_zoo3's
+    optimality score (:mod:`gym_libration.suites.score`): the objective rl_zoo3's
     ``EvalCallback`` and ``-optimize`` read (``--eval-env-kwargs score_suite:"'validation'"
     --n-eval-envs 187 --eval-episodes 187``).
 
@@ -139,7 +139,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     ``randomize=True`` K, e and B_fp are drawn at every reset, uniformly over
     K ∈ [0.5, 1], e ∈ [0, 0.1], B_fp ∈ [0.05, 0.5] (or the ranges given as a dict); with
     ``randomize="suite"`` whole scenarios of the benchmark distribution are drawn (parameters,
-    θ0 and initial state, :func:`gym_libration.benchmark.scenarios.sample_scenario`), which is what the
+    θ0 and initial state, :func:`gym_libration.suites.scenarios.sample_scenario`), which is what the
     shipped agents train on. A physical field given explicitly (``K``, ``e`` or ``B_fp``)
     stays fixed while the others are drawn, with ``randomize=True``, a dict (its range for
     that field is not used) or ``"suite"``: ``gym.make("Libration-v0", K=0.6,
@@ -250,7 +250,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             if self.config.randomize or self.config.suite:
                 raise ValueError("score_suite replays the suite's own scenarios; randomize must "
                                  "be False with it")
-            from ..benchmark.suite_score import SuiteScore
+            from ..suites.score import SuiteScore
 
             self._suite = SuiteScore(score_suite, {"step_deg": step_deg, "lift_curve": lift_curve,
                                                    "band_tol": band_tol,

@@ -31,8 +31,10 @@ from) or the name of the law whose own time it is; ``status`` is the solver's
 
 The shipped suites ship theirs (``gym_libration/data/bounds_<suite>.json``, written by
 ``libration bounds``). :func:`default_bounds` gives those for the scenarios of a shipped suite
-(matched by their full definition, not only the name) and the cached solutions of
-:mod:`gym_libration.benchmark.optimal` for any other scenario.
+(matched by their full definition, not only the name) and, for any other scenario, what its
+caller looks up (the evaluation: the cached solutions of :mod:`gym_libration.benchmark.optimal`,
+:func:`~gym_libration.benchmark.optimal.cached_bound`; this module sits below the envs and
+the benchmark, and imports neither).
 
 **Optimality score** (:func:`optimality_score`): the fraction of the best known time a policy
 achieves, capped at 1. Per scenario with a bound ``b``, ``s = min(1, b / t)`` when the policy
@@ -50,7 +52,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -117,8 +119,9 @@ def best_known(bound: float | None, source: str | None, status: str) -> BestKnow
 
 
 def _record(name: str, v: Any, source: str) -> BestKnown:
-    """One entry: a record ``{bound_orbits, source, status}`` (:class:`~gym_libration.
-    benchmark.inputs.BoundRecord`) or a plain number / null (0.3.0's files)."""
+    """One entry: a record ``{bound_orbits, source, status}``
+    (:class:`~gym_libration.suites.inputs.BoundRecord`) or a plain number / null (0.3.0's
+    files)."""
     where = f"{source}: entry {name!r}: "
     if not isinstance(v, dict):
         return BestKnown(validate(PlainBound, {"bound_orbits": v}, where=where).bound_orbits)
@@ -128,7 +131,7 @@ def _record(name: str, v: Any, source: str) -> BestKnown:
 
 def bound_settings(data: Any, source: str = "<bounds>") -> dict[str, Any]:
     """The settings a decoded bounds document records (:data:`SETTINGS_KEY`), validated by
-    :class:`~gym_libration.benchmark.inputs.BoundSettings` (every key, each once);
+    :class:`~gym_libration.suites.inputs.BoundSettings` (every key, each once);
     :data:`DEFAULT_SETTINGS` for a document without them (what ``libration bounds`` solves
     for). InputError naming ``source`` and the key for a missing, unknown or bad value."""
     if not isinstance(data, dict) or SETTINGS_KEY not in data:
@@ -273,39 +276,26 @@ def shipped_bounds(suite: str) -> dict[str, float | None]:
     return {k: r.bound_orbits for k, r in shipped_records(suite).items()}
 
 
-def default_bounds(scenarios: Sequence[Scenario], cache: bool = True
+def default_bounds(scenarios: Sequence[Scenario],
+                   cached: Callable[[Scenario], float | None] | None = None
                    ) -> list[float | None]:
     """The bound of each scenario without a bounds file: the shipped one for a scenario of a
-    shipped suite (identical definition), else the cached solution of
-    :func:`gym_libration.benchmark.optimal.cached_result` (``cache=True``; nothing is solved), else None.
-    """
+    shipped suite (identical definition), else ``cached(scenario)`` when given (the benchmark
+    passes :func:`gym_libration.benchmark.optimal.cached_bound`, the optimizer's cache;
+    nothing is solved), else None."""
     known = {s: r.bound_orbits for suite in SUITES for s, r in _shipped(suite)}
-    out: list[float | None] = []
-    missing: list[int] = []
-    for i, sc in enumerate(scenarios):
-        if sc in known:
-            out.append(known[sc])
-        else:
-            out.append(None)
-            missing.append(i)
-    if cache and missing:
-        from .optimal import cache_dir, cached_result
-
-        if cache_dir().is_dir():
-            for i in missing:
-                r = cached_result(scenarios[i])
-                if r is not None and r.status == "solved":
-                    out[i] = r.replayed_damping_time_orbits
-    return out
+    return [known[sc] if sc in known else cached(sc) if cached is not None else None
+            for sc in scenarios]
 
 
 def bounds_for(scenarios: Sequence[Scenario], bounds: Bounds | None = None,
-               settings: Mapping[str, Any] | None = None) -> list[float | None]:
+               settings: Mapping[str, Any] | None = None,
+               cached: Callable[[Scenario], float | None] | None = None) -> list[float | None]:
     """Bounds in the order of ``scenarios``: from the mapping ``bounds`` (validated against the
     scenario names and horizons, the ``horizon_orbits`` of ``settings`` when given; a
-    scenario it does not name has none), or :func:`default_bounds`."""
+    scenario it does not name has none), or :func:`default_bounds` (with ``cached``)."""
     if bounds is None:
-        return default_bounds(scenarios)
+        return default_bounds(scenarios, cached)
     data = dict(bounds) if settings is None else {**bounds, SETTINGS_KEY: dict(settings)}
     b = parse_bounds(data, scenarios, "bounds")
     return [b.get(s.name) for s in scenarios]

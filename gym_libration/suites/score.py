@@ -2,15 +2,15 @@
 
 ``gym.make("Libration-v0", score_suite="validation")`` makes an env that replays one scenario of
 the suite per instance and whose only nonzero reward, on the episode's last step, is that
-scenario's score (:func:`gym_libration.benchmark.bounds.scenario_score`: the fraction of its
+scenario's score (:func:`gym_libration.suites.bounds.scenario_score`: the fraction of its
 best known damping time, capped at 1; 0 when it tumbles or does not settle within the
 scenario's horizon). The score counts the scenarios that have a best known time (the
 optimality score's rule): ``N`` = 187 of the validation suite's 200, 47 of the standard suite's
 50 (:func:`n_scored`). Instance ``k`` of a suite in a process (counted from 0 per suite)
 replays the ``k mod N``-th of them, so ``N`` instances in a ``DummyVecEnv``, one episode each,
 return those scenarios once each and the **mean episode return is the suite's optimality
-score**, as :func:`gym_libration.benchmark.evaluation.evaluate` computes it. That is what makes the score
-the objective of rl_zoo3's own tools: its ``EvalCallback`` (the run's ``evaluations.npz`` and
+score**, as :func:`gym_libration.benchmark.evaluation.evaluate` computes it. That is what makes
+the score the objective of rl_zoo3's own tools: its ``EvalCallback`` (the run's ``evaluations.npz`` and
 ``best_model.zip``) and ``-optimize`` (Optuna) read the mean episode return of the eval env::
 
     python -m rl_zoo3.train ... --eval-env-kwargs score_suite:"'validation'" \\
@@ -46,10 +46,13 @@ class SuiteScore:
     """The scenario an env instance replays and the score of its episodes.
 
     :param suite: a shipped suite's name or a scenario JSON file (scenarios without a best
-        known time are skipped, as the optimality score skips them).
+        known time are skipped, as the optimality score skips them). The best known times are
+        the shipped ones (:func:`~gym_libration.suites.bounds.default_bounds`, matched by the
+        scenario's definition); this module sits below the benchmark, so the optimizer's cache
+        that ``evaluate`` also reads for other scenarios is not consulted here.
     :param settings: the env's ``step_deg``, ``lift_curve``, ``band_tol`` and
         ``band_rate_tol``: they must be those the best known times were computed for
-        (:data:`~gym_libration.benchmark.bounds.DEFAULT_SETTINGS`), else ValueError.
+        (:data:`~gym_libration.suites.bounds.DEFAULT_SETTINGS`), else ValueError.
     """
 
     def __init__(self, suite: str, settings: dict[str, Any]) -> None:

@@ -16,7 +16,7 @@ from typing import Any
 from ... import defaults as D
 from ...control import PD
 from ...metrics import RATE_TOL, TOL
-from ..scenarios import Scenario
+from ...suites.scenarios import Scenario
 from .reference import HOLDS, default_law
 from .solver import (
     OptimalResult,
@@ -135,6 +135,17 @@ def cached_result(scenario: Scenario, hold: str = "best", law: PD | None = None,
         return OptimalResult.from_dict(d)
     except (OSError, ValueError, KeyError, TypeError):
         return None
+
+
+def cached_bound(scenario: Scenario) -> float | None:
+    """The bound [orbits] of a scenario from the cache alone (nothing is solved): the replayed
+    damping time of its cached ``hold="best"`` solution when solved, else None (also without a
+    cache directory). The lookup :func:`gym_libration.suites.bounds.default_bounds` is given
+    for the scenarios no suite ships."""
+    if not cache_dir().is_dir():
+        return None
+    r = cached_result(scenario)
+    return r.replayed_damping_time_orbits if r is not None and r.status == "solved" else None
 
 
 def _replayed_or_inf(r: OptimalResult) -> float:

@@ -16,7 +16,7 @@ import numpy as np
 from ... import defaults as D
 from ...dynamics import equilibrium_pitch
 from ...params import LibrationParams
-from ..scenarios import Scenario
+from ...suites.scenarios import Scenario
 from .cache import (
     SCENARIO_HOLDS,
     cache_dir,
@@ -60,7 +60,7 @@ class OptimalPolicy:
 
     def _candidate_list(self) -> list[tuple[Scenario, np.ndarray]]:
         if self._candidates is None:
-            from ..scenarios import SUITES, load_scenarios, scenario_from_dict
+            from ...suites.scenarios import SUITES, load_scenarios, scenario_from_dict
 
             scs = list(self._explicit)
             for suite in SUITES:
@@ -174,7 +174,7 @@ def _scenario_from_observation(o: np.ndarray) -> Scenario:
 def policy_factory(arg: str) -> OptimalPolicy:
     """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]`` (the ``optimal`` prefix of
     :func:`gym_libration.benchmark.policies.make_policy`, which imports this module on first use)."""
-    from ..scenarios import load_scenarios
+    from ...suites.scenarios import load_scenarios
 
     kw: dict[str, str] = {}
     for item in filter(None, (s.strip() for s in arg.split(","))):
