@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.records import portable_args
 from gym_libration import defaults as D
 from gym_libration import observation as ob
 from gym_libration.envs.version import ENV_VERSION
@@ -609,7 +610,7 @@ def main(argv: list[str] | None = None) -> int:
     passive_openmp_wait()
     rec = distill(cfg, args.out, args.workers, args.backend,
                   tuple(args.algo) if args.algo else ALGOS, not args.no_progress,
-                  args={k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
+                  args=portable_args(vars(args)),
                   fit_seeds=args.fit_seeds)
     print(json.dumps({"selected": rec["selected"], "wall_s": rec["wall_s"]}))
     return 0

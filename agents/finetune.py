@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from agents.distill import fmt
+from agents.records import portable_args, portable_path
 from gym_libration import defaults as D
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "finetune.yml"
@@ -258,7 +259,7 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
         bar.close()
     set_flat(layer, best[1])
     sel = best[2]
-    record = {"config": dataclasses.asdict(cfg), "source": str(model_dir),
+    record = {"config": dataclasses.asdict(cfg), "source": portable_path(model_dir),
               "teacher_scenarios": len(train), "history": history, "validation": checks,
               "selected_iteration": sel["iteration"], "wall_s": round(time.perf_counter() - t0, 1)}
     out.mkdir(parents=True, exist_ok=True)
@@ -361,7 +362,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     finetune(args.model, args.out, cfg, workers=args.workers, progress=not args.no_progress,
-             args={k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()})
+             args=portable_args(vars(args)))
     return 0
 
 

@@ -43,6 +43,7 @@ from gym_libration.benchmark.residual import base_controller
 from gym_libration.benchmark.sb3_models import CONFIG_FILE, MODEL_FILE
 from gym_libration.envs.version import ENV_VERSION
 
+from .records import portable_args
 from .wrappers import ResidualActionVecEnv, tuned_gains
 from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
 
@@ -342,8 +343,7 @@ def main(argv: list[str] | None = None) -> int:
         best = train(algo, args.env, timesteps, args.seed, args.out, resume=args.resume,
                      hyperparams=args.hyperparams, threads=args.threads,
                      progress_bar=not args.no_progress, eval_freq=args.eval_freq,
-                     argv={k: (str(v) if isinstance(v, Path) else v)
-                           for k, v in vars(args).items()} | {"timesteps": timesteps})
+                     argv=portable_args(vars(args)) | {"timesteps": timesteps})
     except (ValueError, FileNotFoundError) as exc:
         print(f"agents.train: error: {exc}", file=sys.stderr)
         return 2

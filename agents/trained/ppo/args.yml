@@ -1,6 +1,6 @@
-model: /tmp/distill/run1/ppo
-out: /tmp/ft/ppo
-config: /work/main/agents/hyperparams/finetune.yml
+model: run1/ppo
+out: ft/ppo
+config: agents/hyperparams/finetune.yml
 env: Libration-v0
 iterations: null
 batch: null

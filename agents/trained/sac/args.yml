@@ -1,6 +1,6 @@
-model: /tmp/distill/run1/sac
-out: /tmp/ft/sac
-config: /work/main/agents/hyperparams/finetune.yml
+model: run1/sac
+out: ft/sac
+config: agents/hyperparams/finetune.yml
 env: Libration-v0
 iterations: null
 batch: null
