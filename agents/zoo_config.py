@@ -7,8 +7,14 @@ itself or passes to the SB3 constructor; the keys only :mod:`agents.train` reads
 (``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``, ``eval_freq``, the
 behaviour-cloning warm start ``bc_*`` of :mod:`agents.bc`, ``actor_freeze_steps``,
 ``bc_anchor_steps``) sit in the
-top-level section ``agents.train: {<env id>: {...}}``, which the zoo ignores, and are merged
-into the entry by :func:`load_hyperparams`.
+top-level section ``agents.train: {<env id>: {...}}``, which the zoo ignores.
+
+The two paths read one file differently (:func:`load_hyperparams` says it once, the tests hold
+both): rl_zoo3 reads the entry alone; :mod:`agents.train` reads the entry without the keys only
+rl_zoo3 acts on (:data:`ZOO_ONLY_KEYS`), then each key of its section **replaces** the entry's
+value whole. Nothing is merged key by key: the section's ``env_kwargs`` is every env keyword
+``agents.train`` trains with (``randomize='suite'`` at the env's default ``shaping_weight``
+0.2, where rl_zoo3 trains the entry's ``{randomize: suite, shaping_weight: 5.0}``).
 """
 
 from __future__ import annotations
@@ -31,6 +37,10 @@ SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "re
                "residual_scale", "residual_gate", "eval_freq", "bc_teacher", "bc_rounds",
                "bc_steps", "bc_epochs", "bc_batch_size", "bc_learning_rate", "bc_noise",
                "actor_freeze_steps", "bc_anchor_steps")
+#: Keys of an env-id entry that only rl_zoo3 acts on (its callbacks, its vec-env and env
+#: wrappers, frame stacking): :mod:`agents.train` builds its own env and callbacks, so its
+#: settings leave them out (the SB3 constructor would refuse them).
+ZOO_ONLY_KEYS = ("callback", "vec_env_wrapper", "env_wrapper", "frame_stack")
 
 
 def check_algo(algo: str) -> str:
@@ -56,8 +66,10 @@ def parse_expression(text: Any) -> Any:
 
 
 def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
-    """The raw (unevaluated) hyperparameters of ``env_id`` in ``<algo>.yml``: its entry, then
-    the ``agents.train`` section's entry for ``env_id`` merged in.
+    """The raw (unevaluated) hyperparameters :mod:`agents.train` trains ``env_id`` with, from
+    ``<algo>.yml``: its entry without :data:`ZOO_ONLY_KEYS`, each key of the ``agents.train``
+    section's entry for ``env_id`` replacing the entry's value whole (``env_kwargs`` too: not
+    merged key by key; see the module docstring).
 
     :param path: an explicit YAML file instead of ``agents/hyperparams/<algo>.yml``.
     """
@@ -69,7 +81,7 @@ def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[s
     if env_id not in data:
         entries = sorted(k for k in data if k != SCRIPT_SECTION)
         raise ValueError(f"{path.name} has no entry for env {env_id!r}; entries: {entries}")
-    hp = copy.deepcopy(data[env_id])
+    hp = {k: copy.deepcopy(v) for k, v in data[env_id].items() if k not in ZOO_ONLY_KEYS}
     hp.update(copy.deepcopy((data.get(SCRIPT_SECTION) or {}).get(env_id) or {}))
     residual = hp.get("residual")
     if residual is not None and residual not in BASES:
