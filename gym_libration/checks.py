@@ -34,6 +34,7 @@ def shown(value: Any, width: int = 120) -> str:
         text = repr(value)
     except ValueError:  # e.g. an integer beyond sys.get_int_max_str_digits() inside
         text = f"<{type(value).__name__} that does not print>"
+    text = " ".join(text.split())  # one line (a masked array's repr has several)
     return text if len(text) <= width else text[:width - 3] + "..."
 
 

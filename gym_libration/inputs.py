@@ -10,7 +10,7 @@ and its allowed range or form, in the wording of :func:`~gym_libration.checks.ch
     K must be a real number in (0, 1], got '0.5'        (a string, a bool, an object)
     K=nan must be a finite number in (0, 1]            (NaN, ±inf, an int beyond a float)
     K=2.0 is outside the allowed range (0, 1]
-    unknown key 'Kk'; allowed keys: ['name', 'K', ...]
+    unknown key(s) ['Kk']; allowed: ['name', 'K', ...]
 
 The rules of the strict mode: a real number is an ``int``, a ``float`` or a numpy real
 scalar (not ``bool``, not a string); a whole number may be written ``2`` or ``2.0`` (not
@@ -19,9 +19,10 @@ models sit at construction, reset and file reading, never in a step (:mod:`gym_l
 keeps the step's action check).
 
 :func:`load_json` reads every JSON file of the package (scenario and bounds files): a key
-given twice in one object is refused (``json`` would keep the last silently), as are NaN and
-Infinity. The resource limits (:data:`MIN_STEP_DEG`, :data:`MAX_NUM_ENVS`,
-:data:`MAX_SAMPLES`) bound what one call may allocate, with the limit in the message.
+given twice in one object is refused (``json`` would keep the last silently); NaN and
+Infinity are refused by the models, naming the field. The resource limits
+(:data:`MIN_STEP_DEG`, :data:`MAX_NUM_ENVS`, :data:`MAX_SAMPLES`) bound what one call may
+allocate, with the limit in the message.
 """
 
 from __future__ import annotations
@@ -129,10 +130,11 @@ def _form(info: Any) -> tuple[str, str | None]:
 
 
 def error_message(model: type[BaseModel], exc: ValidationError, label: str = "{}",
-                  where: str = "") -> str:
+                  where: str = "", what: str = "key") -> str:
     """One line for the first error of ``exc``: the field as ``label`` writes it
     (``"field {!r}"``, ``"--{}"``), after ``where`` (``"FILE: entry 3: "``), and the field's
-    allowed form and range, in :func:`~gym_libration.checks.check_number`'s wording."""
+    allowed form and range, in :func:`~gym_libration.checks.check_number`'s wording; an
+    unknown or missing key is called a ``what`` (``"key"``, ``"reset option"``)."""
     err = exc.errors(include_url=False)[0]
     loc = [str(x) for x in err["loc"] if not isinstance(x, int) or x]
     key = loc[0] if loc else ""
@@ -140,17 +142,17 @@ def error_message(model: type[BaseModel], exc: ValidationError, label: str = "{}
     v = err.get("input")
     if err["type"] == "extra_forbidden":
         unknown = sorted(str(e["loc"][0]) for e in exc.errors() if e["type"] == "extra_forbidden")
-        return f"{where}unknown key(s) {unknown}; allowed keys: {list(fields)}"
+        return f"{where}unknown {what}(s) {unknown}; allowed: {list(fields)}"
     if err["type"] == "missing":
         required = [k for k, f in fields.items() if f.is_required()]
-        return f"{where}missing required key {key!r}; the required keys: {required}"
+        return f"{where}missing required {what} {key!r}; the required {what}s: {required}"
     name = label.format(key)
     info = fields.get(key)
     form, allowed = _form(info) if info is not None else ("valid", None)
     if allowed is not None and isinstance(v, (int, float, np.number)) and not isinstance(
             v, (bool, np.bool_)):
         if err["type"] in _RANGE_ERRORS:
-            if not form.startswith("a real number"):  # a whole number, a count: say so
+            if form.startswith(("a whole number", "an integer")):  # say which numbers
                 return f"{where}{name}={shown(v)} must be {form}"
             return f"{where}{name}={shown(v)} is outside the allowed range {allowed}"
         if err["type"] == "finite_number" or (isinstance(v, int) and err["type"] == "float_type"):
@@ -167,7 +169,8 @@ def error_message(model: type[BaseModel], exc: ValidationError, label: str = "{}
 M = TypeVar("M", bound=BaseModel)
 
 
-def validate(model: type[M], data: Mapping[str, Any], label: str = "{}", where: str = "") -> M:
+def validate(model: type[M], data: Mapping[str, Any], label: str = "{}", where: str = "",
+             what: str = "key") -> M:
     """``model(**data)``, or :class:`~gym_libration.checks.InputError` naming the field
     (:func:`error_message`)."""
     if not isinstance(data, Mapping):
@@ -176,7 +179,7 @@ def validate(model: type[M], data: Mapping[str, Any], label: str = "{}", where: 
     try:
         return model.model_validate(dict(data))
     except ValidationError as exc:
-        raise InputError(error_message(model, exc, label, where)) from None
+        raise InputError(error_message(model, exc, label, where, what)) from None
 
 
 # -- JSON files -----------------------------------------------------------------------------------
@@ -194,15 +197,12 @@ def _pairs(source: str) -> Callable[[list[tuple[str, Any]]], dict[str, Any]]:
     return hook
 
 
-def _constant(token: str) -> Any:
-    raise InputError(f"{token} is not a finite number (JSON has no NaN or Infinity; use null)")
-
-
 def load_json(text: str, source: str) -> Any:
-    """Decode a JSON document of the package: InputError naming ``source`` for invalid JSON,
-    a key given twice in one object, or NaN / Infinity."""
+    """Decode a JSON document of the package: InputError naming ``source`` for invalid JSON or
+    a key given twice in one object. ``NaN`` and ``Infinity`` decode as floats, for the
+    models to refuse naming their field (``allow_inf_nan=False``)."""
     try:
-        return json.loads(text, object_pairs_hook=_pairs(source), parse_constant=_constant)
+        return json.loads(text, object_pairs_hook=_pairs(source))
     except json.JSONDecodeError as exc:
         raise InputError(f"{source}: invalid JSON: {exc}") from None
     except InputError as exc:
@@ -300,4 +300,4 @@ def reset_options(options: Any) -> ResetOptions:
     if not isinstance(options, Mapping):
         raise InputError(f"reset options must be a dict with keys {list(ResetOptions.model_fields)}, "
                          f"got {type(options).__name__}")
-    return validate(ResetOptions, options, label="reset option {}")
+    return validate(ResetOptions, options, label="reset option {}", what="reset option")

@@ -137,7 +137,8 @@ def test_bounds_file_round_trip_and_cli_errors(tmp_path, capsys):
                  "--no-progress"]) == 0
     assert "optimality score" in capsys.readouterr().out
     for text, match in [('{"ghost": 1}', "entry 'ghost' names no scenario"),
-                        ('{"easy": -1}', "entry 'easy'"), ('{"easy": NaN}', "NaN is not a finite"),
+                        ('{"easy": -1}', "entry 'easy'"),
+                        ('{"easy": NaN}', "'easy': bound_orbits=nan must be a finite"),
                         ('{"easy": [1]}', "entry 'easy'"), ("{", "invalid JSON")]:
         f.write_text(text)
         assert main(["evaluate", "--policy", "none", "--scenarios", str(sc),

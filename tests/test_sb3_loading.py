@@ -114,7 +114,7 @@ def test_missing_config_or_vecnormalize_is_refused_with_how_to_pass_it(saved, tm
     # a model trained without either
     pol = make_policy(f"sb3:{saved / 'model.zip'},config=none")
     assert isinstance(pol, SB3Policy) and pol.config == {}
-    with pytest.raises(ValueError, match=r"unknown key\(s\) \['normalise'\]; allowed keys: "
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['normalise'\]; allowed: "
                                          r"\['config', 'vecnormalize', 'algo'\]"):
         make_policy(f"sb3:{bare / 'model.zip'},normalise=yes")
     with pytest.raises(ValueError, match="option config= is given twice"):

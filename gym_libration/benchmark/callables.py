@@ -9,7 +9,7 @@ The callable gets observations of the env's layout (:mod:`gym_libration.observat
 * ``batched=False``: one call per scenario and interval, ``(18,) -> (2,)``.
 
 A result of another shape, one that is not finite, or one that is not real numbers (strings,
-booleans, complex: the one number rule of :mod:`gym_libration.checks`) is a ``ValueError``
+booleans, complex: the one number rule of :mod:`gym_libration.checks`) is an ``InputError``
 naming what is expected; so is SB3's ``(action, state)`` pair (pass the model, it has
 ``predict``).
 """
@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import InputError, check_array
+
 
 class CallablePolicy:
     """A callable ``obs -> action`` behind SB3's ``predict`` (what the rollout calls)."""
@@ -30,7 +32,7 @@ class CallablePolicy:
             raise TypeError(f"policy must be a SPEC string, an object with predict() or a "
                             f"callable obs -> action, got {type(fn).__name__}")
         if not isinstance(batched, bool):
-            raise ValueError(f"batched must be True or False, got {batched!r}")
+            raise InputError(f"batched must be True or False, got {batched!r}")
         self.fn = fn
         self.batched = batched
 
@@ -45,20 +47,18 @@ class CallablePolicy:
             a = np.array([self._action(self.fn(o)).reshape(-1) for o in obs])
             want = f"(2,) for one observation ({obs.shape[1]},) (batched=False)"
         if a.shape != (n, 2):
-            raise ValueError(f"policy {self!r} returned actions of shape "
+            raise InputError(f"policy {self!r} returned actions of shape "
                              f"{a.shape if self.batched else a.shape[1:]}, expected {want}")
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"policy {self!r} returned a non-finite action (NaN or inf)")
+            raise InputError(f"policy {self!r} returned a non-finite action (NaN or inf)")
         return a, state
 
     def _action(self, out: Any) -> np.ndarray:
         """The callable's result as float64, by the one number rule
         (:func:`gym_libration.checks.check_array`); SB3's ``(action, state)`` pair is named."""
-        from ..checks import check_array
-
         if isinstance(out, tuple) and len(out) == 2 and (
                 out[1] is None or np.shape(out[0]) != np.shape(out[1])):
-            raise ValueError(f"policy {self!r} returned (action, state) as SB3's predict does; "
+            raise InputError(f"policy {self!r} returned (action, state) as SB3's predict does; "
                              f"a callable returns the action only: pass the model itself "
                              f"(it has predict) or lambda obs: model.predict(obs)[0]")
         return check_array(f"the actions of policy {self!r}", out, finite=False)

@@ -236,7 +236,7 @@ def _bounds_settings(given: Mapping[str, Any] | None) -> dict[str, Any]:
     updated with ``given`` (an unknown key or a bad value is an InputError)."""
     from ..suites.bounds import DEFAULT_SETTINGS
 
-    return bound_settings_of(given, DEFAULT_SETTINGS, "evaluate: ")
+    return bound_settings_of(given, DEFAULT_SETTINGS, "evaluate: bounds_settings: ")
 
 
 def _cached_bound(scenario: Scenario) -> float | None:

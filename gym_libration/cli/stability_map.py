@@ -90,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
         given = [f"--{k} {getattr(args, k)}" for k in ("backend", "workers")
                  if getattr(args, k) is not None]
         if given:  # a single map runs in this process: they would be ignored
-            raise CliError(f"{' and '.join(given)} appl{'y' if len(given) > 1 else 'ies'} to a sweep of several maps (several "
+            verb = "apply" if len(given) > 1 else "applies"
+            raise CliError(f"{' and '.join(given)} {verb} to a sweep of several maps (several "
                            f"values of --K, --e or --Bfp); a single map runs in this process, "
                            f"so drop {' and '.join(g.split()[0] for g in given)}")
     kw = {"orbits": args.orbits, "grid": grid, "dpsi_range": args.dpsi_range,

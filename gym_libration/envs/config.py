@@ -19,11 +19,13 @@ from gymnasium import spaces
 
 from .. import defaults as D
 from .. import observation as ob
-from ..checks import check_array, check_number
+from ..checks import InputError, check_array, check_number, shown
 from ..dynamics import equilibrium_pitch
+from ..inputs import ResetOptions, reset_options
 from ..observation import RATE_BOUND
 from ..params import LibrationParams
 from ..reference import KINDS, reference_grid_cached, samples_per_orbit
+from .inputs import env_keywords_checked
 from .reward import N_RW, REWARD_KEYWORDS, reward_weights
 
 #: Parameters that domain randomization may draw, with the widest range allowed [-].
@@ -31,7 +33,7 @@ RANDOMIZABLE = {"K": (0.0, 1.0), "e": (0.0, 0.9), "B_fp": (0.0, 10.0)}
 #: ``randomize`` value that draws whole scenarios of the benchmark distribution at each reset.
 SUITE = "suite"
 #: Keys of ``reset(options=...)``.
-RESET_OPTIONS = ("state", "theta0", "params")
+RESET_OPTIONS = tuple(ResetOptions.model_fields)
 
 
 def observation_space() -> spaces.Box:
@@ -72,11 +74,11 @@ def env_keywords(values: Mapping[str, Any]) -> dict[str, Any]:
 
 def episode_steps(step_deg: float, episode_orbits: float = D.EPISODE_ORBITS) -> int:
     """Control intervals in ``episode_orbits`` orbits of ``step_deg`` intervals (600 for
-    5 orbits at 3°); ValueError unless it is a whole number >= 1."""
+    5 orbits at 3°); InputError unless it is a whole number >= 1."""
     orbits = check_number("episode_orbits", episode_orbits, 0.0, lo_open=True)
     steps = orbits * samples_per_orbit(step_deg)
     if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
-        raise ValueError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
+        raise InputError(f"episode_orbits={episode_orbits!r} at step_deg={step_deg!r} is not a "
                          f"whole number of control intervals ({steps:g})")
     return int(round(steps))
 
@@ -86,22 +88,20 @@ def _ranges(randomize: bool | str | Mapping[str, Any]) -> dict[str, tuple[float,
         return {}
     if randomize is True:
         return dict(D.RANDOMIZE_RANGES)
-    if not isinstance(randomize, Mapping):
-        raise ValueError(f"randomize must be a bool, {SUITE!r} or a mapping of "
-                         f"{sorted(RANDOMIZABLE)} to (low, high), got {randomize!r}")
-    out = {}
+    out = {}  # a mapping (EnvKeywords' rule for the type)
     for k, v in randomize.items():
         if k not in RANDOMIZABLE:
-            raise ValueError(f"randomize: unknown parameter {k!r}; allowed: {sorted(RANDOMIZABLE)}")
+            raise InputError(f"randomize: unknown parameter {k!r}; allowed: {sorted(RANDOMIZABLE)}")
         lo_max, hi_max = RANDOMIZABLE[k]
         try:
             lo, hi = v
         except (TypeError, ValueError):
-            raise ValueError(f"randomize[{k!r}] must be a pair (low, high), got {v!r}") from None
+            raise InputError(f"randomize[{k!r}] must be a pair (low, high), got {shown(v)}"
+                             ) from None
         lo = check_number(f"randomize[{k!r}] low", lo, lo_max, hi_max, lo_open=(k == "K"))
         hi = check_number(f"randomize[{k!r}] high", hi, lo_max, hi_max)
         if hi < lo:
-            raise ValueError(f"randomize[{k!r}]: low={lo!r} must be <= high={hi!r}")
+            raise InputError(f"randomize[{k!r}]: low={lo!r} must be <= high={hi!r}")
         out[k] = (lo, hi)
     return out
 
@@ -142,24 +142,22 @@ class EnvConfig:
               band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
               w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
               huber_delta: float = D.HUBER_DELTA) -> EnvConfig:
-        """Validate the environment keywords (ValueError naming the field and its range).
+        """Validate the environment keywords (InputError naming the field and its range).
 
         ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;
         ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
         ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.reward`).
         """
-        check_number("tau_max", tau_max, 0.0, 1e3)  # named as given, not as tau1_max
-        params = LibrationParams(
+        kw = env_keywords_checked(locals())  # the typed boundary (envs.inputs.EnvKeywords)
+        params = LibrationParams(  # the physical keywords: LibrationParams' rules
             K=K, e=e, B_fp=B_fp, n=n, perigee_alt_km=perigee_alt_km,
-            tau1_max=tau_max if tau1_max is None else tau1_max,
-            tau2_max=tau_max if tau2_max is None else tau2_max, lift_curve=lift_curve)
-        step_deg = check_number("step_deg", step_deg, 0.0, 90.0, lo_open=True)
-        samples_per_orbit(step_deg)  # ValueError unless it divides 360
-        rw = reward_weights(reward, **{k: v for k, v in locals().items() if k in REWARD_KEYWORDS})
-        return cls(params=params, step_deg=step_deg,
-                   disturbance=check_number("disturbance", disturbance, 0.0, 10.0),
-                   randomize=_ranges(randomize), reward_weights=rw, reward=reward,
-                   suite=isinstance(randomize, str) and randomize == SUITE)
+            tau1_max=kw.tau_max if tau1_max is None else tau1_max,
+            tau2_max=kw.tau_max if tau2_max is None else tau2_max, lift_curve=lift_curve)
+        samples_per_orbit(kw.step_deg)  # InputError unless it divides 360, or below its limit
+        rw = reward_weights(kw.reward, **{k: getattr(kw, k) for k in REWARD_KEYWORDS})
+        return cls(params=params, step_deg=kw.step_deg, disturbance=kw.disturbance,
+                   randomize=_ranges(kw.randomize), reward_weights=rw, reward=kw.reward,
+                   suite=kw.randomize == SUITE)
 
     def keeping(self, given: Collection[str]) -> EnvConfig:
         """This configuration with the physical fields named in ``given`` (the keywords the
@@ -192,13 +190,10 @@ class EnvConfig:
         fields to change), ``"theta0"`` [rad] and ``"state"`` ``[ψ, ψ', φ, φ']``. ``base``
         replaces the configured parameters (a vector env member's own set).
         """
-        if options is not None and not isinstance(options, Mapping):
-            raise ValueError(f"reset options must be a dict with keys {list(RESET_OPTIONS)}, "
-                             f"got {type(options).__name__}")
-        options = {k: v for k, v in (options or {}).items() if v is not None}
-        unknown = sorted(set(options) - set(RESET_OPTIONS))
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
+        # the typed boundary (inputs.ResetOptions); None and {} (the autoreset's): none
+        options = ({k: v for k, v in reset_options(options).model_dump().items() if v is not None}
+                   if options or (options is not None and not isinstance(options, Mapping))
+                   else {})
         params = self.params if base is None else base
         if self.randomize:
             params = params.replace(**{k: float(rng.uniform(*self.randomize[k]))
@@ -217,16 +212,17 @@ class EnvConfig:
             elif isinstance(q, Mapping):
                 params = params.replace(**q)
             else:
-                raise ValueError(f"reset option 'params' must be LibrationParams or a dict of "
+                raise InputError(f"reset option 'params' must be LibrationParams or a dict of "
                                  f"fields, got {type(q).__name__}")
-        theta0 = check_number("theta0", options.get("theta0", drawn.theta0 if drawn else 0.0), -1e6, 1e6)
+        theta0 = options.get("theta0", drawn.theta0 if drawn else 0.0)  # checked: ResetOptions
         if "state" in options:
             x0 = check_array("reset option 'state'", options["state"], (4,),
                              "[psi, dpsi, phi, dphi] [rad, rad/rad]")  # the one number rule
             if max(abs(x0[0]), abs(x0[2])) >= 0.5 * math.pi:
-                raise ValueError("reset option 'state': |psi| and |phi| must be < pi/2")
+                raise InputError("reset option 'state': |psi| and |phi| must be < pi/2")
             if max(abs(x0[1]), abs(x0[3])) > RATE_BOUND:
-                raise ValueError(f"reset option 'state': |dpsi| and |dphi| must be <= {RATE_BOUND:g}")
+                raise InputError(f"reset option 'state': |dpsi| and |dphi| must be <= "
+                                 f"{RATE_BOUND:g}")
         elif drawn is not None:
             psi0 = (equilibrium_pitch(theta0, params.as_array()) if drawn.psi0 == "equilibrium"
                     else float(drawn.psi0))

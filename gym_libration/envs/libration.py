@@ -15,10 +15,12 @@ from gymnasium.error import DependencyNotInstalled
 
 from .. import defaults as D
 from .. import observation as ob
-from ..checks import check_array
+from ..checks import InputError, check_array
+from ..inputs import check_seed
 from ..integrators import AXIS_NAMES
 from ..params import LibrationParams
 from .config import EnvConfig, env_keywords, episode_steps, observation_space, records_given
+from .inputs import check_combinations
 from .reward import O_REWARD, REWARD_COMPONENTS
 from .step import (
     N_OUT,
@@ -39,6 +41,21 @@ def _has_display() -> bool:
     if not sys.platform.startswith("linux"):
         return True
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _time_limit_of(env: gym.Env) -> int | None:
+    """``max_episode_steps`` of the Gymnasium ``TimeLimit`` whose ``reset`` is resetting
+    ``env`` (found among the calling frames: the wrapper is outside the env, and
+    ``gym.make`` records its limit in no place the env sees), or None without one."""
+    frame = sys._getframe(1)
+    for _ in range(16):  # the wrappers of gym.make, rl_zoo3's and SB3's (Monitor) above them
+        frame = frame.f_back
+        if frame is None:
+            return None
+        w = frame.f_locals.get("self")
+        if isinstance(w, gym.wrappers.TimeLimit) and w.unwrapped is env:
+            return int(w._max_episode_steps)
+    return None
 
 
 class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -223,6 +240,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
         self.render_mode = render_mode
+        check_combinations(self._given, score_suite, randomize)  # names both settings
         self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
         #: Truncation after this many control intervals: ``episode_orbits`` orbits.
         self.max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
@@ -246,10 +264,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_action: np.ndarray | None = None
         self._tumbled = self._warned_after_tumble = False
         self._suite = None
-        if score_suite is not None:
-            if self.config.randomize or self.config.suite:
-                raise ValueError("score_suite replays the suite's own scenarios; randomize must "
-                                 "be False with it")
+        self._score_suite = score_suite
+        if score_suite is not None:  # its other keywords: refused by check_combinations
             from ..suites.score import SuiteScore
 
             self._suite = SuiteScore(score_suite, {"step_deg": step_deg, "lift_curve": lift_curve,
@@ -278,8 +294,16 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     # -- Gymnasium API --------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         if self._suite is not None:
+            limit = _time_limit_of(self)
+            if limit is not None and limit < self.max_episode_steps:
+                raise InputError(
+                    f"max_episode_steps={limit} (a TimeLimit wrapper, e.g. gym.make(..., "
+                    f"max_episode_steps={limit})) is shorter than the scored episode of "
+                    f"score_suite={self._score_suite!r} ({self.max_episode_steps} steps): its "
+                    f"score is paid on the last step, so every return would be 0; drop "
+                    f"max_episode_steps or make it >= {self.max_episode_steps}")
             if options:
                 raise ValueError(f"reset options {sorted(options)} are not allowed with "
                                  f"score_suite: the suite's scenario sets the start")

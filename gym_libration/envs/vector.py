@@ -16,6 +16,7 @@ from .. import defaults as D
 from .. import observation as ob
 from ..checks import check_array
 from ..dynamics import equilibrium_pitch
+from ..inputs import check_samples, check_seeds, validate
 from ..integrators import AXIS_NAMES
 from ..params import N_PARAMS, LibrationParams
 from .config import (
@@ -26,6 +27,7 @@ from .config import (
     observation_space,
     records_given,
 )
+from .inputs import VectorArgs, check_combinations
 from .reward import O_REWARD, REWARD_COMPONENTS
 from .step import (
     N_OUT,
@@ -122,7 +124,7 @@ class LibrationVectorEnv(VectorEnv):
     episode start, and, seeded with ``reset(seed=s)``, the same draws as a single env seeded
     with ``s + i`` (``SyncVectorEnv``'s convention).
 
-    :param num_envs: number of satellites N.
+    :param num_envs: number of satellites N (at most :data:`gym_libration.inputs.MAX_NUM_ENVS`).
     :param max_episode_steps: truncation after this many control intervals; by default
         ``episode_orbits`` orbits of ``step_deg`` intervals (600 at 3°, 1800 at 1°).
     :param episode_orbits: episode length [orbits] when ``max_episode_steps`` is not given
@@ -170,15 +172,15 @@ class LibrationVectorEnv(VectorEnv):
                  band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
                  w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
                  huber_delta: float = D.HUBER_DELTA) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
-                or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        args = validate(VectorArgs, {"num_envs": num_envs, "max_episode_steps": max_episode_steps})
+        check_combinations(self._given, None, randomize)
         self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
-        if max_episode_steps is None:
-            max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)
-        if isinstance(max_episode_steps, bool) or not isinstance(
-                max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
+        # each member holds its last orbit and its reference: the resource limit
+        check_samples("num_envs x control intervals per orbit", args.num_envs,
+                      self.config.steps_per_orbit)
+        num_envs = args.num_envs
+        max_episode_steps = (episode_steps(self.config.step_deg, episode_orbits)
+                             if args.max_episode_steps is None else args.max_episode_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
@@ -190,8 +192,8 @@ class LibrationVectorEnv(VectorEnv):
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode must be 'NextStep' or 'SameStep', got {mode}")
         self.metadata = {**self.metadata, "autoreset_mode": mode}
-        self.num_envs = int(num_envs)
-        self.max_episode_steps = int(max_episode_steps)
+        self.num_envs = num_envs
+        self.max_episode_steps = max_episode_steps
         self.render_mode = render_mode
         n = self.num_envs
         if params is None:
@@ -300,15 +302,13 @@ class LibrationVectorEnv(VectorEnv):
                 self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
             super().reset(seed=None)
         else:
-            seeds = [seed + i for i in range(n)] if isinstance(seed, (int, np.integer)) else list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be an int or {n} ints, got {len(seeds)}")
+            seeds = check_seeds(seed, n)  # ints >= 0: no float truncated, no string split
             # a None entry keeps that member's generator (fresh entropy before its first reset)
             old = self._rngs or [None] * n
-            self._rngs = [seeding.np_random(int(s))[0] if s is not None
+            self._rngs = [seeding.np_random(s)[0] if s is not None
                           else old[i] if old[i] is not None else seeding.np_random(None)[0]
                           for i, s in enumerate(seeds)]
-            super().reset(seed=None if seeds[0] is None else int(seeds[0]))
+            super().reset(seed=seeds[0])
         self._reset_members(np.arange(n), self._member_options(options))
         self._prev_done[:] = False
         info = _masked({"theta": self._theta0.copy(), "orbit": np.zeros(n),

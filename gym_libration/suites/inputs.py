@@ -76,5 +76,5 @@ def bound_settings_of(given: Mapping[str, Any] | None, defaults: Mapping[str, An
     """The settings of ``evaluate(bounds_settings=given)``: ``defaults`` updated with
     ``given`` (InputError for an unknown key or a bad value, naming ``where``)."""
     merged = {**defaults, **(given or {})}
-    return validate(BoundSettings, merged, label="bounds_settings[{!r}]",
+    return validate(BoundSettings, merged, label="{!r}",
                     where=where).model_dump()

@@ -1,0 +1,87 @@
+"""The envs' typed boundary (:mod:`gym_libration.inputs`' rules): the env keywords, the
+vector env's own arguments and the combinations of settings that contradict each other.
+
+:class:`EnvKeywords` is the model of the keywords of :data:`gym_libration.defaults.ENV_KWARGS`
+that the env itself reads (the physical ones, ``K`` … ``lift_curve``, are
+:class:`~gym_libration.params.LibrationParams`' fields and rules); the reward keywords and their
+ranges are :data:`gym_libration.envs.reward.REWARD_KEYWORDS`' (one table). Checked once, at
+construction; a step checks only its action (:func:`gym_libration.checks.check_array`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, Field, InstanceOf, create_model
+
+from ..checks import InputError
+from ..inputs import MAX_NUM_ENVS, STRICT, Count, OneOf, Real, validate
+from .reward import REWARD_KEYWORDS, REWARDS
+
+
+class _EnvFields(BaseModel):
+    """The env's own keywords (the reward weights are added from ``REWARD_KEYWORDS``)."""
+
+    model_config = STRICT
+
+    tau_max: Real(0.0, 1e3)
+    step_deg: Real(0.0, 90.0, lo_open=True)
+    disturbance: Real(0.0, 10.0)
+    randomize: Annotated[bool | None | Literal["suite"] | InstanceOf[Mapping],
+                         Field(description="a bool, None, 'suite' or a mapping of K, e, B_fp "
+                                           "to (low, high)")]
+    reward: OneOf(*REWARDS)
+
+
+#: The model of the env keywords: :class:`_EnvFields` and one field per reward keyword,
+#: its range from :data:`~gym_libration.envs.reward.REWARD_KEYWORDS` (``action_cost`` may be
+#: None: the form's default).
+EnvKeywords = create_model(
+    "EnvKeywords", __base__=_EnvFields,
+    **{name: ((Real(lo, hi, lo_open) | None) if name == "action_cost" else Real(lo, hi, lo_open),
+              ...)
+       for name, (_, lo, hi, lo_open) in REWARD_KEYWORDS.items()})
+
+
+def env_keywords_checked(values: Mapping[str, Any]) -> BaseModel:
+    """The env's own keywords out of ``values`` (the keywords of ``EnvConfig.build``),
+    validated by :data:`EnvKeywords` (InputError naming the keyword and its range)."""
+    return validate(EnvKeywords, {k: values[k] for k in EnvKeywords.model_fields})
+
+
+class VectorArgs(BaseModel):
+    """The vector env's own arguments: the number of members (at most
+    :data:`~gym_libration.inputs.MAX_NUM_ENVS`) and the episode length in control
+    intervals (None: ``episode_orbits``)."""
+
+    model_config = STRICT
+
+    num_envs: Count(1, MAX_NUM_ENVS)
+    max_episode_steps: Annotated[Count(1, 10**9) | None,
+                                 Field(description="an integer in [1, 1e+09] or None",
+                                       json_schema_extra={"allowed": "[1, 1e+09]"})]
+
+
+#: The keywords a ``score_suite`` env takes: its scenarios set the parameters, the start and
+#: the horizon, and its reward is the score, so every other keyword would be dropped; these
+#: four are checked against the bounds' settings instead.
+SCORE_SUITE_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol")
+
+
+def check_combinations(given: Collection[str], score_suite: Any, randomize: Any) -> None:
+    """InputError, naming both settings, for keywords that another setting would make
+    ignored: any keyword but :data:`SCORE_SUITE_KEYWORDS` with ``score_suite``, and
+    ``disturbance`` with ``randomize="suite"`` (the suite's scenarios set the start)."""
+    if score_suite is not None:
+        dropped = sorted(set(given) - set(SCORE_SUITE_KEYWORDS) - {"render_mode", "score_suite"})
+        if dropped:
+            raise InputError(
+                f"score_suite={score_suite!r} replays the suite's scenarios (their parameters, "
+                f"start and horizon) and returns their scores, so {dropped} would be ignored; "
+                f"score_suite takes only {list(SCORE_SUITE_KEYWORDS)} (checked against the "
+                f"bounds' settings); randomize must be False with it")
+    if isinstance(randomize, str) and randomize == "suite" and "disturbance" in given:
+        raise InputError("randomize='suite' draws whole scenarios (their initial state "
+                         "included), so disturbance would be ignored; give one of "
+                         "randomize='suite' and disturbance")
