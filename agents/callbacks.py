@@ -1,4 +1,4 @@
-"""SB3 callbacks of :mod:`agents.train`: validation-suite model selection and the actor freeze
+"""SB3 callbacks of :mod:`agents.cloning.train`: validation-suite model selection and the actor freeze
 that lets a critic catch up with a cloned policy (imported by ``train()`` only, so that
 ``--help`` needs no torch)."""
 
@@ -16,13 +16,12 @@ import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
+from agents.cloning.bc import policy_parameters
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy
 from gym_libration.suites.bounds import bounds_for
 from gym_libration.suites.scenarios import load_scenarios
-
-from .bc import policy_parameters
 
 #: Scenario suite the evaluation callback selects the best model on (never the standard suite).
 SELECTION_SUITE = "validation"

@@ -127,17 +127,17 @@ def cases(tmp: Path) -> list[Case]:
         return lambda: simulate(**args)
 
     def distill_cfg(**kw: Any) -> Callable[[], Any]:
-        from agents.distill import DistillConfig
+        from agents.distillation.distill import DistillConfig
 
         return lambda: DistillConfig(**kw)
 
     def finetune_cfg(**kw: Any) -> Callable[[], Any]:
-        from agents.finetune import FinetuneConfig
+        from agents.distillation.finetune import FinetuneConfig
 
         return lambda: FinetuneConfig(**kw)
 
     def resume() -> Any:
-        from agents import distill as dist
+        from agents.distillation import distill as dist
 
         out = tmp / "distill_run"
         out.mkdir(exist_ok=True)
@@ -147,7 +147,7 @@ def cases(tmp: Path) -> list[Case]:
         return dist.check_resume(out, dist.dataclasses.replace(cfg, epochs=3))
 
     def fold_no_norm() -> Any:
-        from agents.fold import main
+        from agents.common.fold import main
 
         with contextlib.redirect_stderr(io.StringIO()) as err:
             rc = main([str(ROOT / "agents/trained/ppo"), "--out", str(tmp / "folded")])
@@ -156,8 +156,8 @@ def cases(tmp: Path) -> list[Case]:
         return rc
 
     def fold_neg_std() -> Any:
-        from agents.distill import new_model
-        from agents.fold import fold_normalization
+        from agents.common.fold import fold_normalization
+        from agents.distillation.distill import new_model
         from gym_libration.observation import OBS_DIM
 
         return fold_normalization(new_model("ppo", (8,), 0), np.zeros(OBS_DIM), -np.ones(OBS_DIM))
@@ -291,12 +291,12 @@ def cases(tmp: Path) -> list[Case]:
     add("agents", "FinetuneConfig(validation=<renamed copy>)",
         finetune_cfg(validation=str(std_copy)), "raises:'standard' suite")
     add("agents", "tune_baselines on standard.json", lambda: __import__(
-        "agents.tune_baselines", fromlist=["x"]).resolve_scenarios(str(std_file)),
+        "agents.baselines.tune", fromlist=["x"]).resolve_scenarios(str(std_file)),
         "raises:'standard' suite")
     add("agents", "DistillConfig(epochs=0)", distill_cfg(epochs=0), "raises:epochs")
     add("agents", "DistillConfig(hidden=())", distill_cfg(hidden=()), "raises:hidden")
     add("agents", "distill resume with other epochs", resume, "raises:epochs=2")
-    add("agents", "python -m agents.fold on a run without VecNormalize", fold_no_norm,
+    add("agents", "python -m agents.common.fold on a run without VecNormalize", fold_no_norm,
         "raises:no observation normalisation")
     add("agents", "fold_normalization(std < 0)", fold_neg_std, "raises:std >= 0")
     # -- bounds files ---------------------------------------------------------------------------

@@ -4,7 +4,7 @@ the limit 1.0 as horizontal lines.
 
 The curves are the runs' own logged evaluations (rl_zoo3's ``evaluations.npz``, whose mean eval
 return is the validation optimality score with the ``score_suite`` eval env), as recorded by
-``python -m agents.scratch`` in its JSON, or read from the run directories directly::
+``python -m agents.zoo.ship`` in its JSON, or read from the run directories directly::
 
     python scripts/scratch_curves.py docs/agents/scratch/ppo.json docs/agents/scratch/sac.json \\
         --out docs/agents/scratch_curves.png
@@ -27,8 +27,8 @@ sys.path.insert(0, str(ROOT))
 
 
 def curves_by_algo(sources: list[Path]) -> tuple[dict[str, list[dict]], list[dict[str, Any]]]:
-    """``({algo: [curve, ...]}, references)`` from agents.scratch JSON records or zoo runs."""
-    from agents.scratch import zoo_run
+    """``({algo: [curve, ...]}, references)`` from agents.zoo.ship JSON records or zoo runs."""
+    from agents.zoo.ship import zoo_run
 
     out: dict[str, list[dict]] = {}
     refs: list[dict[str, Any]] = []
@@ -86,9 +86,9 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python scripts/scratch_curves.py", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("sources", nargs="+", type=Path,
-                   help="agents.scratch JSON records or rl_zoo3 run directories")
+                   help="agents.zoo.ship JSON records or rl_zoo3 run directories")
     p.add_argument("--references", type=Path, default=None,
-                   help="an agents.scratch JSON whose reference lines to draw (default: the "
+                   help="an agents.zoo.ship JSON whose reference lines to draw (default: the "
                         "first JSON source's)")
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "agents" / "scratch_curves.png")
     args = p.parse_args(argv)

@@ -1,6 +1,8 @@
-"""How good are the distillation's labels themselves? The teacher of ``agents.distill``, replayed.
+"""How good are the distillation's labels themselves? The teacher of
+``agents.distillation.distill``, replayed.
 
-The labels of :func:`agents.distill.label` are the optimizer's deflections up to its band entry
+The labels of :func:`agents.distillation.distill.label` are the optimizer's deflections up to
+its band entry
 (``hold="none"`` solves), then a holding law. A learner can at best imitate that teacher, so
 this script scores the teacher as a policy: on the first ``--scenarios`` training draws of
 ``agents/hyperparams/distill.yml`` (the solver cache, solved where missing), for each holding
@@ -89,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(ROOT))
-    from agents.distill import DEFAULT_CONFIG, DistillConfig, Job, solve_jobs, training_scenarios
+    from agents.distillation.distill import DEFAULT_CONFIG, DistillConfig, Job, solve_jobs, training_scenarios
 
     args = build_parser().parse_args(argv)
     if args.scenarios < 1 or any(not 0 <= b <= 1 for b in args.in_band):

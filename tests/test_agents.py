@@ -49,7 +49,7 @@ def test_shipped_agent_files_and_config(algo: str) -> None:
     assert cfg["algo"] == algo and isinstance(cfg["seed"], int) and cfg["normalize"] is False
     assert "validation" in cfg["selection"]
     assert cfg["pure"] is True and not cfg["residual"]
-    assert cfg["training"]["method"].startswith("DAgger distillation")  # agents.distill
+    assert cfg["training"]["method"].startswith("DAgger distillation")  # agents.distillation.distill
     # the labels' holding law (training only, not at run time): a tracking PD with fixed gains
     assert cfg["training"]["teacher_hold"].startswith("tracking-pd:kp1=")
 

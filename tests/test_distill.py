@@ -1,5 +1,5 @@
-"""Distillation of the minimum-time optimizer (agents.distill) and models that act on raw
-observations under plain SB3 (agents.fold, the shipped agents)."""
+"""Distillation of the minimum-time optimizer (agents.distillation.distill) and models that act on raw
+observations under plain SB3 (agents.common.fold, the shipped agents)."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import gym_libration  # noqa: E402,F401
-from agents import distill as dist  # noqa: E402
-from agents.fold import fold_normalization  # noqa: E402
+from agents.common.fold import fold_normalization  # noqa: E402
+from agents.distillation import distill as dist  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.evaluation import evaluate  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
@@ -142,7 +142,7 @@ def test_tune_baselines_refuses_the_test_suite_by_content(tmp_path: Path) -> Non
     """0.4.0's first cut refused only the name 'standard', not the suite's file."""
     from importlib import resources
 
-    from agents.tune_baselines import resolve_scenarios
+    from agents.baselines.tune import resolve_scenarios
 
     f = resources.files("gym_libration").joinpath("data", "standard.json")
     with pytest.raises(ValueError, match="the 'standard' suite's scenarios"):
@@ -266,7 +266,7 @@ def test_results_tables_of_the_shipped_run_are_its_record():
         assert ev["round"] == record["selected"][algo]
         distilled = ev.get("distilled_validation", ev["validation"])
         assert distilled == record["rounds"][ev["round"]][algo]["validation"]
-        if "finetune_iteration" in ev:  # then fine-tuned (agents.finetune): its selected iterate
+        if "finetune_iteration" in ev:  # then fine-tuned (agents.distillation.finetune): its selected iterate
             ft = json.loads((TRAINED / algo / "finetune.json").read_text())
             assert ft["selected_iteration"] == ev["finetune_iteration"]
             scores = [c["validation"]["optimality_score"] for c in ft["validation"]]

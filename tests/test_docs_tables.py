@@ -115,7 +115,8 @@ def test_docstrings_say_what_the_code_does():
     np.testing.assert_array_equal(got.ravel(), [orbit.b_fe(float(t), p) for t in theta.ravel()])
     assert "Vectorised" not in orbit.b_fe_array.__doc__
     # agents.train: what it trains on and which model it keeps
-    from agents import callbacks, train
+    from agents import callbacks
+    from agents.cloning import train
 
     kwargs = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())
     assert "randomize='suite'" in kwargs["agents.train"]["Libration-v0"]["env_kwargs"]
@@ -124,7 +125,7 @@ def test_docstrings_say_what_the_code_does():
     worse = callbacks.selection_key({"optimality_score": 0.5, "median_damping_time_orbits": 1.0})
     assert better < worse and "highest optimality score" in train.__doc__
     # tune_baselines: three laws, through the propagator and the vector env
-    from agents import tune_baselines as tb
+    from agents.baselines import tune as tb
 
     assert sorted(tb.LAWS) == ["pd", "proportional", "tracking_pd"]
     assert "both laws" not in tb.__doc__ and "three" in tb.__doc__.lower()

@@ -93,7 +93,7 @@ def test_the_tuned_gains_file_has_one_reader(monkeypatch):
     tuned.tuned_gains; the optimizer's laws are its own, frozen with the solver (re-tuning the
     baselines changes neither its solves, nor its cache keys, nor the shipped bounds)."""
     import gym_libration.benchmark.tuned as ev
-    from agents.wrappers import tuned_gains as residual_gains
+    from agents.cloning.residual import tuned_gains as residual_gains
     from gym_libration.benchmark import optimal
 
     fake = {"version": 1, "pd": {"kp1": 1.0, "kd1": 2.0, "kp2": 3.0, "kd2": 4.0},
@@ -104,8 +104,8 @@ def test_the_tuned_gains_file_has_one_reader(monkeypatch):
     assert residual_gains("tuned-proportional") == {"mu1": 0.5, "mu2": 0.25}
     assert [law for _, law in optimal.solver.fallback_laws()] == \
         list(optimal.solver.SOLVER_FALLBACK)
-    # the residual training wrapper itself, built as agents.train builds it, acts with them
-    from agents.wrappers import ResidualActionVecEnv
+    # the residual training wrapper itself, built as agents.cloning.train builds it, acts with them
+    from agents.cloning.residual import ResidualActionVecEnv
     from gym_libration import PDController
     from gym_libration.benchmark.residual import base_controller
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
@@ -178,7 +178,7 @@ def _save_model(tmp_path, env_id, normalize):
     model.save(tmp_path / "model.zip")
     if normalize:
         venv.save(tmp_path / "vecnormalize.pkl")
-    if env_id.startswith("Libration"):  # the run's config.yml, as agents.train writes it
+    if env_id.startswith("Libration"):  # the run's config.yml, as agents.cloning.train writes it
         import yaml
 
         (tmp_path / "config.yml").write_text(yaml.safe_dump({

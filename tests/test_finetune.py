@@ -1,4 +1,4 @@
-"""ARS fine-tuning of a distilled actor (agents.finetune)."""
+"""ARS fine-tuning of a distilled actor (agents.distillation.finetune)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from agents import distill as dist  # noqa: E402
-from agents import finetune as ft  # noqa: E402
+from agents.distillation import distill as dist  # noqa: E402
+from agents.distillation import finetune as ft  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
 from gym_libration.suites.bounds import shipped_bounds  # noqa: E402
 from gym_libration.suites.scenarios import dump_scenarios, load_scenarios  # noqa: E402

@@ -1,4 +1,4 @@
-"""agents/fold.py end to end: ``fold_run`` and ``python -m agents.fold`` give a model that acts
+"""agents/common/fold.py end to end: ``fold_run`` and ``python -m agents.common.fold`` give a model that acts
 as the unfolded one (model + VecNormalize) in the training range and, thanks to the recorded
 clip box, outside it; an entry constant in training (tau_max = 2) is guarded, not divided by
 sqrt(eps) (0.4.0's first cut multiplied its weights by 1e4)."""
@@ -49,7 +49,7 @@ def _pre_activations(model, obs):
     """The first policy layer's output on raw ``obs`` (what the folded network computes)."""
     import torch
 
-    from agents.fold import first_layers
+    from agents.common.fold import first_layers
 
     lin = first_layers(model)[0]
     with torch.no_grad():
@@ -67,13 +67,13 @@ def _observations(norm, rng, n, scale):
 
 @pytest.mark.parametrize("how", ["function", "module"])
 def test_fold_run_acts_as_the_unfolded_model_in_and_out_of_range(run, tmp_path, how):
-    from agents.fold import fold_run
+    from agents.common.fold import fold_run
 
     out = tmp_path / "folded"
     if how == "function":
         fold_run(run, out)
     else:
-        r = subprocess.run([sys.executable, "-m", "agents.fold", str(run), "--out", str(out)],
+        r = subprocess.run([sys.executable, "-m", "agents.common.fold", str(run), "--out", str(out)],
                            cwd=ROOT, capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
     cfg = yaml.safe_load((out / "config.yml").read_text())
@@ -99,7 +99,7 @@ def test_fold_run_acts_as_the_unfolded_model_in_and_out_of_range(run, tmp_path, 
 def test_fold_normalization_guards_a_zero_std():
     from stable_baselines3 import PPO
 
-    from agents.fold import first_layers, fold_normalization
+    from agents.common.fold import first_layers, fold_normalization
 
     model = PPO("MlpPolicy", gym.make("Libration-v0"), device="cpu", seed=0)
     w0 = first_layers(model)[0].weight.detach().numpy().copy()
@@ -112,7 +112,7 @@ def test_fold_normalization_guards_a_zero_std():
 
 
 def test_python_m_agents_fold_refuses_a_run_without_normalisation(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "agents.fold", str(ROOT / "agents/trained/ppo"),
+    r = subprocess.run([sys.executable, "-m", "agents.common.fold", str(ROOT / "agents/trained/ppo"),
                         "--out", str(tmp_path / "x")], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 2 and "fold: error:" in r.stderr
     assert "no observation normalisation to fold" in r.stderr

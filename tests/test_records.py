@@ -1,13 +1,13 @@
 """Shipped records are portable: no file under ``agents/trained/`` or ``docs/`` names a machine's
 folders (a temporary run folder, a checkout's absolute path), and the runs record their
-command lines that way (``agents.records``)."""
+command lines that way (``agents.common.records``)."""
 
 import re
 from pathlib import Path
 
 import pytest
 
-from agents.records import REPO, portable_args, portable_path
+from agents.common.records import REPO, portable_args, portable_path
 
 #: An absolute POSIX path of two parts or more (after a quote, a space, ``=``, ``:`` as in
 #: ``sb3:/...``; a URL's ``//host/...`` is not one), or a Windows drive path.

@@ -250,7 +250,7 @@ def test_pure_ppo_learns_to_damp_a_circular_orbit(tmp_path):
     ends no worse than its first evaluation."""
     import yaml
 
-    import agents.train as tr
+    import agents.cloning.train as tr
     from gym_libration.suites.scenarios import Scenario
 
     hp = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / "ppo.yml").read_text())

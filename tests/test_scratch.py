@@ -1,6 +1,6 @@
 """From-scratch RL on Libration-v0 (issue 25): the shipped from-scratch agents load and act in
 plain SB3 as the evaluation does; the tables of docs/RESULTS.md and the README are the shipped
-records; a short run from scratch learns; agents.scratch and the curve script work on the
+records; a short run from scratch learns; agents.zoo.ship and the curve script work on the
 records and refuse what is not a zoo run."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 import gym_libration  # noqa: F401 (registers Libration-v0)
-from agents import scratch
+from agents.zoo import ship as scratch
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDS = {algo: ROOT / "docs" / "agents" / "scratch" / f"{algo}.json" for algo in ("ppo", "sac")}
@@ -116,8 +116,8 @@ def test_a_short_run_from_scratch_learns():
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.train import make_vec_env
-    from agents.zoo_config import parse_expression
+    from agents.cloning.train import make_vec_env
+    from agents.common.hyperparams import parse_expression
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.sb3_models import SB3Policy
     from gym_libration.suites.scenarios import load_scenarios

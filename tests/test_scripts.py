@@ -45,3 +45,21 @@ def test_make_suites_writes_only_when_asked(tmp_path):
     assert make_suites.main(["--out", str(tmp_path / "f")]) == 2
     with pytest.raises(SystemExit):
         make_suites.main(["--write", "--out", str(tmp_path)])  # one or the other
+
+
+def test_agent_tables_check_finds_a_stale_block(tmp_path, monkeypatch):
+    """``scripts/agent_tables.py`` passes on the shipped RESULTS.md and names a block whose
+    table is not its record (a changed cell), writing only with ``--write``."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import agent_tables
+    finally:
+        sys.path.pop(0)
+    assert agent_tables.main([]) == 0
+    text = agent_tables.RESULTS.read_text()
+    stale = tmp_path / "RESULTS.md"
+    rounds = agent_tables.block(text, "distill-rounds")
+    stale.write_text(text.replace(rounds, rounds.replace("|", "| x", 1), 1))
+    monkeypatch.setattr(agent_tables, "RESULTS", stale)
+    assert agent_tables.main([]) == 1 and "x" in stale.read_text()
+    assert agent_tables.main(["--write"]) == 0 and stale.read_text() == text

@@ -1,4 +1,4 @@
-"""agents/train.py: short PPO and SAC runs train, save, reload and evaluate; resume continues a
+"""agents/cloning/train.py: short PPO and SAC runs train, save, reload and evaluate; resume continues a
 checkpoint; bad inputs are clear errors."""
 
 from __future__ import annotations
@@ -11,9 +11,15 @@ import numpy as np
 import pytest
 import yaml
 
-from agents import train as tr
-from agents.wrappers import ResidualActionVecEnv, tuned_gains
-from agents.zoo_config import load_hyperparams, parse_expression, split_hyperparams
+from agents.cloning import train as tr
+from agents.cloning.residual import ResidualActionVecEnv, tuned_gains
+from agents.common.hyperparams import (
+    HYPERPARAMS_DIR,
+    load_hyperparams,
+    parse_expression,
+    split_hyperparams,
+)
+from agents.common.records import REPO
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import ResidualPolicy, base_controller
 from gym_libration.benchmark.sb3_models import load_sb3_policy
@@ -124,12 +130,12 @@ def test_hyperparameter_files_are_zoo_format() -> None:
 
     from stable_baselines3 import PPO, SAC
 
-    from agents.zoo_config import SCRIPT_KEYS
+    from agents.common.hyperparams import SCRIPT_KEYS
 
     zoo_own = {"n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_wrapper",
                "callback", "vec_env_wrapper", "env_kwargs"}
     for algo, cls in (("ppo", PPO), ("sac", SAC)):
-        raw = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / f"{algo}.yml").read_text())
+        raw = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
         ctor = set(inspect.signature(cls).parameters)
         assert set(raw["Libration-v0"]) - zoo_own <= ctor
         # the zoo entry trains from scratch: no teacher, cloning, residual law or script key
@@ -150,7 +156,7 @@ def test_hyperparameter_files_are_zoo_format() -> None:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> None:
     """One file, two readers, each holding what it trains with: rl_zoo3 the entry alone
-    (shaping weight 5.0, its callback and the native vector env); agents.train the entry
+    (shaping weight 5.0, its callback and the native vector env); agents.cloning.train the entry
     without the zoo-only keys, its section's keys replacing the entry's whole, ``env_kwargs``
     included (so the env's default shaping weight 0.2)."""
     import inspect
@@ -158,10 +164,10 @@ def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> Non
     import gymnasium as gym
     from stable_baselines3 import PPO, SAC
 
-    from agents.zoo_config import ZOO_ONLY_KEYS
+    from agents.common.hyperparams import ZOO_ONLY_KEYS
     from gym_libration.envs.reward import RW_SHAPING
 
-    raw = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / f"{algo}.yml").read_text())
+    raw = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
     entry, section = raw["Libration-v0"], raw["agents.train"]["Libration-v0"]
     assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 5.0}
     assert entry["callback"] and entry["vec_env_wrapper"] == "gym_libration.envs.sb3.native_vec_env"
@@ -225,7 +231,7 @@ def test_run_seeds_draw_disjoint_episode_streams() -> None:
 def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -> None:
     import shutil
 
-    shipped = Path(tr.__file__).parent / "trained" / "ppo"
+    shipped = REPO / "agents" / "trained" / "ppo"
     shutil.copytree(shipped, tmp_path / "ppo")
     cfg_file = tmp_path / "ppo" / "config.yml"
     cfg = yaml.safe_load(cfg_file.read_text())
@@ -238,7 +244,7 @@ def test_model_for_another_observation_layout_is_a_clear_error(tmp_path: Path) -
 def test_model_of_another_env_version_is_refused(tmp_path: Path) -> None:
     import shutil
 
-    shipped = Path(tr.__file__).parent / "trained" / "ppo"
+    shipped = REPO / "agents" / "trained" / "ppo"
     assert yaml.safe_load((shipped / "config.yml").read_text())["env_version"] == ENV_VERSION
     shutil.copytree(shipped, tmp_path / "ppo")
     cfg_file = tmp_path / "ppo" / "config.yml"

@@ -1,4 +1,4 @@
-"""Baseline tuning (agents/tune_baselines.py): the benchmark's law policies run by the
+"""Baseline tuning (agents/baselines/tune.py): the benchmark's law policies run by the
 benchmark's evaluation, scored by the optimality score against the tuning suite's shipped
 bounds (tumbles fail); the tuned gains beat untuned ones, the shipped gains file has its
 contract layout, the benchmark suite is never tuned on, the paper's gain reproduces the
@@ -11,7 +11,7 @@ import json
 import numpy as np
 import pytest
 
-from agents import tune_baselines as tb
+from agents.baselines import tune as tb
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.laws import ProportionalController
 from gym_libration.benchmark.policies import tuned_gains

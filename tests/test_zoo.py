@@ -98,9 +98,9 @@ def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     assert report["summary"]["n_scenarios"] == 50
     assert 0.0 <= report["summary"]["optimality_score"] <= 1.0
 
-    from agents.scratch import seed_row
+    from agents.zoo.ship import seed_row
 
-    row = seed_row(run)  # the per-seed record of agents.scratch, from the zoo's files
+    row = seed_row(run)  # the per-seed record of agents.zoo.ship, from the zoo's files
     assert row["algo"] == "ppo" and row["seed"] == 0 and row["eval_suite"] == str(eval_file)
     assert row["curve"]["timesteps"] == [128, 256] and row["train_wall_s"] is not None
     assert row["standard"]["optimality_score"] == report["summary"]["optimality_score"]

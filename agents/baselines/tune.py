@@ -30,10 +30,10 @@ The paper's own gain (the ``"paper"`` entry) is not tuned: see :data:`PAPER_GAIN
 
 Usage (from the repository root)::
 
-    python -m agents.tune_baselines --scenarios validation \
+    python -m agents.baselines.tune --scenarios validation \
         --out gym_libration/data/tuned_gains.json
     # re-tune one law, keep the others' entries of the file:
-    python -m agents.tune_baselines --laws tracking_pd --out gym_libration/data/tuned_gains.json
+    python -m agents.baselines.tune --laws tracking_pd --out gym_libration/data/tuned_gains.json
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ from gym_libration.suites.scenarios import Scenario, load_scenarios, refuse_test
 #: Version of the ``tuned_gains.json`` layout.
 GAINS_VERSION = 1
 #: Default output file (inside the package, read by the evaluation's named baselines).
-DEFAULT_OUT = Path(__file__).resolve().parents[1] / "gym_libration" / "data" / "tuned_gains.json"
+DEFAULT_OUT = Path(__file__).resolve().parents[2] / "gym_libration" / "data" / "tuned_gains.json"
 
 #: The paper's proportional gain ``μ1 = μ2 = 1``. The OCR of Figs. 9–10 lost their legends, so
 #: the value cannot be read off them; the text says the law is *linearly* proportional
@@ -258,7 +258,7 @@ def gains_document(results: dict[str, TuneResult], scenarios_spec: str, n_scenar
         **doc,
         "paper": dict(PAPER_GAIN),
         "objective": objective,
-        "source": "python -m agents.tune_baselines (grid, then scipy Nelder-Mead in log-gain "
+        "source": "python -m agents.baselines.tune (grid, then scipy Nelder-Mead in log-gain "
                   "coordinates, each candidate run by gym_libration.benchmark.evaluation); "
                   "'paper' is mu1 = mu2 = 1, the largest gain keeping the paper's "
                   "linear law (Eq. 24) unsaturated for its worst disturbance 2.0 at tau_max = 2 "
@@ -267,8 +267,8 @@ def gains_document(results: dict[str, TuneResult], scenarios_spec: str, n_scenar
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """Command-line options of ``python -m agents.tune_baselines``."""
-    p = argparse.ArgumentParser(prog="python -m agents.tune_baselines", description=__doc__,
+    """Command-line options of ``python -m agents.baselines.tune``."""
+    p = argparse.ArgumentParser(prog="python -m agents.baselines.tune", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenarios", default=DEFAULT_SCENARIOS,
                    help="comma-separated suite names ('validation') or scenario JSON files "

@@ -50,7 +50,7 @@ class BCConfig:
 
     @classmethod
     def from_script(cls, script: dict[str, Any], gamma: float) -> BCConfig | None:
-        """The settings from the hyperparameters' ``agents.train`` keys (None: no cloning)."""
+        """The settings from the hyperparameters' ``agents.cloning.train`` keys (None: no cloning)."""
         if not script.get("bc_teacher"):
             return None
         kw = {k: script[f"bc_{k}"] for k in ("rounds", "steps", "epochs", "batch_size",

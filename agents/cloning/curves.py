@@ -5,7 +5,7 @@ against env steps, one line per seed.
 
 Usage (from the repository root)::
 
-    python -m agents.plot_training runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 runs/sac-s0 ... \
+    python -m agents.cloning.curves runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 runs/sac-s0 ... \
         --out docs/figures/training_curves.png [--reference 0.65]
 """
 
@@ -84,7 +84,7 @@ def plot(runs: list[Path], out: Path, reference: float | None = None) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.plot_training", description=__doc__,
+    p = argparse.ArgumentParser(prog="python -m agents.cloning.curves", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="+", type=Path)
     p.add_argument("--out", type=Path, required=True)
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         plot(args.runs, args.out, args.reference)
     except (FileNotFoundError, KeyError, ValueError) as exc:
-        print(f"agents.plot_training: error: {exc}", file=sys.stderr)
+        print(f"agents.cloning.curves: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {args.out}")
     return 0

@@ -3,7 +3,7 @@ model to ship.
 
 Usage (from the repository root)::
 
-    python -m agents.seeds runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 --json docs/agents/ppo_seeds.json \
+    python -m agents.cloning.ship runs/ppo-s0 runs/ppo-s1 runs/ppo-s2 --json docs/agents/ppo_seeds.json \
         [--ship agents/trained/ppo]
 
 Each run's ``best/`` model (selected during training on the validation suite) is evaluated on
@@ -90,7 +90,7 @@ def ship(run: Path, dest: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.seeds", description=__doc__,
+    p = argparse.ArgumentParser(prog="python -m agents.cloning.ship", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="+", type=Path, help="training output directories")
     p.add_argument("--suite", default="standard")
@@ -101,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         out = seeds_summary(args.runs, args.suite)
     except (FileNotFoundError, ValueError) as exc:
-        print(f"agents.seeds: error: {exc}", file=sys.stderr)
+        print(f"agents.cloning.ship: error: {exc}", file=sys.stderr)
         return 2
     for r in out["runs"]:
         a = r["aggregate"]

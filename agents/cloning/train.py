@@ -2,8 +2,8 @@
 
 Usage (from the repository root, after ``pip install -e ".[train]"``)::
 
-    python -m agents.train --algo ppo --env Libration-v0 --timesteps 1000000 --seed 0 --out runs/ppo-0
-    python -m agents.train --algo sac ... --resume runs/sac-0/checkpoints/rl_model_200000_steps.zip
+    python -m agents.cloning.train --algo ppo --env Libration-v0 --timesteps 1000000 --seed 0 --out runs/ppo-0
+    python -m agents.cloning.train --algo sac ... --resume runs/sac-0/checkpoints/rl_model_200000_steps.zip
 
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo format, keyed by
 env id), the env keywords from its ``env_kwargs``: for ``Libration-v0``
@@ -38,14 +38,13 @@ from typing import Any
 import numpy as np
 import yaml
 
+from agents.cloning.residual import ResidualActionVecEnv, tuned_gains
+from agents.common.hyperparams import ALGOS, check_algo, load_hyperparams, split_hyperparams
+from agents.common.records import portable_args
 from gym_libration import observation as ob
 from gym_libration.benchmark.residual import base_controller
 from gym_libration.benchmark.sb3_models import CONFIG_FILE, MODEL_FILE
 from gym_libration.envs.version import ENV_VERSION
-
-from .records import portable_args
-from .wrappers import ResidualActionVecEnv, tuned_gains
-from .zoo_config import ALGOS, check_algo, load_hyperparams, split_hyperparams
 
 ENV_IDS = ("Libration-v0", "LibrationCircular-v0")
 #: Env member ``i`` of a run with seed ``S`` is seeded ``ENV_SEED_STRIDE · S + i``, so runs of
@@ -142,8 +141,8 @@ class Experiment:
         import torch
         from stable_baselines3.common.utils import set_random_seed
 
-        from .bc import BCConfig
-        from .callbacks import SELECTION_RULE
+        from agents.callbacks import SELECTION_RULE
+        from agents.cloning.bc import BCConfig
 
         torch.set_num_threads(self.threads)
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
@@ -172,7 +171,7 @@ class Experiment:
             "residual_gate": float(script["residual_gate"] or 0.0),
             "pure": not residual,
             "warm_start": None if self.bc is None else {
-                "method": "DAgger behaviour cloning (agents.bc), training only", **vars(self.bc)},
+                "method": "DAgger behaviour cloning (agents.cloning.bc), training only", **vars(self.bc)},
             "actor_freeze_steps": int(script["actor_freeze_steps"] or 0),
             "bc_anchor_steps": int(script["bc_anchor_steps"] or 0),
             "selection": SELECTION_RULE,
@@ -231,7 +230,7 @@ class Experiment:
     def warm_start(self) -> None:
         """Behaviour cloning of ``bc_teacher`` into a new model (``OUT/bc.json``); nothing
         without one or when resuming."""
-        from .bc import behaviour_clone
+        from agents.cloning.bc import behaviour_clone
 
         if self.bc is None or self.resume is not None:
             return
@@ -247,7 +246,7 @@ class Experiment:
         """Checkpoints, the validation-suite selection, the actor freeze and the BC anchor."""
         from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
-        from .callbacks import BCAnchor, FreezeActor, ValidationCallback
+        from agents.callbacks import BCAnchor, FreezeActor, ValidationCallback
 
         return CallbackList([
             CheckpointCallback(max(self.checkpoint_freq // self.n_envs, 1),
@@ -268,7 +267,7 @@ class Experiment:
 
     def save(self) -> Path:
         """``OUT/final`` (and ``OUT/best`` when no validation ran); the best model's directory."""
-        from .callbacks import write_model_dir
+        from agents.callbacks import write_model_dir
 
         self.meta["versions.yml"]["train_wall_s"] = round(time.perf_counter() - self.t0, 1)
         write_model_dir(self.out / "final", self.model, self.model.get_vec_normalize_env(),
@@ -312,8 +311,8 @@ def train(algo: str, env_id: str, timesteps: int, seed: int, out: Path,
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """Command-line options of ``python -m agents.train``."""
-    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__,
+    """Command-line options of ``python -m agents.cloning.train``."""
+    p = argparse.ArgumentParser(prog="python -m agents.cloning.train", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", required=True, help=f"one of {list(ALGOS)}")
     p.add_argument("--env", default="Libration-v0", help=f"one of {list(ENV_IDS)}")
@@ -331,7 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``python -m agents.train``."""
+    """Entry point of ``python -m agents.cloning.train``."""
     args = build_parser().parse_args(argv)
     try:
         algo = check_algo(args.algo)
@@ -345,7 +344,7 @@ def main(argv: list[str] | None = None) -> int:
                      progress_bar=not args.no_progress, eval_freq=args.eval_freq,
                      argv=portable_args(vars(args)) | {"timesteps": timesteps})
     except (ValueError, FileNotFoundError) as exc:
-        print(f"agents.train: error: {exc}", file=sys.stderr)
+        print(f"agents.cloning.train: error: {exc}", file=sys.stderr)
         return 2
     print(f"best model: {best}")
     return 0

@@ -5,7 +5,7 @@ layer ``W z + b`` becomes ``(W/σ) x + (b − (W/σ) μ)``: the same function, e
 ``VecNormalize`` to carry beside the model. A model saved after folding does under plain
 ``PPO.load(...).predict(raw_obs)`` what the project's evaluation does with it.
 
-``python -m agents.fold RUN_DIR --out DIR`` converts a saved run (``model.zip`` +
+``python -m agents.common.fold RUN_DIR --out DIR`` converts a saved run (``model.zip`` +
 ``vecnormalize.pkl``) into a folded one. Two rules keep it the same function as the
 unfolded model's:
 
@@ -142,7 +142,7 @@ def fold_run(run: Path, out: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.fold", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m agents.common.fold", description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path, help="run directory with model.zip and vecnormalize.pkl")
     ap.add_argument("--out", type=Path, required=True, help="directory for the folded model")
     args = ap.parse_args(argv)

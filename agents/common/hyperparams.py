@@ -3,17 +3,17 @@
 The zoo stores ``policy_kwargs``, ``normalize`` and ``env_kwargs`` as Python-expression strings
 (``"dict(net_arch=[64, 64])"``); :func:`parse_expression` evaluates them with only ``dict``,
 ``nn`` (``torch.nn``) and literals in scope. The env-id entry holds only keys rl_zoo3 handles
-itself or passes to the SB3 constructor; the keys only :mod:`agents.train` reads
+itself or passes to the SB3 constructor; the keys only :mod:`agents.cloning.train` reads
 (``env_kwargs``, ``residual``, ``residual_scale``, ``residual_gate``, ``eval_freq``, the
-behaviour-cloning warm start ``bc_*`` of :mod:`agents.bc`, ``actor_freeze_steps``,
+behaviour-cloning warm start ``bc_*`` of :mod:`agents.cloning.bc`, ``actor_freeze_steps``,
 ``bc_anchor_steps``) sit in the
 top-level section ``agents.train: {<env id>: {...}}``, which the zoo ignores.
 
 The two paths read one file differently (:func:`load_hyperparams` says it once, the tests hold
-both): rl_zoo3 reads the entry alone; :mod:`agents.train` reads the entry without the keys only
+both): rl_zoo3 reads the entry alone; :mod:`agents.cloning.train` reads the entry without the keys only
 rl_zoo3 acts on (:data:`ZOO_ONLY_KEYS`), then each key of its section **replaces** the entry's
 value whole. Nothing is merged key by key: the section's ``env_kwargs`` is every env keyword
-``agents.train`` trains with (``randomize='suite'`` at the env's default ``shaping_weight``
+``agents.cloning.train`` trains with (``randomize='suite'`` at the env's default ``shaping_weight``
 0.2, where rl_zoo3 trains the entry's ``{randomize: suite, shaping_weight: 5.0}``).
 """
 
@@ -29,8 +29,8 @@ from gym_libration.benchmark.residual import BASES
 
 #: Algorithms with a hyperparameter file.
 ALGOS = ("ppo", "sac")
-HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
-#: Section of a hyperparameter file with the keys only agents.train reads.
+HYPERPARAMS_DIR = Path(__file__).resolve().parents[1] / "hyperparams"
+#: Section of a hyperparameter file with the keys only agents.cloning.train reads.
 SCRIPT_SECTION = "agents.train"
 #: Keys handled by the training script itself (everything else goes to the SB3 constructor).
 SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "residual",
@@ -38,7 +38,7 @@ SCRIPT_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "re
                "bc_steps", "bc_epochs", "bc_batch_size", "bc_learning_rate", "bc_noise",
                "actor_freeze_steps", "bc_anchor_steps")
 #: Keys of an env-id entry that only rl_zoo3 acts on (its callbacks, its vec-env and env
-#: wrappers, frame stacking): :mod:`agents.train` builds its own env and callbacks, so its
+#: wrappers, frame stacking): :mod:`agents.cloning.train` builds its own env and callbacks, so its
 #: settings leave them out (the SB3 constructor would refuse them).
 ZOO_ONLY_KEYS = ("callback", "vec_env_wrapper", "env_wrapper", "frame_stack")
 
@@ -66,8 +66,8 @@ def parse_expression(text: Any) -> Any:
 
 
 def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
-    """The raw (unevaluated) hyperparameters :mod:`agents.train` trains ``env_id`` with, from
-    ``<algo>.yml``: its entry without :data:`ZOO_ONLY_KEYS`, each key of the ``agents.train``
+    """The raw (unevaluated) hyperparameters :mod:`agents.cloning.train` trains ``env_id`` with, from
+    ``<algo>.yml``: its entry without :data:`ZOO_ONLY_KEYS`, each key of the ``agents.cloning.train``
     section's entry for ``env_id`` replacing the entry's value whole (``env_kwargs`` too: not
     merged key by key; see the module docstring).
 

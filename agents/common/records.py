@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 #: The repository's root (``agents/`` is not installed: it is run from a clone).
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def portable_path(path: str | os.PathLike[str]) -> str:

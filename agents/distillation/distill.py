@@ -24,14 +24,14 @@ form, Levine & Koltun 2013; DAgger, Ross, Gordon & Bagnell 2011):
 4. **Fit.** The actor of an SB3 PPO model (Gaussian mean) and of an SB3 SAC model (squashed
    mean), a ``hidden`` tanh MLP, is fitted by weighted mean-squared error on standardised
    observations; the standardisation is then folded into the first layer
-   (:func:`agents.fold.fold_normalization`), so the saved model acts on raw observations
+   (:func:`agents.common.fold.fold_normalization`), so the saved model acts on raw observations
    under plain ``PPO.load`` / ``SAC.load`` with no ``vecnormalize.pkl``.
 5. **Selection.** After every round both models are scored on the validation suite (optimality
    score against its shipped bounds); the best round of each algorithm is kept.
 
 The evaluated action is the network's output alone: no classical law at run time.
 
-``python -m agents.distill --out runs/distill --workers 2`` (settings: ``--config``,
+``python -m agents.distillation.distill --out runs/distill --workers 2`` (settings: ``--config``,
 default ``agents/hyperparams/distill.yml``, keyed by env id).
 """
 
@@ -49,13 +49,14 @@ from typing import Any
 
 import numpy as np
 
-from agents.records import portable_args
+from agents.common.hyperparams import HYPERPARAMS_DIR
+from agents.common.records import portable_args
 from gym_libration import defaults as D
 from gym_libration import observation as ob
 from gym_libration.envs.version import ENV_VERSION
 from gym_libration.suites.scenarios import Scenario, sample_scenario
 
-DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "distill.yml"
+DEFAULT_CONFIG = HYPERPARAMS_DIR / "distill.yml"
 ALGOS = ("ppo", "sac")
 #: Seeds of the shipped suites (``scripts/make_suites.py``); training draws must differ.
 SUITE_SEEDS = (20260101, 20260202)
@@ -331,8 +332,8 @@ def fit(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int,
     """
     import torch
 
-    from agents.bc import policy_parameters
-    from agents.fold import fold_normalization
+    from agents.cloning.bc import policy_parameters
+    from agents.common.fold import fold_normalization
 
     torch.manual_seed(seed)
     model = new_model(algo, cfg.hidden, seed)
@@ -377,7 +378,7 @@ def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dic
     ``args.yml`` (the command line), ``versions.yml`` and ``evaluation.json`` beside it."""
     import yaml
 
-    from agents.train import package_versions
+    from agents.cloning.train import package_versions
 
     out.mkdir(parents=True, exist_ok=True)
     model.save(out / "model.zip")
@@ -385,7 +386,7 @@ def save_model(model: Any, algo: str, out: Path, cfg: DistillConfig, record: dic
               "normalize": False, "pure": True, "residual": None,
               "observation": {"dim": ob.OBS_DIM, "names": list(ob.NAMES)},
               "training": {"method": "DAgger distillation of the minimum-time optimizer "
-                                     "(agents.distill)", **_plain(dataclasses.asdict(cfg))},
+                                     "(agents.distillation.distill)", **_plain(dataclasses.asdict(cfg))},
               "selection": "highest optimality score on the validation suite over the rounds"}
     (out / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
     (out / "args.yml").write_text(yaml.safe_dump(_plain(args or {}), sort_keys=False))
@@ -573,7 +574,7 @@ def seeds_table(record: dict[str, Any]) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
-        prog="python -m agents.distill", description=__doc__.splitlines()[0],
+        prog="python -m agents.distillation.distill", description=__doc__.splitlines()[0],
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     ap.add_argument("--out", type=Path, required=True, help="run directory (models, distill.json)")
     ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="distill YAML")

@@ -1,6 +1,6 @@
 """RL fine-tuning of a distilled actor: augmented random search on the optimality score.
 
-The distilled agents (:mod:`agents.distill`) imitate the optimizer; this step improves them on
+The distilled agents (:mod:`agents.distillation.distill`) imitate the optimizer; this step improves them on
 the metric itself. It is ARS (basic random search with the reward-std step scaling, Mania, Guy
 & Recht 2018), made low-noise the way issue 18 asks:
 
@@ -21,7 +21,7 @@ the metric itself. It is ARS (basic random search with the reward-std step scali
 The result is still a plain SB3 model: the same network, pure (its output is the deflection),
 acting on raw observations under ``PPO.load`` / ``SAC.load``.
 
-``python -m agents.finetune agents/trained/sac --out runs/finetune/sac`` (settings:
+``python -m agents.distillation.finetune agents/trained/sac --out runs/finetune/sac`` (settings:
 ``--config``, default ``agents/hyperparams/finetune.yml``, keyed by env id).
 """
 
@@ -39,11 +39,12 @@ from typing import Any
 
 import numpy as np
 
-from agents.distill import fmt
-from agents.records import portable_args, portable_path
+from agents.common.hyperparams import HYPERPARAMS_DIR
+from agents.common.records import portable_args, portable_path
+from agents.distillation.distill import fmt
 from gym_libration import defaults as D
 
-DEFAULT_CONFIG = Path(__file__).resolve().parent / "hyperparams" / "finetune.yml"
+DEFAULT_CONFIG = HYPERPARAMS_DIR / "finetune.yml"
 
 
 @dataclass(frozen=True)
@@ -70,13 +71,13 @@ class FinetuneConfig:
     validation_bounds: str | None = None
 
     def __post_init__(self) -> None:
-        from agents.distill import check_settings
+        from agents.distillation.distill import check_settings
 
         check_settings(self, "finetune config", whole=("iterations", "directions", "batch",
                                                        "eval_every"), positive=("noise", "step"))
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise ValueError(f"finetune config: seed={self.seed!r} must be a whole number")
-        from agents.distill import check_selection_suite
+        from agents.distillation.distill import check_selection_suite
 
         check_selection_suite(self.validation, "finetune config: validation")
 
@@ -84,7 +85,7 @@ class FinetuneConfig:
     def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
                   **overrides: Any) -> FinetuneConfig:
         """The entry ``env_id`` of a YAML file, with ``overrides`` (None values ignored)."""
-        from agents.distill import settings_entry
+        from agents.distillation.distill import settings_entry
 
         return cls(**settings_entry(cls, path, env_id, overrides))
 
@@ -169,13 +170,13 @@ def teacher_times(model_dir: Path, workers: int = 1, progress: bool = False
     starts; cached, solved here where missing)."""
     import yaml
 
-    from agents.distill import DistillConfig, Job, solve_jobs, training_scenarios
+    from agents.distillation.distill import DistillConfig, Job, solve_jobs, training_scenarios
 
     config = yaml.safe_load((model_dir / "config.yml").read_text()) or {}
     training = config.get("training") or {}
     if "n_scenarios" not in training:
         raise ValueError(f"{model_dir}/config.yml: no distillation settings under 'training' "
-                         f"(fine-tuning starts from an agents.distill model)")
+                         f"(fine-tuning starts from an agents.distillation.distill model)")
     fields = {f.name for f in dataclasses.fields(DistillConfig)}
     cfg = DistillConfig(**{k: tuple(v) if k == "hidden" else v
                            for k, v in training.items() if k in fields})
@@ -190,14 +191,14 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
              progress: bool = True, log: Any = print, args: dict[str, Any] | None = None
              ) -> dict[str, Any]:
     """The procedure of the module docstring on the SB3 model in ``model_dir`` (an
-    :mod:`agents.distill` output); writes ``out/model.zip`` (the selected actor), its
+    :mod:`agents.distillation.distill` output); writes ``out/model.zip`` (the selected actor), its
     ``config.yml``, ``args.yml``, ``versions.yml``, ``evaluation.json`` and ``finetune.json``
     (every iteration's batch return, every validation score)."""
     import torch
     import yaml
     from stable_baselines3 import PPO, SAC
 
-    from agents.train import package_versions
+    from agents.cloning.train import package_versions
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.policies import SB3Policy
     from gym_libration.suites.bounds import read_bounds
@@ -266,7 +267,8 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     model.save(out / "model.zip")
     config = yaml.safe_load((model_dir / "config.yml").read_text())
     config["training"]["method"] = (f"{config['training']['method']}, then ARS fine-tuning of "
-                                    f"the output layer on the optimality score (agents.finetune)")
+                                    f"the output layer on the optimality score "
+                                    f"(agents.distillation.finetune)")
     config["finetune"] = {**dataclasses.asdict(cfg), "selected_iteration": sel["iteration"]}
     config["selection"] = ("highest optimality score on the validation suite over the "
                            "distillation rounds, then over the fine-tuning iterations")
@@ -326,10 +328,10 @@ def seeds_table(records: dict[str, list[dict[str, Any]]], updates: int) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m agents.finetune", description=(
+    ap = argparse.ArgumentParser(prog="python -m agents.distillation.finetune", description=(
         "ARS fine-tuning (common random numbers) of a distilled agent's output layer on the "
         "optimality score; the best validation iterate, the distilled one included, is saved."))
-    ap.add_argument("model", type=Path, help="an agents.distill model folder (model.zip, "
+    ap.add_argument("model", type=Path, help="an agents.distillation.distill model folder (model.zip, "
                                              "config.yml), e.g. agents/trained/sac")
     ap.add_argument("--out", type=Path, required=True, help="output folder")
     ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="finetune YAML")
@@ -354,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
                                        validation_bounds=args.validation_bounds)
         for f in ("model.zip", "config.yml"):
             if not (args.model / f).is_file():
-                raise ValueError(f"model: {str(args.model)!r} has no {f} (an agents.distill "
+                raise ValueError(f"model: {str(args.model)!r} has no {f} (an agents.distillation.distill "
                                  f"output folder has both)")
         if args.workers < 1:
             raise ValueError(f"--workers={args.workers} must be >= 1")

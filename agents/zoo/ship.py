@@ -3,7 +3,7 @@ learning curves, mean ± std over seeds, and the model to ship.
 
 Usage (from the repository root, after the README's ``python -m rl_zoo3.train`` commands)::
 
-    python -m agents.scratch logs/ppo/Libration-v0_1 logs/ppo/Libration-v0_2 \\
+    python -m agents.zoo.ship logs/ppo/Libration-v0_1 logs/ppo/Libration-v0_2 \\
         logs/ppo/Libration-v0_3 --json docs/agents/scratch/ppo.json \\
         --ship agents/trained/scratch-ppo
 
@@ -15,7 +15,7 @@ is the validation suite's optimality score, :mod:`gym_libration.suites.score`),
 The best model is evaluated by the project's evaluation on the validation and the standard
 suites, exactly as ``libration evaluate --policy sb3:RUN/best_model.zip`` does. The shipped
 model is the run with the highest *validation* score (never chosen on standard), with its
-observation normalisation folded into the network (:mod:`agents.fold`), so that plain
+observation normalisation folded into the network (:mod:`agents.common.fold`), so that plain
 ``PPO.load`` / ``SAC.load`` acts on raw observations as the evaluation does.
 """
 
@@ -178,9 +178,9 @@ def references() -> list[dict[str, Any]]:
 
 def ship(row: dict[str, Any], dest: Path) -> Path:
     """Write the run's best model into ``dest`` with its normalisation folded in
-    (:func:`agents.fold.fold_normalization`, guarded) and a ``config.yml`` recording
+    (:func:`agents.common.fold.fold_normalization`, guarded) and a ``config.yml`` recording
     ``from_scratch: true``, ``pure: true``, the algorithm, steps, seed and wall time."""
-    from .fold import fold_normalization, folded_record, vecnormalize_scale
+    from agents.common.fold import fold_normalization, folded_record, vecnormalize_scale
 
     run = Path(row["run"])
     pol = SB3Policy(run / BEST_MODEL)
@@ -293,7 +293,7 @@ def learnability_table(record: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m agents.scratch", description=__doc__,
+    p = argparse.ArgumentParser(prog="python -m agents.zoo.ship", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="+", type=Path, help="rl_zoo3 run directories (one per seed)")
     p.add_argument("--json", type=Path, default=None, help="write the record here")
@@ -315,7 +315,7 @@ def main(argv: list[str] | None = None) -> int:
                   "runs": rows, "over_seeds": over_seeds(rows), "shipped_seed": best["seed"],
                   "references_validation": references()}
     except (FileNotFoundError, ValueError) as exc:
-        print(f"agents.scratch: error: {exc}", file=sys.stderr)
+        print(f"agents.zoo.ship: error: {exc}", file=sys.stderr)
         return 2
     for r in rows:
         v, s = r["validation"], r["standard"]

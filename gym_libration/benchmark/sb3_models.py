@@ -21,7 +21,7 @@ from ..envs.version import check_env_version
 from .inputs import SB3_OPTIONS, sb3_options  # noqa: F401 (SB3_OPTIONS: re-exported)
 from .residual import ResidualPolicy
 
-#: The files of a model directory (written by :mod:`agents.train`, shipped in
+#: The files of a model directory (written by :mod:`agents.cloning.train`, shipped in
 #: ``agents/trained/{ppo,sac}/``): the SB3 zip, the run's configuration (algorithm,
 #: hyperparameters, seed, observation layout, residual base and gains) and the observation
 #: statistics.
@@ -106,9 +106,9 @@ def sb3_run_files(model_file: str | Path) -> dict[str, Path | None]:
     """Where the run that saved ``model_file`` keeps its files: ``{"config", "vecnormalize",
     "args"}`` (``None`` when not found). Looked up, in this order:
 
-    * beside the model (a model directory of :mod:`agents.train`: ``best/``, ``final/``,
+    * beside the model (a model directory of :mod:`agents.cloning.train`: ``best/``, ``final/``,
       ``agents/trained/<algo>/``);
-    * a checkpoint ``OUT/checkpoints/<prefix>_<N>_steps.zip`` of :mod:`agents.train` or of
+    * a checkpoint ``OUT/checkpoints/<prefix>_<N>_steps.zip`` of :mod:`agents.cloning.train` or of
       SB3's ``CheckpointCallback``: ``<prefix>_vecnormalize_<N>_steps.pkl`` beside it and the
       run's ``OUT/config.yml``;
     * rl_zoo3's layout ``logs/<algo>/<env>_<i>/<env>.zip`` (or ``best_model.zip``,
@@ -302,7 +302,7 @@ class SB3Policy:
         if self.normalizer is not None and getattr(self.normalizer, "norm_obs", True):
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
         box = self.config.get("normalization_folded") if isinstance(self.config, dict) else None
-        if isinstance(box, dict) and "obs_low" in box:  # VecNormalize's clip (agents/fold.py)
+        if isinstance(box, dict) and "obs_low" in box:  # VecNormalize's clip (agents/common/fold.py)
             obs = np.clip(obs, box["obs_low"], box["obs_high"]).astype(np.float32)
         action, state = self.model.predict(obs, state=state, episode_start=episode_start,
                                            deterministic=deterministic)
@@ -351,7 +351,7 @@ def _load_vecnormalize(path: Path) -> Any:
 
 
 def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
-    """The run's ``config.yml`` ``cfg`` (``agents/train.py`` or rl_zoo3); ValueError when
+    """The run's ``config.yml`` ``cfg`` (``agents/cloning/train.py`` or rl_zoo3); ValueError when
     malformed or when it records another observation layout (names of earlier releases read
     as today's, :func:`gym_libration.observation.same_layout`) or another ``env_version``
     (:mod:`gym_libration.envs.version`) than this package's."""

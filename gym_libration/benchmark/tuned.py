@@ -1,5 +1,5 @@
 """The tuned baselines: the one reader of ``gym_libration/data/tuned_gains.json``
-(:func:`tuned_gains`, written by ``agents/tune_baselines.py``) and the one table of the tuned
+(:func:`tuned_gains`, written by ``agents/baselines/tune.py``) and the one table of the tuned
 laws (:data:`TUNED_LAWS`: SPEC name ↔ key in that file ↔ control law ↔ its policy).
 """
 
@@ -14,7 +14,7 @@ from typing import Any
 from ..control import PD, Proportional, TrackingPD
 from .laws import PDController, ProportionalController, TrackingPDController
 
-#: Package file of the tuned baselines (written by ``agents/tune_baselines.py``).
+#: Package file of the tuned baselines (written by ``agents/baselines/tune.py``).
 TUNED_GAINS = "tuned_gains.json"
 
 
@@ -23,7 +23,7 @@ def tuned_gains() -> dict[str, Any]:
     f = resources.files("gym_libration").joinpath("data", TUNED_GAINS)
     if not f.is_file():
         raise FileNotFoundError(f"gym_libration/data/{TUNED_GAINS} not found: run "
-                                f"`python -m agents.tune_baselines` to tune the baselines")
+                                f"`python -m agents.baselines.tune` to tune the baselines")
     data = json.loads(f.read_text())
     if not isinstance(data, dict) or data.get("version") != 1:
         raise ValueError(f"gym_libration/data/{TUNED_GAINS}: expected an object with version 1")

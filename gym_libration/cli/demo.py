@@ -114,7 +114,7 @@ def policies(agents_dir: Path, with_agents: bool = True,
                                         f"at a folder of {', '.join(a + '/' for a in AGENTS)} "
                                         f"(the repository's "
                                         f"{REPO_AGENTS}), train one with python -m "
-                                        f"agents.train, or pass --no-agents")
+                                        f"agents.cloning.train, or pass --no-agents")
             out[algo] = f"sb3:{model}"
     for spec in extra:
         if spec in out:

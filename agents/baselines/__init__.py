@@ -1,0 +1,1 @@
+"""The classical laws' gains tuned on the validation suite (``tune``)."""

@@ -1,0 +1,91 @@
+"""The agents' tables of docs/RESULTS.md, rendered from the shipped records.
+
+    python scripts/agent_tables.py            # compare: exit 1 naming the blocks that differ
+    python scripts/agent_tables.py --write    # replace those blocks in docs/RESULTS.md
+
+Each table sits between ``<!-- name -->`` and ``<!-- /name -->`` markers and is one record
+rendered by the function of the pipeline that wrote it: the distillation rounds and network
+seeds (``agents/trained/distill.json``), the fine-tuning history and the ARS seeds
+(``agents/trained/{ppo,sac}/finetune.json``, ``docs/agents/finetune_seeds/``), the from-scratch
+results, seeds and learnability probes (``docs/agents/scratch/``). Nothing is written without
+``--write``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the repository's agents/ (not installed)
+
+from agents.distillation import distill, finetune  # noqa: E402
+from agents.zoo import ship  # noqa: E402
+
+RESULTS = ROOT / "docs" / "RESULTS.md"
+TRAINED = ROOT / "agents" / "trained"
+SCRATCH = ROOT / "docs" / "agents" / "scratch"
+ALGOS = ("ppo", "sac")
+
+
+def _json(path: Path) -> dict:
+    return json.loads(path.read_text())
+
+
+def _finetune_seeds() -> str:
+    seeds = ROOT / "docs" / "agents" / "finetune_seeds"
+    records = {a: [_json(TRAINED / a / "finetune.json")]
+               + [_json(f) for f in sorted(seeds.glob(f"{a}-seed*.json"))] for a in ALGOS}
+    updates = min(r["config"]["iterations"] for rs in records.values() for r in rs)
+    return finetune.seeds_table(records, updates)
+
+
+#: Marker → the table it holds, rendered from its record.
+TABLES: dict[str, Callable[[], str]] = {
+    "distill-rounds": lambda: distill.rounds_table(_json(TRAINED / "distill.json")),
+    "distill-seeds": lambda: distill.seeds_table(_json(TRAINED / "distill.json")),
+    "finetune-history": lambda: finetune.history_table(
+        {a: _json(TRAINED / a / "finetune.json") for a in ALGOS}),
+    "finetune-seeds": _finetune_seeds,
+    "scratch-table": lambda: ship.results_table([_json(SCRATCH / f"{a}.json") for a in ALGOS]),
+    "scratch-seeds": lambda: ship.seeds_table([_json(SCRATCH / f"{a}.json") for a in ALGOS]),
+    "learnability": lambda: ship.learnability_table(_json(SCRATCH / "learnability.json")),
+}
+
+
+def block(text: str, name: str) -> str:
+    """The text between ``<!-- name -->`` and ``<!-- /name -->`` (stripped)."""
+    return text.split(f"<!-- {name} -->", 1)[1].split(f"<!-- /{name} -->", 1)[0].strip()
+
+
+def render(text: str) -> tuple[str, list[str]]:
+    """``text`` with every block of :data:`TABLES` rendered afresh, and the blocks that
+    changed."""
+    changed = []
+    for name, table in TABLES.items():
+        new = table()
+        if block(text, name) != new:
+            changed.append(name)
+            head, rest = text.split(f"<!-- {name} -->", 1)
+            text = f"{head}<!-- {name} -->\n{new}\n<!-- /{name} -->" + rest.split(
+                f"<!-- /{name} -->", 1)[1]
+    return text, changed
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--write", action="store_true", help="replace the blocks that differ")
+    args = ap.parse_args(argv)
+    text, changed = render(RESULTS.read_text())
+    if args.write and changed:
+        RESULTS.write_text(text)
+    print(f"{'rewrote' if args.write else 'differ'}: {', '.join(changed)}" if changed
+          else f"docs/RESULTS.md: all {len(TABLES)} agent tables are their records")
+    return 1 if changed and not args.write else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
