@@ -83,13 +83,6 @@ def law_deflection_obs(c: np.ndarray, obs: np.ndarray, lift_code: float, out: np
         out[i, 1] = a2
 
 
-@njit(cache=True)
-def law_deflection_rows(C: np.ndarray, obs: np.ndarray, lift_code: float, out: np.ndarray) -> None:
-    """:func:`law_deflection_obs` with one law per row: ``C`` (N, N_CTRL), ``obs`` (N, D)."""
-    for i in range(obs.shape[0]):
-        law_deflection_obs(C[i], obs[i:i + 1], lift_code, out[i:i + 1])
-
-
 def _gain(name: str, v: float) -> None:
     check_number(name, v, 0.0, hi_open=True)
 

@@ -37,7 +37,6 @@ LIFT_CURVES = ("linear", "sine")
 # Unit conversions for the paper's imperial constructors.
 _FT = 0.3048  # m per ft
 _SLUG = 14.59390294  # kg per slug
-_MILE_KM = 1.609344
 
 # Layout of the packed parameter vector used by the compiled code.
 P_K, P_E, P_BFP, P_N, P_RRP, P_TAU1, P_TAU2, P_C1, P_LIFT = range(9)
@@ -278,8 +277,3 @@ def tau_max_from_physical(rho_p: float, perigee_alt_km: float, flap_area: float,
     area = flap_area * (_FT**2 if units == "imperial" else 1.0)
     rp = _perigee_radius_m(perigee_alt_km)
     return rho * rp**2 * n_flaps * area * C_L_max * arm_ / (2.0 * inertia)
-
-
-def perigee_alt_from_miles(miles: float) -> float:
-    """Statute miles to km (the paper quotes perigee altitudes in miles)."""
-    return float(miles) * _MILE_KM

@@ -23,7 +23,6 @@ from gym_libration.suites.bounds import (
     read_bound_settings,
     read_bounds,
     scenario_score,
-    shipped_bounds,
     shipped_records,
 )
 from gym_libration.suites.scenarios import SUITES, Scenario, load_scenarios
@@ -74,7 +73,7 @@ def test_summary_and_rows_carry_the_score(tmp_path, monkeypatch):
 
 def test_shipped_suites_have_bounds_by_default():
     for suite in SUITES:
-        b = shipped_bounds(suite)
+        b = {k: r.bound_orbits for k, r in shipped_records(suite).items()}
         scs = load_scenarios(suite)
         if suite == "standard":
             assert len(b) == len(scs) and sum(v is not None for v in b.values()) >= 46

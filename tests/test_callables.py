@@ -10,7 +10,7 @@ import pytest
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import make_policy
 from gym_libration.observation import OBS_DIM
-from gym_libration.suites.bounds import beats_best_known, optimality_score, shipped_bounds
+from gym_libration.suites.bounds import beats_best_known, optimality_score, shipped_records
 from gym_libration.suites.scenarios import load_scenarios
 
 
@@ -41,7 +41,7 @@ def test_a_callable_scores_as_the_same_policy_given_by_spec(validation):
     one = evaluate(lambda o: law.predict(o[None])[0][0], validation, batched=False)
     assert _rows(one) == _rows(ref)
     # the score is computed against the shipped bounds, as for every policy
-    s, b = res["summary"], shipped_bounds("validation")
+    s, b = res["summary"], {k: r.bound_orbits for k, r in shipped_records("validation").items()}
     times = [r["damping_time_orbits"] for r in res["scenarios"]]
     tumbled = [r["tumbled"] for r in res["scenarios"]]
     bounds = [b[sc.name] for sc in validation]

@@ -14,7 +14,7 @@ pytest.importorskip("stable_baselines3")
 from agents.distillation import distill as dist  # noqa: E402
 from agents.distillation import finetune as ft  # noqa: E402
 from gym_libration.benchmark.policies import make_policy  # noqa: E402
-from gym_libration.suites.bounds import shipped_bounds  # noqa: E402
+from gym_libration.suites.bounds import shipped_records  # noqa: E402
 from gym_libration.suites.scenarios import dump_scenarios, load_scenarios  # noqa: E402
 
 TRAINED = Path(__file__).resolve().parents[1] / "agents" / "trained"
@@ -124,7 +124,7 @@ def test_short_finetune_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPat
     # validation draws (the standard suite is refused as selection data)
     val = [s for s in load_scenarios("validation") if s.e == 0.0][:3]
     dump_scenarios(val, tmp_path / "val.json")
-    bounds = shipped_bounds("validation")
+    bounds = {k: r.bound_orbits for k, r in shipped_records("validation").items()}
     (tmp_path / "bounds.json").write_text(json.dumps({s.name: bounds[s.name] for s in val}))
     kw = dict(directions=2, batch=3, eval_every=1, validation=str(tmp_path / "val.json"),
               validation_bounds=str(tmp_path / "bounds.json"))

@@ -12,9 +12,9 @@ from gym_libration.dynamics import derivatives, equilibrium_pitch, equilibrium_p
 from gym_libration.orbit import b_fe, tau_max
 from gym_libration.params import (
     EARTH_RADIUS_KM,
+    PAPER_PERIGEE_ALT_KM,
     b_fp_from_physical,
     c1_from_K,
-    perigee_alt_from_miles,
     tau_max_from_physical,
 )
 
@@ -91,12 +91,12 @@ def test_exact_equilibrium_is_the_quasi_static_root():
 
 
 def test_worked_example_tau_max():
-    tau = tau_max_from_physical(rho_p=3.0e-13, perigee_alt_km=perigee_alt_from_miles(200),
+    tau = tau_max_from_physical(rho_p=3.0e-13, perigee_alt_km=PAPER_PERIGEE_ALT_KM,
                                 flap_area=9.0, n_flaps=2, C_L_max=0.2, arm=5.0, I=600.0,
                                 units="imperial")
     assert tau == pytest.approx(2.17, abs=0.01)
     si = tau_max_from_physical(rho_p=3.0e-13 * 14.59390294 / 0.3048**3,
-                               perigee_alt_km=perigee_alt_from_miles(200), flap_area=9 * 0.3048**2,
+                               perigee_alt_km=PAPER_PERIGEE_ALT_KM, flap_area=9 * 0.3048**2,
                                n_flaps=2, C_L_max=0.2, arm=5 * 0.3048,
                                I=600 * 14.59390294 * 0.3048**2)
     assert si == pytest.approx(tau, rel=1e-12)

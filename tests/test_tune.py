@@ -15,21 +15,22 @@ from agents.baselines import tune as tb
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.laws import ProportionalController
 from gym_libration.benchmark.policies import tuned_gains
-from gym_libration.suites.bounds import shipped_bounds
+from gym_libration.suites.bounds import shipped_records
 from gym_libration.suites.scenarios import Scenario, dump_scenarios, load_scenarios
 
 
 @pytest.fixture(scope="module")
 def tiny() -> tuple[list[Scenario], dict]:
     """Three validation scenarios with shipped bounds, and their bounds (fast)."""
-    b = shipped_bounds("validation")
+    b = {k: r.bound_orbits for k, r in shipped_records("validation").items()}
     scs = [s for s in load_scenarios("validation") if b[s.name] is not None][:3]
     return scs, tb.tuning_bounds(scs)
 
 
 def test_tuning_bounds_are_the_shipped_ones(tiny) -> None:
     scs, bounds = tiny
-    assert bounds == {s.name: shipped_bounds("validation")[s.name] for s in scs}
+    shipped = shipped_records("validation")
+    assert bounds == {s.name: shipped[s.name].bound_orbits for s in scs}
     other = [Scenario(name="not-in-a-suite", K=0.61, dpsi0=0.37)]
     with pytest.raises(ValueError, match="no minimum-time bound"):
         tb.tuning_bounds(other)

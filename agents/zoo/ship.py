@@ -34,7 +34,7 @@ import yaml
 from gym_libration import observation as ob
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.sb3_models import SB3Policy, _read_yaml
+from gym_libration.benchmark.sb3_models import SB3Policy, read_run_yaml
 from gym_libration.envs.version import ENV_VERSION
 
 #: The zoo's file names inside a run directory.
@@ -87,8 +87,8 @@ def zoo_run(run: Path) -> dict[str, Any]:
         if not f.is_file():
             raise FileNotFoundError(f"{run}: {f.name} not found (an rl_zoo3 run directory "
                                     f"logs/<algo>/{ENV_ID}_N is expected)")
-    args = _read_yaml(params / "args.yml", "args.yml")
-    cfg = _read_yaml(params / "config.yml", "config.yml")
+    args = read_run_yaml(params / "args.yml", "args.yml")
+    cfg = read_run_yaml(params / "config.yml", "config.yml")
     curve = learning_curve(run)
     eval_kwargs = args.get("eval_env_kwargs") or {}
     if not eval_kwargs.get("score_suite"):
@@ -204,7 +204,7 @@ def ship(row: dict[str, Any], dest: Path) -> Path:
            "env_kwargs": row["env_kwargs"], "hyperparams": row["hyperparams"],
            "normalize": False, "normalization_folded": folded, "observation": ob.layout()}
     (dest / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    args = _read_yaml(run / ENV_ID / "args.yml", "args.yml")
+    args = read_run_yaml(run / ENV_ID / "args.yml", "args.yml")
     (dest / "args.yml").write_text(yaml.safe_dump({k: str(v) if not isinstance(
         v, (int, float, str, bool, type(None))) else v for k, v in args.items()}, sort_keys=False))
     (dest / "evaluation.json").write_text(json.dumps(

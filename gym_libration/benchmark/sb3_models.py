@@ -85,9 +85,11 @@ class _ZooLoader:
         return yaml.load(text, Loader=Loader)  # noqa: S506 (a SafeLoader subclass)
 
 
-def _read_yaml(path: Path, what: str) -> dict[str, Any]:
-    """A YAML mapping (``{}`` for an empty file); ValueError in one line when malformed or
-    when it holds a refused Python tag (:class:`RefusedTag`)."""
+def read_run_yaml(path: Path, what: str) -> dict[str, Any]:
+    """A run's YAML file (``config.yml``, ``args.yml``, as :mod:`agents.cloning.train` and
+    rl_zoo3 write them; ``what`` names it in errors) as a mapping (``{}`` for an empty file):
+    the Python tags rl_zoo3 writes read as names, nothing imported; ValueError in one line when
+    malformed or when it holds a refused Python tag (:class:`RefusedTag`)."""
     try:
         data = _ZooLoader.load(path.read_text())
     except RefusedTag as exc:
@@ -284,7 +286,7 @@ class SB3Policy:
     def _algo(self, p: Path, algo: str | None, args_file: Path | None) -> str:
         recorded = algo or self.config.get("algo")
         if recorded is None and args_file is not None:  # rl_zoo3 keeps it in args.yml
-            recorded = _read_yaml(args_file, "args.yml").get("algo")
+            recorded = read_run_yaml(args_file, "args.yml").get("algo")
         if recorded is None:
             recorded = _zip_algo(p)
         if recorded is None:
@@ -355,7 +357,7 @@ def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
     malformed or when it records another observation layout (names of earlier releases read
     as today's, :func:`gym_libration.observation.same_layout`) or another ``env_version``
     (:mod:`gym_libration.envs.version`) than this package's."""
-    data = _read_yaml(cfg, CONFIG_FILE)
+    data = read_run_yaml(cfg, CONFIG_FILE)
     if not data:  # "no config" is config=none; an empty file would lose e.g. a residual's base law
         raise ValueError(f"config.yml {str(cfg)!r} is empty: a run's config records at least its "
                          f"algo and observation layout (config=none for a model trained "

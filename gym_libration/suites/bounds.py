@@ -271,11 +271,6 @@ def shipped_records(suite: str) -> dict[str, BestKnown]:
     return {s.name: r for s, r in _shipped(suite)}
 
 
-def shipped_bounds(suite: str) -> dict[str, float | None]:
-    """The shipped bounds of suite ``suite`` (``{}`` when none are shipped)."""
-    return {k: r.bound_orbits for k, r in shipped_records(suite).items()}
-
-
 def default_bounds(scenarios: Sequence[Scenario],
                    cached: Callable[[Scenario], float | None] | None = None
                    ) -> list[float | None]:
