@@ -127,7 +127,7 @@ def cases(tmp: Path) -> list[Case]:
         return lambda: simulate(**args)
 
     def distill_cfg(**kw: Any) -> Callable[[], Any]:
-        from agents.distillation.distill import DistillConfig
+        from agents.distillation.teacher import DistillConfig
 
         return lambda: DistillConfig(**kw)
 

@@ -91,7 +91,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     sys.path.insert(0, str(ROOT))
-    from agents.distillation.distill import DEFAULT_CONFIG, DistillConfig, Job, solve_jobs, training_scenarios
+    from agents.distillation.teacher import (
+        DEFAULT_CONFIG,
+        DistillConfig,
+        Job,
+        solve_jobs,
+        training_scenarios,
+    )
 
     args = build_parser().parse_args(argv)
     if args.scenarios < 1 or any(not 0 <= b <= 1 for b in args.in_band):

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import re
 import shutil
 import sys
@@ -35,12 +34,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
 from agents.cloning.residual import ResidualActionVecEnv, tuned_gains
 from agents.common.hyperparams import ALGOS, check_algo, load_hyperparams, split_hyperparams
-from agents.common.records import portable_args
+from agents.common.records import package_versions, portable_args
 from gym_libration import observation as ob
 from gym_libration.benchmark.residual import base_controller
 from gym_libration.benchmark.sb3_models import CONFIG_FILE, MODEL_FILE
@@ -50,22 +48,6 @@ ENV_IDS = ("Libration-v0", "LibrationCircular-v0")
 #: Env member ``i`` of a run with seed ``S`` is seeded ``ENV_SEED_STRIDE · S + i``, so runs of
 #: consecutive seeds draw disjoint episode streams (``S + i`` would share all but one member).
 ENV_SEED_STRIDE = 1000
-
-
-def package_versions() -> dict[str, str]:
-    """Versions of Python and of the packages a saved model depends on."""
-    import gymnasium
-    import numba
-    import stable_baselines3
-    import torch
-
-    import gym_libration
-
-    versions = {"python": platform.python_version(), "gym_libration": gym_libration.__version__,
-                "stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__,
-                "gymnasium": gymnasium.__version__, "numpy": np.__version__,
-                "numba": numba.__version__}
-    return {k: str(v) for k, v in versions.items()}
 
 
 def check_env_id(env_id: str) -> str:

@@ -40,8 +40,16 @@ from typing import Any
 import numpy as np
 
 from agents.common.hyperparams import HYPERPARAMS_DIR
-from agents.common.records import portable_args, portable_path
-from agents.distillation.distill import fmt
+from agents.common.records import fmt, package_versions, portable_args, portable_path
+from agents.distillation.teacher import (
+    DistillConfig,
+    Job,
+    check_selection_suite,
+    check_settings,
+    settings_entry,
+    solve_jobs,
+    training_scenarios,
+)
 from gym_libration import defaults as D
 
 DEFAULT_CONFIG = HYPERPARAMS_DIR / "finetune.yml"
@@ -71,22 +79,16 @@ class FinetuneConfig:
     validation_bounds: str | None = None
 
     def __post_init__(self) -> None:
-        from agents.distillation.distill import check_settings
-
         check_settings(self, "finetune config", whole=("iterations", "directions", "batch",
                                                        "eval_every"), positive=("noise", "step"))
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise ValueError(f"finetune config: seed={self.seed!r} must be a whole number")
-        from agents.distillation.distill import check_selection_suite
-
         check_selection_suite(self.validation, "finetune config: validation")
 
     @classmethod
     def from_yaml(cls, path: str | Path, env_id: str = "Libration-v0",
                   **overrides: Any) -> FinetuneConfig:
         """The entry ``env_id`` of a YAML file, with ``overrides`` (None values ignored)."""
-        from agents.distillation.distill import settings_entry
-
         return cls(**settings_entry(cls, path, env_id, overrides))
 
 
@@ -170,8 +172,6 @@ def teacher_times(model_dir: Path, workers: int = 1, progress: bool = False
     starts; cached, solved here where missing)."""
     import yaml
 
-    from agents.distillation.distill import DistillConfig, Job, solve_jobs, training_scenarios
-
     config = yaml.safe_load((model_dir / "config.yml").read_text()) or {}
     training = config.get("training") or {}
     if "n_scenarios" not in training:
@@ -198,7 +198,6 @@ def finetune(model_dir: Path, out: Path, cfg: FinetuneConfig, workers: int = 1,
     import yaml
     from stable_baselines3 import PPO, SAC
 
-    from agents.cloning.train import package_versions
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.policies import SB3Policy
     from gym_libration.suites.bounds import read_bounds
