@@ -11,7 +11,7 @@
 # a SAC update: these critics are 256 x 256, as the zoo's own Pendulum-v1 entry (20 ms).
 Libration-v0:
   n_envs: 32
-  n_timesteps: !!float 2e6
+  n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}

@@ -13,7 +13,7 @@
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
   n_envs: 32
-  n_timesteps: !!float 3e6
+  n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}

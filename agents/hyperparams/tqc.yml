@@ -11,7 +11,7 @@
 # of 25 quantiles, 2 dropped per net). One TQC update costs about 1.6 SAC updates here.
 Libration-v0:
   n_envs: 32
-  n_timesteps: !!float 2e6
+  n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 5.0}
