@@ -251,16 +251,19 @@ class BestVecNormalize(BaseCallback):
     stands when ``learn`` ends (the last new best's), to ``vecnormalize_best.pkl`` beside it,
     which ``libration evaluate --policy sb3:<run>/best_model.zip`` reads
     (:func:`gym_libration.benchmark.sb3_models.sb3_run_files`). The run directory is the one
-    the training env's monitor files are written to.
+    the training env's monitor files are written to (the native vector env's ``VecMonitor``
+    or the single envs' ``Monitor``).
     """
 
     FILE = "vecnormalize_best.pkl"
 
     def _params_dir(self) -> Path | None:
         env: Any = self.model.get_env()
-        while env is not None and not hasattr(env, "envs"):
+        writer = None
+        while env is not None and writer is None:  # VecMonitor, or a single env's Monitor
+            writer = getattr(env, "results_writer", None) or getattr(
+                getattr(env, "envs", [None])[0], "results_writer", None)
             env = getattr(env, "venv", None)
-        writer = getattr(getattr(env, "envs", [None])[0], "results_writer", None)
         handle = getattr(writer, "file_handler", None)
         if handle is None:
             return None
