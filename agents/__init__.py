@@ -6,14 +6,16 @@ per pipeline over one shared library:
                     agents/hyperparams/ppo.yml ...``): ``python -m agents.zoo.ship RUN...``
                     scores the runs and ships the best seed (``agents/trained/scratch-*``)
 ``cloning/``        behaviour cloning, then RL fine-tuning: ``python -m agents.cloning.train``
-                    (the ``agents.train`` sections of the hyperparameter files), its warm start
+                    (the ``agents.train`` sections of the hyperparameter files) over its run
+                    of named steps (``experiment``), its warm start
                     (``bc``), the residual training wrapper (``residual``), the seeds' results
                     and the model to ship (``python -m agents.cloning.ship``), the training
                     curves (``python -m agents.cloning.curves``)
 ``distillation/``   the minimum-time optimizer distilled: ``python -m agents.distillation.distill``
                     (DAgger on the optimizer's labels), then ``python -m
                     agents.distillation.finetune`` (ARS on the optimality score): the shipped
-                    ``agents/trained/{ppo,sac}``
+                    ``agents/trained/{ppo,sac}``; what both read (``teacher``: settings,
+                    training scenarios, the optimizer's solves)
 ``baselines/``      the classical laws tuned on the validation suite
                     (``python -m agents.baselines.tune``)
 ``common/``         what the pipelines share: the hyperparameter files and their two readers

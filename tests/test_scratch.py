@@ -116,7 +116,7 @@ def test_a_short_run_from_scratch_learns():
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.cloning.train import make_vec_env
+    from agents.cloning.experiment import make_vec_env
     from agents.common.hyperparams import parse_expression
     from gym_libration.benchmark.evaluation import evaluate
     from gym_libration.benchmark.sb3_models import SB3Policy

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from agents.cloning import experiment as ex
 from agents.cloning import train as tr
 from agents.cloning.residual import ResidualActionVecEnv, tuned_gains
 from agents.common.hyperparams import (
@@ -94,11 +95,11 @@ def test_short_run_trains_saves_reloads_and_evaluates(tmp_path: Path, variant: s
 def test_resume_continues_from_a_checkpoint(tmp_path: Path) -> None:
     hp = _hp_file(tmp_path, "ppo")
     out = tmp_path / "run"
-    tr.train("ppo", "Libration-v0", 512, 0, out, hyperparams=hp, progress_bar=False,
+    ex.train("ppo", "Libration-v0", 512, 0, out, hyperparams=hp, progress_bar=False,
              checkpoint_freq=512)
     ckpt = out / "checkpoints" / "rl_model_512_steps.zip"
-    assert ckpt.is_file() and tr.checkpoint_sibling(ckpt, "vecnormalize").is_file()
-    tr.train("ppo", "Libration-v0", 1024, 0, out, resume=ckpt, hyperparams=hp,
+    assert ckpt.is_file() and ex.checkpoint_sibling(ckpt, "vecnormalize").is_file()
+    ex.train("ppo", "Libration-v0", 1024, 0, out, resume=ckpt, hyperparams=hp,
              progress_bar=False, checkpoint_freq=512)
     from stable_baselines3 import PPO
 
@@ -221,9 +222,9 @@ def test_missing_model_is_a_clear_error(tmp_path: Path) -> None:
 
 def test_run_seeds_draw_disjoint_episode_streams() -> None:
     """Consecutive run seeds must not share env members (SB3's seed + i would)."""
-    first = {s: tr.make_vec_env("Libration-v0", 4, s, {"randomize": True}).reset()
+    first = {s: ex.make_vec_env("Libration-v0", 4, s, {"randomize": True}).reset()
              for s in (1, 2)}
-    again = tr.make_vec_env("Libration-v0", 4, 1, {"randomize": True}).reset()
+    again = ex.make_vec_env("Libration-v0", 4, 1, {"randomize": True}).reset()
     np.testing.assert_array_equal(first[1], again)  # reproducible
     assert not np.isin(first[1][:, 9], first[2][:, 9]).any()  # K of every member differs
 
@@ -304,17 +305,17 @@ def test_train_is_an_experiment_of_named_steps(tmp_path: Path, monkeypatch) -> N
     """train() is a thin entry point over Experiment (rl-baselines3-zoo's shape): the
     arguments are checked at construction, run() calls the steps in order."""
     with pytest.raises(ValueError, match="timesteps=0"):
-        tr.Experiment("ppo", "Libration-v0", 0, 0, tmp_path)
+        ex.Experiment("ppo", "Libration-v0", 0, 0, tmp_path)
     with pytest.raises(ValueError, match="algo="):
-        tr.Experiment("dqn", "Libration-v0", 10, 0, tmp_path)
+        ex.Experiment("dqn", "Libration-v0", 10, 0, tmp_path)
     with pytest.raises(FileNotFoundError, match="resume checkpoint"):
-        tr.Experiment("ppo", "Libration-v0", 10, 0, tmp_path, resume=tmp_path / "no.zip")
+        ex.Experiment("ppo", "Libration-v0", 10, 0, tmp_path, resume=tmp_path / "no.zip")
     calls = []
     steps = ("setup", "write_config", "create_env", "create_model", "warm_start", "learn")
     for name in steps:
-        monkeypatch.setattr(tr.Experiment, name, lambda self, n=name: calls.append(n))
-    monkeypatch.setattr(tr.Experiment, "save", lambda self: calls.append("save") or self.out)
-    assert tr.train("ppo", "Libration-v0", 10, 0, tmp_path / "run") == tmp_path / "run"
+        monkeypatch.setattr(ex.Experiment, name, lambda self, n=name: calls.append(n))
+    monkeypatch.setattr(ex.Experiment, "save", lambda self: calls.append("save") or self.out)
+    assert ex.train("ppo", "Libration-v0", 10, 0, tmp_path / "run") == tmp_path / "run"
     assert calls == [*steps, "save"]
 
 

@@ -206,7 +206,7 @@ def test_sb3_adapter_partial_seeds_keep_the_other_members_generators():
 
 
 def test_training_vec_env_reads_the_defaults_of_the_registered_id():
-    from agents.cloning.train import make_vec_env
+    from agents.cloning.experiment import make_vec_env
     from gym_libration.envs.circular import LibrationCircularVectorEnv
 
     assert gym.spec("LibrationCircular-v0").kwargs == {"e": 0.0}
