@@ -271,6 +271,7 @@ def test_score_by_class_recombines_to_the_total():
     assert set(by) == {"circular", "eccentric", "offset", "hard"}
     assert sum(c["n_scenarios"] for c in by.values()) == 50
     assert sum(c["tumbles"] for c in by.values()) == res["tumbles"]
+    assert sum(c["settled"] for c in by.values()) == round(res["settled_fraction"] * 50)
     assert sum(c["n_bounds"] for c in by.values()) == res["n_bounds"]
     total = sum(c["optimality_score"] * c["n_bounds"] for c in by.values()) / res["n_bounds"]
     assert total == pytest.approx(res["optimality_score"], rel=1e-9)

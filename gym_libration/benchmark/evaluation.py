@@ -332,8 +332,9 @@ def summarize(ro: Rollout, policy_name: str, horizon_orbits: float | None = None
 
 def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
               bounds: Sequence[float | None], tumbled: Sequence[bool]) -> dict[str, Any]:
-    """``{class: {"n_scenarios", "optimality_score", "n_bounds", "tumbles"}}`` over the classes of
-    :func:`~gym_libration.suites.scenarios.scenario_class` present: where the score is lost."""
+    """``{class: {"n_scenarios", "optimality_score", "n_bounds", "tumbles", "settled"}}`` over
+    the classes of :func:`~gym_libration.suites.scenarios.scenario_class` present: where the
+    score is lost (``settled``: the scenarios with a damping time)."""
     from ..suites.bounds import optimality_score
 
     out: dict[str, Any] = {}
@@ -345,5 +346,6 @@ def _by_class(scenarios: Sequence[Scenario], times: Sequence[float | None],
                                                            [bounds[i] for i in idx],
                                                            [tumbled[i] for i in idx]),
                       "n_bounds": sum(bounds[i] is not None for i in idx),
-                      "tumbles": int(sum(tumbled[i] for i in idx))}
+                      "tumbles": int(sum(tumbled[i] for i in idx)),
+                      "settled": int(sum(times[i] is not None for i in idx))}
     return out
