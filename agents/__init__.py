@@ -20,9 +20,9 @@ per pipeline over one shared library:
                     (``python -m agents.baselines.tune``)
 ``common/``         what the pipelines share: the hyperparameter files and their two readers
                     (``hyperparams``), the normalisation folded into a network (``fold``,
-                    ``python -m agents.common.fold``), the records a run writes (``records``)
-``callbacks.py``    the SB3 callbacks of both training paths (the zoo entries name
-                    ``agents.callbacks.BestVecNormalize``)
+                    ``python -m agents.common.fold``), the records a run writes (``records``),
+                    the SB3 callbacks of both training paths (``callbacks``: the zoo entries
+                    name ``agents.common.callbacks.BestVecNormalize``)
 ==================  ==========================================================================
 
 Run the modules from the repository root after ``pip install -e ".[train]"``. The module
@@ -45,5 +45,6 @@ MOVED = {
     "agents.tune_baselines": "agents.baselines.tune",
     "agents.fold": "agents.common.fold",
     "agents.zoo_config": "agents.common.hyperparams",
+    "agents.callbacks": "agents.common.callbacks",
 }
 _install(MOVED)

@@ -115,8 +115,8 @@ def test_docstrings_say_what_the_code_does():
     np.testing.assert_array_equal(got.ravel(), [orbit.b_fe(float(t), p) for t in theta.ravel()])
     assert "Vectorised" not in orbit.b_fe_array.__doc__
     # agents.train: what it trains on and which model it keeps
-    from agents import callbacks
     from agents.cloning import train
+    from agents.common import callbacks
 
     kwargs = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())
     assert "randomize='suite'" in kwargs["agents.train"]["Libration-v0"]["env_kwargs"]

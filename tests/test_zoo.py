@@ -80,7 +80,7 @@ def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     assert args["env_kwargs"] is None  # the YAML entry's env_kwargs: from scratch, no teacher
     assert saved["env_kwargs"] == project["env_kwargs"]
     assert (run / "best_model.zip").is_file() and (run / "evaluations.npz").is_file()
-    # the best model's own statistics (agents.callbacks.BestVecNormalize), read with it
+    # the best model's own statistics (agents.common.callbacks.BestVecNormalize), read with it
     from gym_libration.benchmark.sb3_models import sb3_run_files
 
     best_stats = run / "Libration-v0" / "vecnormalize_best.pkl"

@@ -1,7 +1,7 @@
 """A training run of :mod:`agents.cloning.train` as named steps (rl_zoo3's
 ``ExperimentManager`` shape): :class:`Experiment` sets up the hyperparameters and the env,
 creates the model, warm-starts it by behaviour cloning (:mod:`agents.cloning.bc`), learns with
-the validation callbacks (:mod:`agents.callbacks`) and saves the run's model directories
+the validation callbacks (:mod:`agents.common.callbacks`) and saves the run's model directories
 (the layout is :mod:`agents.cloning.train`'s docstring).
 """
 
@@ -104,8 +104,8 @@ class Experiment:
         import torch
         from stable_baselines3.common.utils import set_random_seed
 
-        from agents.callbacks import SELECTION_RULE
         from agents.cloning.bc import BCConfig
+        from agents.common.callbacks import SELECTION_RULE
 
         torch.set_num_threads(self.threads)
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
@@ -209,7 +209,7 @@ class Experiment:
         """Checkpoints, the validation-suite selection, the actor freeze and the BC anchor."""
         from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
-        from agents.callbacks import BCAnchor, FreezeActor, ValidationCallback
+        from agents.common.callbacks import BCAnchor, FreezeActor, ValidationCallback
 
         return CallbackList([
             CheckpointCallback(max(self.checkpoint_freq // self.n_envs, 1),
@@ -230,7 +230,7 @@ class Experiment:
 
     def save(self) -> Path:
         """``OUT/final`` (and ``OUT/best`` when no validation ran); the best model's directory."""
-        from agents.callbacks import write_model_dir
+        from agents.common.callbacks import write_model_dir
 
         self.meta["versions.yml"]["train_wall_s"] = round(time.perf_counter() - self.t0, 1)
         write_model_dir(self.out / "final", self.model, self.model.get_vec_normalize_env(),

@@ -1,2 +1,3 @@
 """What the pipelines share: the hyperparameter files and their readers (``hyperparams``), the
-normalisation folded into a network (``fold``) and the records a run writes (``records``)."""
+normalisation folded into a network (``fold``), the records a run writes (``records``) and the
+SB3 callbacks of both training paths (``callbacks``)."""

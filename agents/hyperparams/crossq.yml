@@ -27,4 +27,4 @@ Libration-v0:
   policy_delay: 3
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
-    - agents.callbacks.BestVecNormalize
+    - agents.common.callbacks.BestVecNormalize

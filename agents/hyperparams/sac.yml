@@ -31,7 +31,7 @@ Libration-v0:
   use_sde: False
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
-    - agents.callbacks.BestVecNormalize
+    - agents.common.callbacks.BestVecNormalize
 
 LibrationCircular-v0:
   n_envs: 16

@@ -28,4 +28,4 @@ Libration-v0:
   top_quantiles_to_drop_per_net: 2
   policy_kwargs: "dict(net_arch=[256, 256], n_critics=2)"
   callback:
-    - agents.callbacks.BestVecNormalize
+    - agents.common.callbacks.BestVecNormalize

@@ -29,7 +29,7 @@ MODEL_FILE = "model.zip"
 CONFIG_FILE = "config.yml"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 #: rl_zoo3 overwrites ``vecnormalize.pkl`` with the final statistics; the statistics of its
-#: ``best_model.zip``, kept by ``agents.callbacks.BestVecNormalize``.
+#: ``best_model.zip``, kept by ``agents.common.callbacks.BestVecNormalize``.
 BEST_VECNORMALIZE_FILE = "vecnormalize_best.pkl"
 #: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
 SB3_ALGOS = ("ppo", "sac", "tqc", "crossq")

@@ -1,6 +1,7 @@
-"""SB3 callbacks of :mod:`agents.cloning.train`: validation-suite model selection and the actor freeze
-that lets a critic catch up with a cloned policy (imported by ``train()`` only, so that
-``--help`` needs no torch)."""
+"""SB3 callbacks of both training paths: for :mod:`agents.cloning.train`, validation-suite
+model selection and the actor freeze that lets a critic catch up with a cloned policy
+(imported by ``train()`` only, so that ``--help`` needs no torch); for rl_zoo3's runs (named by
+the zoo entries' ``callback:``), :class:`BestVecNormalize` and :class:`WallClockLimit`."""
 
 from __future__ import annotations
 
@@ -222,7 +223,7 @@ class WallClockLimit(BaseCallback):
 
     For rl_zoo3's ``-optimize``, whose sampler can draw settings (PPO ``batch_size`` 4 with
     20 epochs) that would take hours for the trial's step budget: named in the study's command,
-    ``--hyperparams callback:"[{'agents.callbacks.WallClockLimit': {'seconds': 600}}]"``, every
+    ``--hyperparams callback:"[{'agents.common.callbacks.WallClockLimit': {'seconds': 600}}]"``, every
     trial stops at the limit and is scored by its last evaluation (Optuna prunes one that
     reached none). Not part of any training configuration.
     """
