@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from agents.common.actor import policy_parameters
+
 
 @dataclass(frozen=True)
 class BCConfig:
@@ -70,16 +72,6 @@ def _deterministic_action(model: Any, obs_t: Any) -> Any:
     """The network's deterministic action for a batch of (normalised) observations, with
     gradients (PPO: Gaussian mean; SAC: tanh-squashed mean)."""
     return model.policy._predict(obs_t, deterministic=True)
-
-
-def policy_parameters(model: Any, log_std: bool = False) -> list:
-    """The actor's parameters (SAC: ``policy.actor``; PPO: the policy MLP and the action
-    head, and its state-independent ``log_std`` when ``log_std``)."""
-    if hasattr(model.policy, "actor"):  # SAC
-        return list(model.policy.actor.parameters())
-    pol = model.policy
-    return (list(pol.mlp_extractor.policy_net.parameters()) + list(pol.action_net.parameters())
-            + ([pol.log_std] if log_std else []))
 
 
 def _discounted_returns(rewards: np.ndarray, dones: np.ndarray, gamma: float) -> np.ndarray:

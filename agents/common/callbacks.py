@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.cloning.bc import policy_parameters
+from agents.common.actor import policy_parameters
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy

@@ -196,7 +196,7 @@ def fit(algo: str, data: dict[str, np.ndarray], cfg: DistillConfig, seed: int,
     """
     import torch
 
-    from agents.cloning.bc import policy_parameters
+    from agents.common.actor import policy_parameters
     from agents.common.fold import fold_normalization
 
     torch.manual_seed(seed)

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.common.actor import output_layer
 from agents.common.hyperparams import HYPERPARAMS_DIR
 from agents.common.records import fmt, package_versions, portable_args, portable_path
 from agents.distillation.teacher import (
@@ -92,12 +93,6 @@ class FinetuneConfig:
         return cls(**settings_entry(cls, path, env_id, overrides))
 
 
-def output_layer(model: Any) -> Any:
-    """The actor's last linear layer: SAC's ``actor.mu``, PPO's ``action_net``."""
-    pol = model.policy
-    return pol.actor.mu if hasattr(pol, "actor") else pol.action_net
-
-
 def get_flat(layer: Any) -> np.ndarray:
     """The layer's weights then bias, as one float64 vector."""
     return np.concatenate([layer.weight.detach().numpy().ravel(),
@@ -117,7 +112,7 @@ def set_flat(layer: Any, w: np.ndarray) -> None:
 
 def actor_features(model: Any, obs: np.ndarray) -> np.ndarray:
     """The actor's last hidden activations for raw observations (N, 18): what
-    :func:`output_layer` reads (SAC: ``actor.latent_pi``; PPO: the policy MLP)."""
+    :func:`agents.common.actor.output_layer` reads (SAC: ``actor.latent_pi``; PPO: the policy MLP)."""
     import torch
 
     pol = model.policy
