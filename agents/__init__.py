@@ -20,7 +20,8 @@ per pipeline over one shared library:
                     (``python -m agents.baselines.tune``)
 ``common/``         what the pipelines share: the hyperparameter files and their two readers
                     (``hyperparams``), the normalisation folded into a network (``fold``,
-                    ``python -m agents.common.fold``), the records a run writes (``records``),
+                    ``python -m agents.common.fold``), where the actor sits in an SB3 model
+                    (``actor``), the records a run writes (``records``),
                     the SB3 callbacks of both training paths (``callbacks``: the zoo entries
                     name ``agents.common.callbacks.BestVecNormalize``)
 ==================  ==========================================================================
