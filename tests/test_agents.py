@@ -71,6 +71,22 @@ def test_shipped_agent_settles_faster_than_tuned_proportional(algo: str, handful
     assert agent < prop
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_shipped_agent_scores_exactly_as_the_demo_json_records(algo: str) -> None:
+    """The shipped agents' standard-suite results and the bounds they are scored against are
+    those docs/agents/demo.json recorded (0.4.0), scenario by scenario: the restructurings
+    since (the reward's home, the suites below the env) changed no behaviour."""
+    rec = json.loads((TRAINED.parents[1] / "docs" / "agents" / "demo.json").read_text())
+    rec = rec["policies"][algo]
+    res = evaluate(f"sb3:{TRAINED / algo / 'model.zip'}", "standard")
+    old = {r["name"]: r for r in rec["evaluation"]["scenarios"]}
+    assert [r["name"] for r in res["scenarios"]] == list(old)
+    for r in res["scenarios"]:
+        for key in ("damping_time_orbits", "tumbled", "bound_orbits", "control_effort"):
+            assert r[key] == old[r["name"]][key], (r["name"], key)
+    assert res["summary"]["optimality_score"] == rec["aggregate"]["optimality_score"]
+
+
 def test_demo_writes_table_json_and_figure(tmp_path: Path, handful, capsys) -> None:
     scen = tmp_path / "few.json"
     scen.write_text(json.dumps([s.to_dict() for s in handful[:3]]))
