@@ -176,13 +176,15 @@ def _check_state(x: np.ndarray) -> np.ndarray:
 
 def whole_steps(orbits: float, step_deg: float, names: tuple[str, str] = ("orbits", "step_deg")
                 ) -> int:
-    """The number of steps of ``step_deg`` [deg] in ``orbits`` [orbits]: ValueError, naming
-    both (``names``), unless ``orbits`` is a whole number (≥ 1) of steps, so that the span
-    simulated is the span asked for (within 1e-9 of a step, for spans written as fractions)."""
-    steps = float(orbits) * 360.0 / float(step_deg)
+    """The number of steps of ``step_deg`` [deg] in ``orbits`` [orbits]: InputError, naming
+    them as ``names`` do, unless ``step_deg`` is in [MIN_STEP_DEG, 90], ``orbits`` in
+    (0, 1e5] and a whole number (≥ 1) of steps, so that the span simulated is the span asked
+    for (within 1e-9 of a step, for spans written as fractions)."""
+    step = check_number(names[1], step_deg, MIN_STEP_DEG, 90.0)  # the resource limit first
+    steps = check_number(names[0], orbits, 0.0, 1e5, lo_open=True) * 360.0 / step
     n = round(steps)
     if n < 1 or abs(steps - n) > 1e-9 * max(1.0, steps):
-        raise ValueError(f"{names[0]}={orbits!r} is not a whole number of steps of "
+        raise InputError(f"{names[0]}={orbits!r} is not a whole number of steps of "
                          f"{names[1]}={step_deg!r} ({steps:.6g} steps): choose {names[0]} a "
                          f"multiple of {float(step_deg) / 360.0:.6g} orbits, or {names[1]} "
                          f"dividing {float(orbits) * 360.0:.6g} deg")

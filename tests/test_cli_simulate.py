@@ -60,7 +60,7 @@ def test_csv_columns(tmp_path, capsys):
     (["--e", "1.2"], "e=1.2 is outside the allowed range [0, 1)"),
     (["--Bfp", "-1"], "B_fp=-1.0"),
     (["--orbits", "-1"], "orbits=-1.0"),
-    (["--step-deg", "0"], "step_deg=0.0"),
+    (["--step-deg", "0"], "--step-deg=0.0 is outside the allowed range [0.01, 90]"),
     (["--mu1", "nan", "--controller", "proportional"], "mu1=nan"),
 ])
 def test_bad_arguments_exit_nonzero_with_one_line(argv, fragment, capsys):
@@ -86,7 +86,7 @@ def test_argparse_errors_and_help_via_console_script():
     (["--dpsi0", "1e300"], "dpsi0=1e+300 is outside the allowed range [-10000, 10000]"),
     (["--phi0", "1e17"], "phi0=1e+17 is outside the allowed range [-6.28319, 6.28319]"),
     (["--theta0", "1e17"], "theta0=1e+17 is outside the allowed range [-1e+06, 1e+06]"),
-    (["--step-deg", "1e-9"], "step_deg=1e-09 is outside the allowed range [0.01, 90]"),
+    (["--step-deg", "1e-9"], "--step-deg=1e-09 is outside the allowed range [0.01, 90]"),
 ])
 def test_meaningless_starts_are_refused_naming_the_range(argv, fragment, capsys):
     """0.4.0 integrated ``--dpsi0 1e300`` into NaN (written as null, printed as nan) and never

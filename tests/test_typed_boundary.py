@@ -302,8 +302,9 @@ def test_evaluate_arguments(data, name):
         try:
             outcome(lambda: evaluate("none", TINY, horizon_orbits=value, progress=_stop), name)
         except _Started as started:
-            assert real(value) is not None and real(value).is_integer() and 2 <= value <= 1000
-            assert started.args[0] == int(value) * 120
+            if value is not None:  # None: each scenario's horizon
+                assert real(value) is not None and real(value).is_integer() and 2 <= value <= 1000
+            assert started.args[0] == (TINY[0].orbits if value is None else int(value)) * 120
         return
     got = outcome(lambda: evaluate("none", TINY, **{name: value}), name)
     if got is None or value is None:

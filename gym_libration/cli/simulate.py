@@ -97,9 +97,7 @@ def run(args: argparse.Namespace) -> int:
     pa = params.as_array()
     psi0 = equilibrium_pitch(args.theta0, pa) if args.psi0 == "equilibrium" else args.psi0
     gains = _gains(args)
-    if all(math.isfinite(v) and v > 0 for v in (args.orbits, args.step_deg)):
-        whole_steps(args.orbits, args.step_deg, names=("--orbits", "--step-deg"))
-    # (other values: simulate() names the range)
+    whole_steps(args.orbits, args.step_deg, names=("--orbits", "--step-deg"))  # the flags' rule
     csv = output_file(args.csv, "--csv") if args.csv is not None else None  # "" refused
     law = {"none": NoControl, "proportional": Proportional, "pd": PD}[args.controller](**gains)
     x0 = np.array([psi0, args.dpsi0, args.phi0, args.dphi0], dtype=float)

@@ -210,7 +210,10 @@ class EnvConfig:
             if isinstance(q, LibrationParams):
                 params = q
             elif isinstance(q, Mapping):
-                params = params.replace(**q)
+                try:
+                    params = params.replace(**q)
+                except (ValueError, TypeError) as exc:  # an unknown field, a bad value
+                    raise InputError(f"reset option 'params': {exc}") from None
             else:
                 raise InputError(f"reset option 'params' must be LibrationParams or a dict of "
                                  f"fields, got {type(q).__name__}")
