@@ -5,6 +5,7 @@ from importlib import metadata as _metadata
 
 from . import _moved
 from ._lazy import lazy_submodules
+from .checks import InputError
 from .control import PD, FixedDeflection, NoControl, Proportional, TrackingPD
 from .params import LibrationParams
 from .propagate import BatchTrajectory, Trajectory, simulate
@@ -47,6 +48,7 @@ __all__ = [
     "suites",
     "PD",
     "FixedDeflection",
+    "InputError",
     "LibrationParams",
     "NoControl",
     "PDController",

@@ -76,7 +76,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     fractions of full deflection. The torque is ``u_i = τ_i,max(θ) L(a_i)`` (lift curve ``L``,
     linear by default; ``τ_i,max(θ) = (τ_i,max)_p B_fE(θ)/B_fp``, Eq. 27), the deflection held
     over the control interval. Out-of-range actions are clipped to [−1, 1]; a NaN or infinite
-    action, or one of the wrong shape, raises ``ValueError``.
+    action, or one of the wrong shape, raises ``InputError`` (a ``ValueError``).
 
     ## Observation Space
 
@@ -181,8 +181,12 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, band_tol=0.02,
     band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02, render_mode=None)``
     (``w_*`` and ``huber_delta`` are the legacy reward's; ``action_cost`` defaults to 0 for
-    min_time and 0.01 for legacy). Bad values raise ``ValueError`` naming the field and its
-    allowed range; unknown keywords ``TypeError``. ``LibrationCircular-v0`` is the same with
+    min_time and 0.01 for legacy). Bad values raise :class:`~gym_libration.checks.InputError`
+    (a ``ValueError``) naming the field and its allowed range
+    (:class:`gym_libration.envs.inputs.EnvKeywords`); unknown keywords ``TypeError``. With
+    ``score_suite`` every keyword but ``step_deg``, ``lift_curve``, ``band_tol`` and
+    ``band_rate_tol`` is refused (it would be dropped), as is ``disturbance`` with
+    ``randomize="suite"``. ``LibrationCircular-v0`` is the same with
     ``e=0``.
 
     ## Info
