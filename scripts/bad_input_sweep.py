@@ -339,6 +339,69 @@ def cases(tmp: Path) -> list[Case]:
         lambda: _cli(["evaluate", "--policy", "tuned-pd", "--scenarios", sf, "--bounds",
                       str(b1), "--no-progress"], ok=True),
         "stdout:no optimality score: the bounds were computed for other settings")
+    # -- issue 31: the typed boundary (one case per class; tests/test_typed_boundary.py holds
+    # each class as a property) --------------------------------------------------------------
+    dup_sc = tmp / "dup_scenario.json"
+    dup_sc.write_text('[{"name": "tiny", "e": 0.0, "orbits": 2, "e": 0.5}]')
+    dup_b = tmp / "dup_bounds.json"
+    dup_b.write_text('{"tiny": 0.5, "tiny": 1.0}')
+    far_b = tmp / "far_bounds.json"
+    far_b.write_text('{"tiny": 1e308}')
+
+    def transposed() -> Any:
+        class Transposed:
+            def predict(self, obs: Any, state: Any = None, episode_start: Any = None,
+                        deterministic: bool = True) -> Any:
+                return np.zeros((2, len(obs))), state
+        two = [Scenario(name=f"t{i}", e=0.0, dpsi0=1.0, orbits=2) for i in range(3)]
+        return evaluate(Transposed(), two)
+
+    def time_limit() -> Any:
+        return gym.make("Libration-v0", score_suite="standard", max_episode_steps=100).reset()
+
+    def vec_reset(seed: Any) -> Callable[[], Any]:
+        return lambda: gym.make_vec("Libration-v0", num_envs=2,
+                                    vectorization_mode="vector_entry_point").reset(seed=seed)
+
+    for kw, frag in [({"score_suite": "standard", "K": 0.5}, "['K']"),
+                     ({"score_suite": "standard", "episode_orbits": 2}, "episode_orbits"),
+                     ({"randomize": "suite", "disturbance": 0.5}, "disturbance"),
+                     ({"K": 10**400}, "K"), ({"step_deg": 1e-9}, "lower limit 0.01")]:
+        add("api", f"gym.make({str(kw)[:50]})", lambda kw=kw: gym.make("Libration-v0", **kw),
+            "raises:" + frag)
+    add("api", "score_suite with a TimeLimit of 100 steps", time_limit,
+        "raises:max_episode_steps=100")
+    add("api", "gym.make_vec(num_envs=10**12)", lambda: gym.make_vec(
+        "Libration-v0", num_envs=10**12, vectorization_mode="vector_entry_point"),
+        "raises:num_envs")
+    add("api", "reset(seed=1.7)", lambda: gym.make("Libration-v0").reset(seed=1.7),
+        "raises:seed")
+    add("api", "vector reset(seed=[1.7, 2.2])", vec_reset([1.7, 2.2]), "raises:seed[0]")
+    add("api", "vector reset(seed='01')", vec_reset("01"), "raises:seed")
+    add("api", "step(masked array)", env_step(np.ma.array([0.1, 0.2], mask=[False, True])),
+        "raises:masked")
+    add("api", "predict returning a (2, N) batch", transposed, "raises:(3, 2)")
+    for kw, frag in [({"horizon_orbits": "10"}, "horizon_orbits"), ({"progress": 3}, "progress"),
+                     ({"bounds": [1.0]}, "bounds"), ({"bounds_settings": {"stepdeg": 3}},
+                                                     "stepdeg"),
+                     ({"bounds": {"tiny": 1e308}}, "horizon")]:
+        add("api", f"evaluate(none, tiny, {kw})", ev(**kw), "raises:" + frag)
+    add("files", "scenario file with a key twice", lambda: load_scenarios(dup_sc),
+        "raises:given twice")
+    add("files", "bounds file with a name twice", lambda: read_bounds(dup_b, tiny),
+        "raises:given twice")
+    add("files", "bounds file with a bound of 1e308 orbits", lambda: read_bounds(far_b, tiny),
+        "raises:horizon")
+    add("api", "make_policy(sb3:...,config=A,config=B)", lambda: make_policy(
+        f"sb3:{ppo},config=none,config={ppo / 'config.yml'}"), "raises:given twice")
+    for argv, frag in [(["simulate", "--theta0", "1e17"], "theta0"),
+                       (["simulate", "--dpsi0", "1e300"], "dpsi0"),
+                       (["periodic", "--e", "0.01", "--step-deg", "1e-9"], "step_deg"),
+                       (["stability-map", "--workers", "-2"], "--workers"),
+                       (["stability-map", "--workers", "2"], "--workers"),
+                       (["demo", "--out", str(tmp / "demo"), "--no-agents", "--agents",
+                         str(tmp)], "--no-agents")]:
+        add("cli", "libration " + " ".join(argv)[:70], lambda a=argv: _cli(a), "cli:" + frag)
     return c
 
 
