@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from agents.common.records import portable_args
 from gym_libration import observation as ob
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
@@ -205,8 +206,8 @@ def ship(row: dict[str, Any], dest: Path) -> Path:
            "normalize": False, "normalization_folded": folded, "observation": ob.layout()}
     (dest / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     args = read_run_yaml(run / ENV_ID / "args.yml", "args.yml")
-    (dest / "args.yml").write_text(yaml.safe_dump({k: str(v) if not isinstance(
-        v, (int, float, str, bool, type(None))) else v for k, v in args.items()}, sort_keys=False))
+    (dest / "args.yml").write_text(yaml.safe_dump(portable_args({k: str(v) if not isinstance(
+        v, (int, float, str, bool, type(None))) else v for k, v in args.items()}), sort_keys=False))
     (dest / "evaluation.json").write_text(json.dumps(
         {"suite": "validation", "summary": row["validation"], "standard": row["standard"]},
         indent=1) + "\n")
