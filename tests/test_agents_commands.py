@@ -49,3 +49,21 @@ def test_the_0_4_module_names_fail_naming_the_new_one(old, new):
                        cwd=ROOT, timeout=300)
     assert r.returncode != 0 and f"import {new} instead" in r.stderr, r.stderr[-2000:]
     assert old not in COMMANDS
+
+
+def _moved() -> dict[str, str]:
+    import agents
+
+    return agents.MOVED
+
+
+@pytest.mark.parametrize("old", sorted(_moved()))
+def test_every_0_4_module_path_fails_naming_its_new_home(old):
+    import importlib
+
+    new = _moved()[old]
+    assert importlib.import_module(new).__name__ == new
+    assert not (ROOT / (old.replace(".", "/") + ".py")).exists()  # no stub left behind
+    with pytest.raises(ModuleNotFoundError, match=rf"'{re.escape(old)}': it moved in 0\.5\.0; "
+                                                  rf"import {re.escape(new)} instead"):
+        importlib.import_module(old)
