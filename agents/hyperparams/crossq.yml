@@ -24,6 +24,7 @@ Libration-v0:
   gradient_steps: 1
   gamma: 0.995
   ent_coef: "auto"
+  target_entropy: -4.0
   policy_delay: 3
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:

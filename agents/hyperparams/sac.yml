@@ -27,7 +27,7 @@ Libration-v0:
   gamma: 0.995
   tau: 0.005
   ent_coef: "auto"
-  target_entropy: "auto"
+  target_entropy: -4.0
   use_sde: False
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:

@@ -25,6 +25,7 @@ Libration-v0:
   gamma: 0.995
   tau: 0.005
   ent_coef: "auto"
+  target_entropy: -4.0
   top_quantiles_to_drop_per_net: 2
   policy_kwargs: "dict(net_arch=[256, 256], n_critics=2)"
   callback:
