@@ -17,7 +17,9 @@ shapes, duplicate and unknown keys. Property-based (Hypothesis, the ``ci`` profi
 * valid numbers that mean nothing: :func:`test_bounds_files` (a bound beyond the horizon),
   :func:`test_simulate_flags`;
 * crashes instead of errors: every property (any exception but InputError fails it), and the
-  resource limits :func:`test_resource_limits_name_the_limit`;
+  resource limits :func:`test_resource_limits_name_the_limit`,
+  :func:`test_num_envs_has_an_upper_limit`, :func:`test_the_samples_a_call_allocates_are_bounded`;
+* nothing lost: :func:`test_a_refused_file_writes_no_output` (and the CLI properties above);
 * misleading output: :func:`test_demo_films_the_best_policy_without_bounds`.
 """
 
@@ -421,6 +423,24 @@ def test_cli_flags_that_would_be_ignored(tmp_path_factory, workers, backend):
     out = tmp_path_factory.mktemp("demo") / "out"
     rc, _, err = _cli(["demo", "--out", str(out), "--no-agents", "--agents", str(out)])
     assert rc == 2 and "--no-agents" in err and "--agents" in err and not out.exists(), err
+
+
+@given(key=st.sampled_from(["K", "e", "dpsi0", "orbits", "name"]), value=JSON_JUNK)
+def test_a_refused_file_writes_no_output(tmp_path_factory, key, value):
+    """Nothing is lost: a scenario file that is refused (a key twice, or a bad value) leaves
+    no partial output of ``evaluate --plot/--json`` or ``bounds --out``."""
+    d = tmp_path_factory.mktemp("out")
+    sc = d / "s.json"
+    sc.write_text(f'[{{"name": "a", "orbits": 2, {json.dumps(key)}: {json.dumps(value)}, '
+                  f'{json.dumps(key)}: 0.5}}]')  # given twice: always refused
+    for argv, out in [(["evaluate", "--policy", "none", "--scenarios", str(sc), "--plot",
+                        str(d / "p.png"), "--no-progress"], d / "p.png"),
+                      (["bounds", "--scenarios", str(sc), "--out", str(d / "b.json"),
+                        "--no-progress"], d / "b.json")]:
+        rc, _, err = _cli(argv)
+        assert rc == 2 and "given twice" in err and str(sc) in err, err
+        assert not out.exists()
+    assert sorted(p.name for p in d.iterdir()) == ["s.json"]
 
 
 @given(keys=st.lists(st.sampled_from(["config", "vecnormalize", "algo", "bogus"]), min_size=1,

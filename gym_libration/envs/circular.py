@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from .. import defaults as D
+from ..checks import InputError
 from .libration import LibrationEnv
 from .vector import LibrationVectorEnv
 
@@ -23,20 +24,20 @@ def circular_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
     kw = dict(kwargs)
     e = kw.pop("e", 0.0)
     if isinstance(e, bool) or not isinstance(e, numbers.Real) or float(e) != 0.0:
-        raise ValueError(f"{ENV_ID} is the circular orbit: e must be 0, got e={e!r} (use "
+        raise InputError(f"{ENV_ID} is the circular orbit: e must be 0, got e={e!r} (use "
                          f"Libration-v0 for an elliptic orbit)")
     r = kw.get("randomize", False)
     if r is True:
         kw["randomize"] = {k: v for k, v in D.RANDOMIZE_RANGES.items() if k != "e"}
     elif isinstance(r, str) and r == "suite":
-        raise ValueError(f"{ENV_ID} is the circular orbit: randomize='suite' draws elliptic "
+        raise InputError(f"{ENV_ID} is the circular orbit: randomize='suite' draws elliptic "
                          f"scenarios too (use Libration-v0, or randomize=True)")
     elif isinstance(r, Mapping) and "e" in r:
-        raise ValueError(f"{ENV_ID} is the circular orbit: randomize may not draw 'e' (use "
+        raise InputError(f"{ENV_ID} is the circular orbit: randomize may not draw 'e' (use "
                          f"Libration-v0 to randomize the eccentricity)")
     for q in kw.get("params") or ():
         if getattr(q, "e", 0.0) != 0.0:
-            raise ValueError(f"{ENV_ID} is the circular orbit: params[...].e must be 0, got "
+            raise InputError(f"{ENV_ID} is the circular orbit: params[...].e must be 0, got "
                              f"e={q.e!r} (use Libration-v0 for an elliptic orbit)")
     kw["e"] = 0.0
     return kw
@@ -50,7 +51,7 @@ def check_reset_params(options: Any) -> None:
     for q in (qs if isinstance(qs, (list, tuple)) else [qs]):
         e = q.get("e", 0.0) if isinstance(q, Mapping) else getattr(q, "e", 0.0)
         if e != 0.0:
-            raise ValueError(f"{ENV_ID} is the circular orbit: reset option params e must be "
+            raise InputError(f"{ENV_ID} is the circular orbit: reset option params e must be "
                              f"0, got e={e!r} (use Libration-v0 for an elliptic orbit)")
 
 

@@ -241,7 +241,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them,
         # with the defaults of defaults.ENV_KWARGS (tests/test_env_api.py holds them)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+            raise InputError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
         self.render_mode = render_mode
         check_combinations(self._given, score_suite, randomize)  # names both settings
@@ -309,7 +309,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
                     f"score is paid on the last step, so every return would be 0; drop "
                     f"max_episode_steps or make it >= {self.max_episode_steps}")
             if options:
-                raise ValueError(f"reset options {sorted(options)} are not allowed with "
+                raise InputError(f"reset options {sorted(options)} are not allowed with "
                                  f"score_suite: the suite's scenario sets the start")
             options = self._suite.options()
         params, theta0, x0 = self.config.draw_start(self.np_random, options)

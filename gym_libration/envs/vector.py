@@ -14,7 +14,7 @@ from gymnasium.vector.utils import batch_space
 
 from .. import defaults as D
 from .. import observation as ob
-from ..checks import check_array
+from ..checks import InputError, check_array
 from ..dynamics import equilibrium_pitch
 from ..inputs import check_samples, check_seeds, validate
 from ..integrators import AXIS_NAMES
@@ -182,15 +182,15 @@ class LibrationVectorEnv(VectorEnv):
         max_episode_steps = (episode_steps(self.config.step_deg, episode_orbits)
                              if args.max_episode_steps is None else args.max_episode_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+            raise InputError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
         try:
             mode = AutoresetMode(autoreset_mode)
         except ValueError:
-            raise ValueError(f"autoreset_mode must be 'NextStep' or 'SameStep', "
+            raise InputError(f"autoreset_mode must be 'NextStep' or 'SameStep', "
                              f"got {autoreset_mode!r}") from None
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(f"autoreset_mode must be 'NextStep' or 'SameStep', got {mode}")
+            raise InputError(f"autoreset_mode must be 'NextStep' or 'SameStep', got {mode}")
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.num_envs = num_envs
         self.max_episode_steps = max_episode_steps
@@ -199,9 +199,9 @@ class LibrationVectorEnv(VectorEnv):
         if params is None:
             self._base = [self.config.params] * n
         else:
-            self._base = list(params)
+            self._base = list(params) if isinstance(params, Sequence) else []  # not: 3, "K"
             if len(self._base) != n or not all(isinstance(q, LibrationParams) for q in self._base):
-                raise ValueError(f"params must be a sequence of {n} LibrationParams")
+                raise InputError(f"params must be a sequence of {n} LibrationParams")
         self.single_action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = observation_space()
@@ -272,11 +272,14 @@ class LibrationVectorEnv(VectorEnv):
         members or a sequence of N (``None`` entries leave that member's default)."""
         n = self.num_envs
         per: list[dict[str, Any]] = [{} for _ in range(n)]
-        if not options:
+        if options is None or (isinstance(options, Mapping) and not options):
             return per
+        if not isinstance(options, Mapping):
+            raise InputError(f"reset options must be a dict with keys {list(RESET_OPTIONS)}, "
+                             f"got {type(options).__name__}")
         unknown = sorted(set(options) - set(RESET_OPTIONS))
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
+        if unknown:  # each member's options are then checked by inputs.ResetOptions
+            raise InputError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
         for key, v in options.items():
             if v is None:
                 continue
@@ -285,7 +288,8 @@ class LibrationVectorEnv(VectorEnv):
             else:
                 vals = [v] * n
             if len(vals) != n:
-                raise ValueError(f"reset option {key!r} must hold one value or {n}, got {len(vals)}")
+                raise InputError(f"reset option {key!r} must hold one value or {n}, got "
+                                 f"{len(vals)}")
             for i in range(n):
                 per[i][key] = vals[i]
         return per
