@@ -231,7 +231,8 @@ class WallClockLimit(BaseCallback):
     def __init__(self, seconds: float) -> None:
         super().__init__()
         if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds > 0):
-            raise ValueError(f"WallClockLimit: seconds={seconds!r} must be a number in (0, inf)")
+            raise ValueError(f"{type(self).__name__}: seconds={seconds!r} must be a number in "
+                             f"(0, inf)")
         self.seconds = float(seconds)
         self.t0 = 0.0
 
@@ -240,6 +241,23 @@ class WallClockLimit(BaseCallback):
 
     def _on_step(self) -> bool:
         return time.perf_counter() - self.t0 < self.seconds
+
+
+class CpuTimeLimit(WallClockLimit):
+    """Stop ``learn`` once the process has used ``seconds`` of CPU time since it started.
+
+    :class:`WallClockLimit` measured in CPU seconds (``time.process_time``), so that a trial's
+    budget is the same whether it runs alone on a core or beside other jobs (on a shared
+    2-core machine a wall-clock limit cuts the same settings at different step counts). Named
+    in a study's command, ``--hyperparams callback:"[{'agents.common.callbacks.CpuTimeLimit':
+    {'seconds': 60}}]"``; the evaluations inside ``learn`` count too.
+    """
+
+    def _on_training_start(self) -> None:
+        self.t0 = time.process_time()
+
+    def _on_step(self) -> bool:
+        return time.process_time() - self.t0 < self.seconds
 
 
 class BestVecNormalize(BaseCallback):
