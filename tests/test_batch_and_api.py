@@ -99,7 +99,7 @@ def test_dop853_controlled_agrees_with_rk4():
     ({"step_deg": 120}, "step_deg=120 is outside"),
     ({"method": "euler"}, "method must be one of"),
     ({"controller": "pid"}, "controller must be"),
-    ({"theta0": np.nan}, "theta0 must be finite"),
+    ({"theta0": np.nan}, "theta0=nan must be a finite number"),
     ({"initial_state": np.zeros((0, 4))}, "with N >= 1 [psi, dpsi, phi, dphi], got shape (0, 4)"),
     ({"orbits": 0.001}, "orbits=0.001 is not a whole number of steps of step_deg=3.0"),
     ({"orbits": 1, "step_deg": 7}, "orbits=1.0 is not a whole number of steps of step_deg=7.0"),

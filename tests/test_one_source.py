@@ -66,9 +66,14 @@ def test_json_missing_numbers_round_trip():
 
 def test_steps_per_orbit_has_one_rule():
     assert samples_per_orbit(3.0) == 120 and samples_per_orbit(1) == 360
-    for bad in (7.0, 0.0, -3.0, 400.0):
-        with pytest.raises(ValueError, match="must divide 360"):
+    with pytest.raises(ValueError, match="must divide 360"):
+        samples_per_orbit(7.0)
+    for bad in (0.0, -3.0, 400.0):
+        with pytest.raises(ValueError, match=f"step_deg={bad!r} is outside the allowed range "
+                                             r"\(0, 360\]"):
             samples_per_orbit(bad)
+    with pytest.raises(ValueError, match="step_deg=0.001 is below the lower limit 0.01 deg"):
+        samples_per_orbit(0.001)  # 360 000 intervals per orbit: the resource limit
     with pytest.raises(ValueError, match="must divide 360"):
         EnvConfig.build(step_deg=7.0)
     assert EnvConfig.build(step_deg=4.0).steps_per_orbit == samples_per_orbit(4.0) == 90
