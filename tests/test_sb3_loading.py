@@ -128,7 +128,11 @@ def test_loads_by_the_recorded_algo(saved, tmp_path):
     with pytest.raises(ValueError, match="does not load as SAC"):
         make_policy(f"sb3:{d}")
     (d / "config.yml").write_text(_config(algo="dqn", residual=None))
-    with pytest.raises(ValueError, match=r"algo='dqn' is not supported; allowed: \['ppo', 'sac'\]"):
+    with pytest.raises(ValueError, match=r"algo='dqn' is not supported; allowed: "
+                                         r"\['ppo', 'sac', 'tqc', 'crossq'\]"):
+        make_policy(f"sb3:{d}")
+    (d / "config.yml").write_text(_config(algo="tqc", residual=None))  # sb3-contrib's, by name
+    with pytest.raises(ValueError, match="does not load as TQC"):
         make_policy(f"sb3:{d}")
 
 
