@@ -115,7 +115,7 @@ def policies(agents_dir: Path, with_agents: bool = True,
                                         f"(the repository's "
                                         f"{REPO_AGENTS}), train one with python -m "
                                         f"agents.cloning.train, or pass --no-agents")
-            out[algo] = f"sb3:{model}"
+            out[algo] = f"sb3:{_relative(model)}"
     for spec in extra:
         if spec in out:
             raise ValueError(f"--policy {spec!r}: the table already has a row {spec!r} "
@@ -123,6 +123,15 @@ def policies(agents_dir: Path, with_agents: bool = True,
         make_policy(spec)  # checked before any work (ValueError naming the SPEC)
         out[spec] = spec
     return out
+
+
+def _relative(path: Path) -> Path:
+    """``path`` relative to the current folder when it lies below it (the demo's JSON then
+    names ``agents/trained/...``, not a machine's absolute path), else as given."""
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve())
+    except ValueError:
+        return path
 
 
 def best_row(result: dict) -> str:
