@@ -4,24 +4,26 @@
 # classical law): what rl_zoo3 trains with
 #   python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/ppo.yml --eval-env-kwargs score_suite:"'validation'" \
-#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 500000
-# (without --conf-file rl_zoo3 trains with its own defaults). Its algorithm settings are the
-# hand-set ones of the learnability probes (docs/RESULTS.md, probe K); rl_zoo3's own tuner
-# (-optimize, Optuna TPE + median pruner, trials scored on the validation suite's optimality
-# score through the `score_suite` eval env; the command is in docs/training.md) ran on this
-# entry, 6 trials, none as good as the probe's settings at the same budget (0.055 against
-# 0.154 at 5e5 steps): its command and every trial are in docs/agents/scratch/optuna_ppo.json. Its env keywords are the learnability
+#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 1000000
+# (without --conf-file rl_zoo3 trains with its own defaults). `vec_env_wrapper` makes the zoo
+# step the native vector env (gym_libration.envs.sb3.native_vec_env: same members, same seeds,
+# the DummyVecEnv's learning curve at the native env's speed). The algorithm settings are the
+# hand-set ones of the learnability probes (docs/RESULTS.md, 0.4.0, probe K); the budget,
+# 1.4e7 steps, is where the validation curve stops rising (three seeds, docs/RESULTS.md,
+# 0.5.0; about 13 min on one core). rl_zoo3's own tuner ran on this entry (STUDY), and its
+# record is docs/agents/scratch/optuna_ppo.json. The env keywords are the learnability
 # findings of docs/RESULTS.md (0.4.0, from scratch): whole scenarios of the benchmark
 # distribution (randomize: suite) and a 25x stronger potential shaping (shaping_weight 5.0;
 # the env's default is 0.2), which with gamma < 1 acts as a dense cost on the distance from
 # the reference motion.
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
-# `python -m agents.train` (the 0.2.0 agents): merged over the entry above, it holds
+# `python -m agents.cloning.train` (the 0.2.0 agents): each of its keys replaces the entry's
+# whole (the zoo-only keys, callback and vec_env_wrapper, are left out); it holds
 #   env_kwargs   keywords for the env (randomize='suite': whole scenarios of the benchmark
 #                distribution at each reset)
 #   residual     null (pure), or a named tuned baseline ("tuned-pd"): the residual variant
-#   bc_*         the behaviour-cloning warm start of agents.bc (training only)
+#   bc_*         the behaviour-cloning warm start of agents.cloning.bc (training only)
 #   actor_freeze_steps   env steps during which only the critic learns
 #   bc_anchor_steps      Adam steps per update pulling the policy back toward the cloned one
 #   eval_freq    env steps between validation-suite evaluations (optimality score)

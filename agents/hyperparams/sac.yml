@@ -4,12 +4,18 @@
 # classical law), trained by
 #   python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/sac.yml --eval-env-kwargs score_suite:"'validation'" \
-#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 50000
-# (see ppo.yml: the env keywords are the same learnability findings). 16 single envs step
-# together; each vector step adds 16 transitions and takes 2 gradient steps of 256.
+#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 100000
+# (see ppo.yml: the native vector env through `vec_env_wrapper`, the same env keywords).
+# gamma 0.995: a horizon of 200 control intervals, 1.7 orbits (an orbit is 120), so the next
+# perigee pass, where the flaps act, is in view (0.4.0's 0.99 was 100 intervals). On this CPU
+# the update is the cost (about 15 ms for 256 x 256 at batch 256, one core; a smaller network
+# saves little, SB3's per-update overhead dominates), so the update-to-data ratio sets the
+# wall time: 32 members, one gradient step per vector step (1/32), 1.5e6 steps = 47k updates,
+# about 20 min on one core. target_entropy -4 (about 0.03 of exploration noise per flap,
+# where PPO's own noise fell when it learned to settle in the 0.02 rad band; "auto" is -2).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
-# `python -m agents.train` (see ppo.yml for its keys), merged over the entry above: 64 members,
+# `python -m agents.cloning.train` (see ppo.yml for its keys), over the entry above: 64 members,
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
   n_envs: 32
