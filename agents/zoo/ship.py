@@ -313,7 +313,8 @@ def main(argv: list[str] | None = None) -> int:
         best = max(rows, key=lambda r: (r["validation"]["optimality_score"] or 0.0,
                                         -(r["validation"]["median_damping_time_orbits"] or 1e9)))
         record = {"algo": algos.pop(), "from_scratch": True, "pure": True,
-                  "runs": rows, "over_seeds": over_seeds(rows), "shipped_seed": best["seed"],
+                  "runs": rows, "over_seeds": over_seeds(rows),
+                  "shipped_seed": best["seed"] if args.ship else None,  # recorded, not shipped
                   "references_validation": references()}
     except (FileNotFoundError, ValueError) as exc:
         print(f"agents.zoo.ship: error: {exc}", file=sys.stderr)
