@@ -116,3 +116,44 @@ def test_python_m_agents_fold_refuses_a_run_without_normalisation(tmp_path):
                         "--out", str(tmp_path / "x")], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 2 and "fold: error:" in r.stderr
     assert "no observation normalisation to fold" in r.stderr
+
+
+@pytest.mark.parametrize("algo", ["sac", "tqc", "crossq"])
+def test_fold_normalization_of_the_off_policy_learners_acts_as_the_unfolded_one(algo):
+    """SAC and TQC read the observation with a linear layer, CrossQ (sb3-contrib) with a batch
+    renormalisation first, whose running statistics take the fold: on raw observations the
+    folded actor and critics give what the unfolded ones give on ``(obs − mean)/std``."""
+    import torch
+    from sb3_contrib import TQC, CrossQ
+    from stable_baselines3 import SAC
+
+    from agents.common.fold import first_layers, fold_normalization
+
+    cls = {"sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo]
+    model = cls("MlpPolicy", gym.make("Libration-v0"), device="cpu", seed=0,
+                policy_kwargs={"net_arch": [32, 32]})
+    rng = np.random.default_rng(1)
+    with torch.no_grad():  # trained-looking running statistics, not the initial 0 and 1
+        for layer in first_layers(model):
+            if hasattr(layer, "ra_mean"):
+                layer.ra_mean.copy_(torch.as_tensor(rng.normal(0, 0.5, layer.ra_mean.shape)))
+                layer.ra_var.copy_(torch.as_tensor(rng.uniform(0.2, 3.0, layer.ra_var.shape)))
+    model.policy.set_training_mode(False)
+    mean = rng.normal(0, 0.3, ob.OBS_DIM)
+    std = rng.uniform(0.05, 2.0, ob.OBS_DIM)
+    raw = rng.normal(0, 1, (64, ob.OBS_DIM)).astype(np.float32)
+    act = rng.uniform(-1, 1, (64, 2)).astype(np.float32)
+
+    def outputs(x):
+        with torch.no_grad():
+            t = torch.as_tensor(x, dtype=torch.float32)
+            a = model.policy.actor(t, deterministic=True)
+            q = model.policy.critic(t, torch.as_tensor(act))
+            q = q if isinstance(q, torch.Tensor) else torch.cat(q, dim=1)
+        return a.numpy(), q.numpy()
+
+    before = outputs(((raw - mean) / std).astype(np.float32))
+    fold_normalization(model, mean, std)
+    after = outputs(raw)
+    np.testing.assert_allclose(after[0], before[0], atol=1e-4)
+    np.testing.assert_allclose(after[1], before[1], rtol=1e-4, atol=1e-3)

@@ -39,21 +39,34 @@ import numpy as np
 MIN_STD = 1e-6
 
 
+def _is_renorm(module: Any) -> bool:
+    """A batch renormalisation (sb3-contrib's ``BatchRenorm1d``, CrossQ's first layers): in
+    evaluation it maps ``x`` to ``(x − ra_mean)/√(ra_var + eps)·scale + bias``."""
+    return hasattr(module, "ra_mean") and hasattr(module, "ra_var") and hasattr(module, "eps")
+
+
 def first_layers(model: Any) -> list[Any]:
-    """The linear layers that read the observation: PPO's policy and value MLPs; SAC's actor
-    and its critics and target critics (whose first columns are the observation)."""
+    """The layers that read the observation: PPO's policy and value MLPs; SAC's and TQC's actor
+    and its critics and target critics (whose first columns are the observation), each its
+    first linear layer; CrossQ's actor and critics (no target critics), each its first batch
+    renormalisation, which precedes the first linear layer."""
     import torch.nn as nn
 
     pol = model.policy
-    nets = ([pol.actor.latent_pi] + list(pol.critic.q_networks) + list(pol.critic_target.q_networks)
-            if hasattr(pol, "actor") else [pol.mlp_extractor.policy_net, pol.mlp_extractor.value_net])
+    if hasattr(pol, "actor"):
+        target = getattr(pol, "critic_target", None)
+        nets = [pol.actor.latent_pi] + list(pol.critic.q_networks) + (
+            list(target.q_networks) if target is not None else [])
+    else:
+        nets = [pol.mlp_extractor.policy_net, pol.mlp_extractor.value_net]
     out = []
     for net in nets:
-        lin = next((m for m in net.modules() if isinstance(m, nn.Linear)), None)
-        if lin is None:
+        first = next((m for m in net.modules() if isinstance(m, nn.Linear) or _is_renorm(m)),
+                     None)
+        if first is None:
             raise ValueError(f"{type(model).__name__}: a network without a linear layer; only "
                              f"MLP policies can be folded")
-        out.append(lin)
+        out.append(first)
     from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor
 
     if any(isinstance(m, BaseFeaturesExtractor) and not isinstance(m, FlattenExtractor)
@@ -79,6 +92,14 @@ def fold_normalization(model: Any, mean: np.ndarray, std: np.ndarray) -> None:
     n = len(mean)
     with torch.no_grad():
         for lin in first_layers(model):
+            if _is_renorm(lin):  # (raw − (m + s·μ)) / (s·√(σ² + eps)): its own statistics
+                mu, var = lin.ra_mean.double(), lin.ra_var.double()
+                s_t, m_t = torch.as_tensor(std), torch.as_tensor(mean)
+                mu[:n] = m_t + s_t * mu[:n]
+                var[:n] = s_t ** 2 * (var[:n] + lin.eps) - lin.eps
+                lin.ra_mean.copy_(mu.float())
+                lin.ra_var.copy_(var.float())
+                continue
             W = lin.weight.double()
             Wx = W[:, :n] / torch.as_tensor(std)
             lin.bias.copy_((lin.bias.double() - Wx @ torch.as_tensor(mean)).float())
