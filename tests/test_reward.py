@@ -253,7 +253,7 @@ def test_pure_ppo_learns_to_damp_a_circular_orbit(tmp_path):
     import agents.cloning.train as tr
     from gym_libration.suites.scenarios import Scenario
 
-    hp = yaml.safe_load((Path(tr.__file__).parent / "hyperparams" / "ppo.yml").read_text())
+    hp = yaml.safe_load((Path(tr.__file__).parents[1] / "hyperparams" / "ppo.yml").read_text())
     entry = {**hp["LibrationCircular-v0"], **hp["agents.train"]["LibrationCircular-v0"],
              "eval_freq": 10**9}
     f = tmp_path / "ppo.yml"
