@@ -29,6 +29,8 @@ RESULTS = ROOT / "docs" / "RESULTS.md"
 TRAINED = ROOT / "agents" / "trained"
 SCRATCH = ROOT / "docs" / "agents" / "scratch"
 ALGOS = ("ppo", "sac")
+#: The from-scratch records (docs/agents/scratch/): 3 seeds of PPO and SAC, one of TQC, CrossQ.
+SCRATCH_ALGOS = ("ppo", "sac", "tqc", "crossq")
 
 
 def _json(path: Path) -> dict:
@@ -50,8 +52,10 @@ TABLES: dict[str, Callable[[], str]] = {
     "finetune-history": lambda: finetune.history_table(
         {a: _json(TRAINED / a / "finetune.json") for a in ALGOS}),
     "finetune-seeds": _finetune_seeds,
-    "scratch-table": lambda: ship.results_table([_json(SCRATCH / f"{a}.json") for a in ALGOS]),
-    "scratch-seeds": lambda: ship.seeds_table([_json(SCRATCH / f"{a}.json") for a in ALGOS]),
+    "scratch-table": lambda: ship.results_table(
+        [_json(SCRATCH / f"{a}.json") for a in SCRATCH_ALGOS]),
+    "scratch-seeds": lambda: ship.seeds_table(
+        [_json(SCRATCH / f"{a}.json") for a in SCRATCH_ALGOS]),
     "learnability": lambda: ship.learnability_table(_json(SCRATCH / "learnability.json")),
 }
 

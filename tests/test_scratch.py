@@ -18,7 +18,11 @@ import gym_libration  # noqa: F401 (registers Libration-v0)
 from agents.zoo import ship as scratch
 
 ROOT = Path(__file__).resolve().parents[1]
-RECORDS = {algo: ROOT / "docs" / "agents" / "scratch" / f"{algo}.json" for algo in ("ppo", "sac")}
+#: The from-scratch records: PPO and SAC over 3 seeds (shipped), TQC and CrossQ one seed each
+#: (the zoo's sb3-contrib off-policy learners, rows beside SAC).
+RECORDS = {algo: ROOT / "docs" / "agents" / "scratch" / f"{algo}.json"
+           for algo in ("ppo", "sac", "tqc", "crossq")}
+SEEDED = ("ppo", "sac")
 LEARNABILITY = ROOT / "docs" / "agents" / "scratch" / "learnability.json"
 
 
@@ -26,8 +30,8 @@ def _block(text: str, name: str) -> str:
     return text.split(f"<!-- {name} -->")[1].split(f"<!-- /{name} -->")[0].strip()
 
 
-def _records() -> list[dict]:
-    return [json.loads(RECORDS[a].read_text()) for a in ("ppo", "sac")]
+def _records(algos=tuple(RECORDS)) -> list[dict]:
+    return [json.loads(RECORDS[a].read_text()) for a in algos]
 
 
 def test_results_and_readme_tables_are_the_shipped_records():
@@ -38,16 +42,18 @@ def test_results_and_readme_tables_are_the_shipped_records():
     assert _block(results, "learnability") == scratch.learnability_table(
         json.loads(LEARNABILITY.read_text()))
     standing = _block((ROOT / "README.md").read_text(), "agents-standing")
-    for row in scratch.standing_rows(recs):
+    for row in scratch.standing_rows(_records(SEEDED)):
         assert row in standing.splitlines(), row
 
 
 def test_records_are_three_seeds_finite_and_bounded():
     for rec in _records():
         assert rec["from_scratch"] is True and rec["pure"] is True
-        assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
-        assert rec["shipped_seed"] == max(
-            rec["runs"], key=lambda r: r["validation"]["optimality_score"])["seed"]
+        if rec["algo"] in SEEDED:
+            assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
+        if rec["shipped_seed"] is not None:
+            assert rec["shipped_seed"] == max(
+                rec["runs"], key=lambda r: r["validation"]["optimality_score"])["seed"]
         for r in rec["runs"]:
             for suite in ("validation", "standard"):
                 s = r[suite]["optimality_score"]
@@ -61,8 +67,9 @@ def test_records_are_three_seeds_finite_and_bounded():
         json.dumps(rec, allow_nan=False)  # every number finite
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "tqc", "crossq"])
 def test_shipped_scratch_agent_config_and_plain_sb3_act_as_the_evaluation(algo):
+    from sb3_contrib import TQC, CrossQ
     from stable_baselines3 import PPO, SAC
 
     from gym_libration.benchmark.policies import make_policy
@@ -87,7 +94,8 @@ def test_shipped_scratch_agent_config_and_plain_sb3_act_as_the_evaluation(algo):
         if term or trunc:
             o, _ = env.reset(seed=100 + k)
     batch = np.array(batch, np.float32)
-    plain = {"ppo": PPO, "sac": SAC}[algo].load(d / "model.zip", device="cpu")
+    plain = {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo].load(d / "model.zip",
+                                                                            device="cpu")
     a_plain, _ = plain.predict(batch, deterministic=True)
     a_eval, _ = pol.predict(batch, deterministic=True)
     np.testing.assert_allclose(np.clip(a_plain, -1, 1), a_eval, atol=1e-6)
@@ -103,7 +111,7 @@ def test_curve_script_draws_the_shipped_records(tmp_path):
     import scratch_curves
 
     out = tmp_path / "c.png"
-    assert scratch_curves.main([str(RECORDS["ppo"]), str(RECORDS["sac"]), "--out", str(out)]) == 0
+    assert scratch_curves.main([*map(str, RECORDS.values()), "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000
     assert scratch_curves.main([str(tmp_path / "missing.json")]) == 2
 

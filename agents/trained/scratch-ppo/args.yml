@@ -5,7 +5,7 @@ env: Libration-v0
 env_kwargs: null
 eval_env_kwargs: '{''score_suite'': ''validation''}'
 eval_episodes: 187
-eval_freq: 500000
+eval_freq: 1000000
 gym_packages: '[''gym_libration'']'
 hyperparams: null
 log_folder: logs
@@ -26,7 +26,7 @@ pruner: median
 sampler: tpe
 save_freq: -1
 save_replay_buffer: false
-seed: 0
+seed: 1
 storage: null
 study_name: null
 tensorboard_log: ''

@@ -5,10 +5,10 @@ from_scratch: true
 pure: true
 residual: null
 trainer: rl_zoo3 (python -m rl_zoo3.train, the README's command)
-seed: 1
-timesteps: 200000
-train_wall_s: 1882.0
-selected_at_timesteps: 100000
+seed: 2
+timesteps: 1500000
+train_wall_s: 1246.7
+selected_at_timesteps: 800000
 selection: 'the zoo''s EvalCallback: highest validation optimality score (score_suite
   eval env) within the run; the shipped seed: highest validation score of the project''s
   evaluation over the seeds'
@@ -21,19 +21,20 @@ hyperparams:
   callback: '[''agents.callbacks.BestVecNormalize'']'
   ent_coef: auto
   env_kwargs: '{''randomize'': ''suite'', ''shaping_weight'': 5.0}'
-  gamma: '0.99'
-  gradient_steps: '2'
-  learning_rate: '0.0007'
-  learning_starts: '5000'
-  n_envs: '16'
-  n_timesteps: '200000.0'
+  gamma: '0.995'
+  gradient_steps: '1'
+  learning_rate: '0.0003'
+  learning_starts: '10000'
+  n_envs: '32'
+  n_timesteps: '1500000.0'
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   policy: MlpPolicy
   policy_kwargs: dict(net_arch=[256, 256])
-  target_entropy: auto
+  target_entropy: '-4.0'
   tau: '0.005'
   train_freq: '1'
   use_sde: 'False'
+  vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
 normalize: false
 normalization_folded:
   from: vecnormalize.pkl
@@ -41,43 +42,43 @@ normalization_folded:
   min_std: 1.0e-06
   guarded: []
   obs_low:
-  - -2.7302576031426957
-  - -3.9087556160845085
-  - -2.0948767805915143
-  - -3.192014554522474
-  - -7.075351165989544
-  - -7.052021909773826
-  - -3.8766016755218535
-  - 1.9987752857843746
-  - 1.9987752857843746
-  - -0.7426147492334818
-  - -0.28176094321061196
-  - -1.0080899400317678
-  - -2.6856764085805334
-  - -3.825522866222167
-  - -3.048641157333224
-  - -4.495164299129837
-  - -2.6873193569742715
-  - -4.132003580761798
+  - -2.4654993360813515
+  - -3.299880814602401
+  - -1.8868882469153199
+  - -2.900376880587273
+  - -7.070978966022511
+  - -7.061605709388812
+  - -3.959104755992469
+  - 1.9989692245562385
+  - 1.9989692245562385
+  - -0.7148638091366379
+  - -0.2845870931361182
+  - -1.1089277223056664
+  - -2.385937481559666
+  - -3.163943081621081
+  - -2.662183426575652
+  - -3.760290680931655
+  - -2.537344063089383
+  - -3.8829666037881316
   obs_high:
-  - 2.737577185139055
-  - 3.9107779324973824
-  - 2.085800109667212
-  - 3.194237182496329
-  - 7.081678228490097
-  - 7.073439301810842
-  - 4.6298867985343355
-  - 2.0012247102162757
-  - 2.0012247102162757
-  - 2.270247182633753
-  - 0.36838213901120254
-  - 1.410507594015842
-  - 2.6910097415888363
-  - 3.8258086960291244
-  - 3.0511151225427997
-  - 4.491764353979707
-  - 2.6826678781833944
-  - 4.135247080473476
+  - 2.4789491659495475
+  - 3.30638731805557
+  - 1.892130838967215
+  - 2.8999114264802
+  - 7.075874746353262
+  - 7.075083321731658
+  - 4.778587095672224
+  - 2.001030774943773
+  - 2.001030774943773
+  - 2.2054927785619665
+  - 0.3651450407678971
+  - 1.54417375497039
+  - 2.39769406551184
+  - 3.1687790624989445
+  - 2.668794133461189
+  - 3.7622485925246782
+  - 2.5372508365051245
+  - 3.8827878457157046
 observation:
   dim: 18
   names:
