@@ -172,6 +172,7 @@ def test_demo_and_targets_tables_are_demo_json_and_target_check():
     import json
 
     from gym_libration.benchmark.comparison import target_check
+    from gym_libration.cli.demo import AGENTS
 
     demo = json.loads((ROOT / "docs" / "agents" / "demo.json").read_text())
     gen = _rows(rvb.block(ROOT / "docs" / "RESULTS.md", "bound-table"))
@@ -183,7 +184,9 @@ def test_demo_and_targets_tables_are_demo_json_and_target_check():
                          f"{a['median_control_effort']:.2f}"], name
         assert cells[:3] == gen[name][:3], name
     classical = ["paper", "tuned-proportional", "tuned-pd", "tuned-tracking-pd"]
-    check = target_check(demo, ["ppo", "sac"], "paper", "tuned-proportional", classical)
+    learned = [a for a in AGENTS if a in demo["policies"]]  # the distilled and from-scratch rows
+    assert {"ppo", "sac", "scratch-ppo", "scratch-sac"} <= set(learned)
+    check = target_check(demo, learned, "paper", "tuned-proportional", classical)
     assert check == demo["targets"]
     rows = [r for r in rvb.block(ROOT / "docs" / "RESULTS.md", "targets-table").splitlines()
             if r.startswith("| tier")]
