@@ -10,9 +10,10 @@
 # the DummyVecEnv's learning curve at the native env's speed). The algorithm settings are the
 # hand-set ones of the learnability probes (docs/RESULTS.md, 0.4.0, probe K); the budget,
 # 1.4e7 steps, is where the validation curve stops rising (three seeds, docs/RESULTS.md,
-# 0.5.0; about 13 min on one core). rl_zoo3's own tuner ran on this entry (16 of 30 trials at 3e5 steps: the
-# best, 0.159, beats this entry's 0.140 at that budget but was not trained to convergence, so
-# the entry stays hand-set); its record is docs/agents/scratch/optuna_ppo.json. The env keywords are the learnability
+# 0.5.0; about 13 min on one core). rl_zoo3's own tuner ran on this entry (30 trials at
+# 3e5 steps: the best, 0.180, beats this entry's 0.140 at that budget but was not trained to
+# convergence, so the entry stays hand-set); its record is docs/agents/scratch/optuna_ppo.json.
+# The env keywords are the learnability
 # findings of docs/RESULTS.md (0.4.0, from scratch): whole scenarios of the benchmark
 # distribution (randomize: suite) and a 25x stronger potential shaping (shaping_weight 5.0;
 # the env's default is 0.2), which with gamma < 1 acts as a dense cost on the distance from
