@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -30,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the repository's agents/ (not installed)
 
 
 def ppo_rate(n_envs: int, n_steps: int, batch_size: int, n_epochs: int, updates: int,
@@ -67,9 +69,9 @@ def zoo_ppo_rate(updates: int, wrapper: bool | None) -> dict:
     from rl_zoo3.exp_manager import ExperimentManager
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
-    from torch import nn
 
     import gym_libration  # noqa: F401 (registers Libration-v0)
+    from agents.common.hyperparams import parse_expression
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
     torch.set_num_threads(1)
@@ -79,11 +81,11 @@ def zoo_ppo_rate(updates: int, wrapper: bool | None) -> dict:
     with tempfile.TemporaryDirectory() as log:
         if wrapper is None:
             venv = VecNormalize(LibrationSB3VecEnv(entry["n_envs"], **entry["env_kwargs"]),
-                                **eval(entry["normalize"]))
+                                **parse_expression(entry["normalize"]))
             keys = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate",
                     "ent_coef", "clip_range", "max_grad_norm", "vf_coef")
             model = PPO("MlpPolicy", venv, device="cpu", seed=0,
-                        policy_kwargs=eval(entry["policy_kwargs"], {"nn": nn, "dict": dict}),
+                        policy_kwargs=parse_expression(entry["policy_kwargs"]),
                         **{k: entry[k] for k in keys})
             env = "native vector env (reference)"
         else:
