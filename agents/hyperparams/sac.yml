@@ -19,10 +19,10 @@
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
   n_envs: 32
-  n_timesteps: !!float 1.5e6
+  n_timesteps: !!float 1.2e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: suite, shaping_weight: 5.0}
+  env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 2.0}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   learning_rate: !!float 3e-4
   buffer_size: 1000000
