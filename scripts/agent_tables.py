@@ -57,6 +57,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "scratch-seeds": lambda: ship.seeds_table(
         [_json(SCRATCH / f"{a}.json") for a in SCRATCH_ALGOS]),
     "learnability": lambda: ship.learnability_table(_json(SCRATCH / "learnability.json")),
+    "sac-probes": lambda: ship.probes_table(_json(SCRATCH / "sac_probes.json")),
 }
 
 

@@ -24,6 +24,7 @@ RECORDS = {algo: ROOT / "docs" / "agents" / "scratch" / f"{algo}.json"
            for algo in ("ppo", "sac", "tqc", "crossq")}
 SEEDED = ("ppo", "sac")
 LEARNABILITY = ROOT / "docs" / "agents" / "scratch" / "learnability.json"
+SAC_PROBES = ROOT / "docs" / "agents" / "scratch" / "sac_probes.json"
 
 
 def _block(text: str, name: str) -> str:
@@ -41,6 +42,8 @@ def test_results_and_readme_tables_are_the_shipped_records():
     assert _block(results, "scratch-seeds") == scratch.seeds_table(recs)
     assert _block(results, "learnability") == scratch.learnability_table(
         json.loads(LEARNABILITY.read_text()))
+    assert _block(results, "sac-probes") == scratch.probes_table(
+        json.loads(SAC_PROBES.read_text()))
     standing = _block((ROOT / "README.md").read_text(), "agents-standing")
     for row in scratch.standing_rows(_records(SEEDED)):
         assert row in standing.splitlines(), row
@@ -104,6 +107,35 @@ def test_shipped_scratch_agent_config_and_plain_sb3_act_as_the_evaluation(algo):
 def test_agents_scratch_refuses_what_is_not_a_zoo_run(tmp_path, capsys):
     assert scratch.main([str(tmp_path)]) == 2
     assert "best_model.zip not found" in capsys.readouterr().err
+
+
+def test_sac_probes_record_names_each_change_and_the_entry_holds_the_kept_one():
+    rec = json.loads(SAC_PROBES.read_text())
+    json.dumps(rec, allow_nan=False)
+    changes = [r["change"] for r in rec["runs"]]
+    assert len(set(changes)) == len(changes) and "none" not in changes  # one probe a change
+    for r in rec["runs"]:
+        assert r["eval_suite"] == "validation" and 0.0 <= r["validation"]["optimality_score"] <= 1
+        assert 0.0 <= r["circular_equilibrium_action_max"] <= 1.0
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())
+    kept = entry["Libration-v0"]["env_kwargs"]
+    assert f"env action_cost {kept['action_cost']}, env shaping_weight {kept['shaping_weight']}" \
+        in changes
+
+
+def test_probe_changes_name_every_differing_setting():
+    base = {"gamma": 0.995, "n_timesteps": 1.5e6, "env_kwargs": {"randomize": "suite"}}
+    cfg = {"gamma": 0.99, "n_timesteps": 4e5, "use_sde": True,
+           "env_kwargs": {"randomize": "suite", "action_cost": 2.0}}
+    assert scratch.changes(cfg, base) == "env action_cost 2.0, gamma 0.99, use_sde True"
+    assert scratch.changes(base, base) == "none"
+    assert "(unset)" in scratch.changes({}, base)
+
+
+def test_probes_record_refuses_to_ship(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        scratch.main([str(tmp_path), "--probes", str(tmp_path), "--ship", str(tmp_path / "x")])
+    assert exc.value.code == 2 and "ships nothing" in capsys.readouterr().err
 
 
 def test_curve_script_draws_the_shipped_records(tmp_path):

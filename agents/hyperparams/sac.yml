@@ -5,14 +5,20 @@
 #   python -m rl_zoo3.train --algo sac --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/sac.yml --eval-env-kwargs score_suite:"'validation'" \
 #       --n-eval-envs 187 --eval-episodes 187 --eval-freq 100000
-# (see ppo.yml: the native vector env through `vec_env_wrapper`, the same env keywords).
+# (see ppo.yml: the native vector env through `vec_env_wrapper`).
 # gamma 0.995: a horizon of 200 control intervals, 1.7 orbits (an orbit is 120), so the next
 # perigee pass, where the flaps act, is in view (0.4.0's 0.99 was 100 intervals). On this CPU
 # the update is the cost (about 15 ms for 256 x 256 at batch 256, one core; a smaller network
 # saves little, SB3's per-update overhead dominates), so the update-to-data ratio sets the
-# wall time: 32 members, one gradient step per vector step (1/32), 1.5e6 steps = 47k updates,
+# wall time: 32 members, one gradient step per vector step (1/32), 1.2e6 steps = 37k updates,
 # about 20 min on one core. target_entropy -4 (about 0.03 of exploration noise per flap,
 # where PPO's own noise fell when it learned to settle in the 0.02 rad band; "auto" is -2).
+# The env keywords differ from PPO's: SAC learns a bang-bang law (|deflection| 0.8-1.0 along
+# a whole circular-orbit response, 0.88-1.0 at the exact equilibrium), so action_cost 2.0
+# (a full deflection of both flaps costs four times the time term) and a 4x stronger shaping
+# (shaping_weight 20.0) were kept from the probes of 0.5.0 (docs/agents/scratch/sac_probes.json:
+# 0.175 on validation at 4e5 steps against 0.137 for the 0.5.0 entry, one lever at a time;
+# gSDE on the 0.5.0 entry, a lin_ learning rate and n-step returns (5, 20) did not help).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (see ppo.yml for its keys), over the entry above: 64 members,

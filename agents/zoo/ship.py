@@ -293,6 +293,54 @@ def learnability_table(record: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def changes(config: dict[str, Any], base: dict[str, Any]) -> str:
+    """What a probe run's ``config.yml`` changed against the base run's (``key value``, the env
+    keywords one by one; ``n_timesteps`` left out, a probe's budget is its ``steps``, and
+    ``callback``, the zoo's bookkeeping, not a learning setting)."""
+    def flat(cfg: dict[str, Any]) -> dict[str, str]:
+        out = {k: str(v) for k, v in cfg.items()
+               if k not in ("env_kwargs", "n_timesteps", "callback")}
+        out.update({f"env {k}": str(v) for k, v in (cfg.get("env_kwargs") or {}).items()})
+        return out
+    new, old = flat(config), flat(base)
+    diff = [f"{k} {new.get(k, '(unset)')}" for k in sorted(set(new) | set(old))
+            if new.get(k) != old.get(k)]
+    return ", ".join(diff) or "none"
+
+
+def probe_row(run: Path, base: dict[str, Any]) -> dict[str, Any]:
+    """One probe run (a zoo run with ``-params`` overrides): what it changed against ``base``
+    (a run's ``config.yml``), its curve, and its best model on the validation suite (the
+    suite it was selected on, never standard) with the circular-equilibrium action."""
+    row = zoo_run(run)
+    row["change"] = changes(read_run_yaml(Path(run) / ENV_ID / "config.yml", "config.yml"), base)
+    agent = SB3Policy(Path(run) / BEST_MODEL)
+    row["validation"] = _suite_row(evaluate(agent, "validation"))
+    row["circular_equilibrium_action_max"] = equilibrium_action(agent)
+    return row
+
+
+def probes_table(record: dict[str, Any]) -> str:
+    """The probes of a ``--probes`` record: what changed, the validation curve, the best
+    model's validation score / median / tumbles, circular scenarios settled, the deflection
+    at the circular equilibrium."""
+    lines = ["| change | steps | validation curve (every 1e5 steps) | best: score / median / "
+             "tumbles @ steps | circular settled | action at the circular equilibrium |",
+             "|---|---|---|---|---|---|"]
+    for r in record["runs"]:
+        v = r["validation"]
+        med = v["median_damping_time_orbits"]
+        circ = v["by_class"].get("circular", {})
+        lines.append(
+            f"| {r['change']} | {r['timesteps']:.1e} | "
+            f"{' '.join(f'{x:.2f}' for x in r['curve']['score'])} | "
+            f"{v['optimality_score']:.3f} / {'—' if med is None else f'{med:.2f}'} / "
+            f"{v['tumbles']} @ {r['selected_at_timesteps']:.0e} | "
+            f"{circ.get('settled', '—')} of {circ.get('n_scenarios', '—')} | "
+            f"{r['circular_equilibrium_action_max']:.2f} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.zoo.ship", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -300,7 +348,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", type=Path, default=None, help="write the record here")
     p.add_argument("--ship", type=Path, default=None,
                    help="write the run with the best validation score here (folded)")
+    p.add_argument("--probes", type=Path, default=None, metavar="BASE_RUN",
+                   help="record the runs as probes against the zoo run BASE_RUN (what each "
+                        "changed in its config.yml, its validation results; nothing shipped)")
     args = p.parse_args(argv)
+    if args.probes is not None:
+        if args.ship:
+            p.error("--probes records throwaway runs; it ships nothing (drop --ship)")
+        try:
+            base = read_run_yaml(args.probes / ENV_ID / "config.yml", "config.yml")
+            rows = [probe_row(r, base) for r in args.runs]
+        except (FileNotFoundError, ValueError) as exc:
+            print(f"agents.zoo.ship: error: {exc}", file=sys.stderr)
+            return 2
+        record = {"what": "throwaway probes, selected and scored on the validation suite",
+                  "base_run": str(args.probes), "from_scratch": True, "pure": True, "runs": rows}
+        print(probes_table(record))
+        if args.json:
+            args.json.parent.mkdir(parents=True, exist_ok=True)
+            args.json.write_text(json.dumps(record, indent=1, allow_nan=False) + "\n")
+        return 0
     try:
         rows = [seed_row(r) for r in args.runs]
         algos = {r["algo"] for r in rows}

@@ -8,7 +8,7 @@ eval_episodes: 187
 eval_freq: 100000
 gym_packages: '[''gym_libration'']'
 hyperparams: null
-log_folder: logs
+log_folder: logs_sacb/s2
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187

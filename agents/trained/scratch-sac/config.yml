@@ -6,27 +6,29 @@ pure: true
 residual: null
 trainer: rl_zoo3 (python -m rl_zoo3.train, the README's command)
 seed: 2
-timesteps: 1500000
-train_wall_s: 1246.7
-selected_at_timesteps: 800000
+timesteps: 1200000
+train_wall_s: 2252.1
+selected_at_timesteps: 700000
 selection: 'the zoo''s EvalCallback: highest validation optimality score (score_suite
   eval env) within the run; the shipped seed: highest validation score of the project''s
   evaluation over the seeds'
 env_kwargs:
+  action_cost: 2.0
   randomize: suite
-  shaping_weight: 5.0
+  shaping_weight: 20.0
 hyperparams:
   batch_size: '256'
   buffer_size: '1000000'
-  callback: '[''agents.callbacks.BestVecNormalize'']'
+  callback: '[''agents.common.callbacks.BestVecNormalize'']'
   ent_coef: auto
-  env_kwargs: '{''randomize'': ''suite'', ''shaping_weight'': 5.0}'
+  env_kwargs: '{''action_cost'': 2.0, ''randomize'': ''suite'', ''shaping_weight'':
+    20.0}'
   gamma: '0.995'
   gradient_steps: '1'
   learning_rate: '0.0003'
   learning_starts: '10000'
   n_envs: '32'
-  n_timesteps: '1500000.0'
+  n_timesteps: '1200000.0'
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   policy: MlpPolicy
   policy_kwargs: dict(net_arch=[256, 256])
@@ -42,43 +44,43 @@ normalization_folded:
   min_std: 1.0e-06
   guarded: []
   obs_low:
-  - -2.4654993360813515
-  - -3.299880814602401
-  - -1.8868882469153199
-  - -2.900376880587273
-  - -7.070978966022511
-  - -7.061605709388812
-  - -3.959104755992469
-  - 1.9989692245562385
-  - 1.9989692245562385
-  - -0.7148638091366379
-  - -0.2845870931361182
-  - -1.1089277223056664
-  - -2.385937481559666
-  - -3.163943081621081
-  - -2.662183426575652
-  - -3.760290680931655
-  - -2.537344063089383
-  - -3.8829666037881316
+  - -2.204157671577151
+  - -3.021917883562278
+  - -1.5812896831103096
+  - -2.4306667027137916
+  - -7.069820181145197
+  - -7.062483772563198
+  - -3.964527726816005
+  - 1.9989649029525134
+  - 1.9989649029525134
+  - -0.7186691074349593
+  - -0.28695980498755486
+  - -1.108998569908821
+  - -2.1215645893602693
+  - -2.86910913178582
+  - -2.291322223770407
+  - -3.2858154717362016
+  - -2.17281440192478
+  - -3.3378124447706528
   obs_high:
-  - 2.4789491659495475
-  - 3.30638731805557
-  - 1.892130838967215
-  - 2.8999114264802
-  - 7.075874746353262
-  - 7.075083321731658
-  - 4.778587095672224
-  - 2.001030774943773
-  - 2.001030774943773
-  - 2.2054927785619665
-  - 0.3651450407678971
-  - 1.54417375497039
-  - 2.39769406551184
-  - 3.1687790624989445
-  - 2.668794133461189
-  - 3.7622485925246782
-  - 2.5372508365051245
-  - 3.8827878457157046
+  - 2.21899275637669
+  - 3.030925392047657
+  - 1.5811221079752729
+  - 2.4302526804337683
+  - 7.075703139531463
+  - 7.075538515843622
+  - 4.7865205853802895
+  - 2.001035096476079
+  - 2.001035096476079
+  - 2.210395726774174
+  - 0.3680196831710964
+  - 1.5472766311960717
+  - 2.134870895787195
+  - 2.876326571391863
+  - 2.300748815172718
+  - 3.2893677998685718
+  - 2.1705666975801114
+  - 3.3376618670857017
 observation:
   dim: 18
   names:
