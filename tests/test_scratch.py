@@ -123,6 +123,20 @@ def test_sac_probes_record_names_each_change_and_the_entry_holds_the_kept_one():
         in changes
 
 
+@pytest.mark.parametrize(("algo", "least"), [("ppo", 30), ("sac", 20)])
+def test_study_records_hold_enough_pruned_trials_on_the_validation_score(algo, least):
+    rec = json.loads((ROOT / "docs" / "agents" / "scratch" / f"optuna_{algo}.json").read_text())
+    json.dumps(rec, allow_nan=False)
+    trials = rec["trials"]
+    assert len(trials) >= least and rec["n_trials"] == len(trials)
+    assert "validation" in rec["objective"] and "--storage" in rec["command"]
+    assert any(t["state"] == "PRUNED" for t in trials)
+    scored = [t for t in trials if t["value"] is not None]
+    assert all(0.0 <= t["value"] <= 1.0 for t in scored)
+    best = max(scored, key=lambda t: t["value"])
+    assert (rec["best_trial"], rec["best_value"]) == (best["number"], best["value"])
+
+
 def test_probe_changes_name_every_differing_setting():
     base = {"gamma": 0.995, "n_timesteps": 1.5e6, "env_kwargs": {"randomize": "suite"}}
     cfg = {"gamma": 0.99, "n_timesteps": 4e5, "use_sde": True,

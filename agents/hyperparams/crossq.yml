@@ -5,7 +5,8 @@
 #   python -m rl_zoo3.train --algo crossq --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/crossq.yml --eval-env-kwargs score_suite:"'validation'" \
 #       --n-eval-envs 187 --eval-episodes 187 --eval-freq 200000
-# sac.yml's env keywords, members, gamma (0.995) and update-to-data ratio, with CrossQ's own
+# The env keywords, members, gamma (0.995) and update-to-data ratio of sac.yml's first 0.5.0
+# entry (commit bca203f, before its action cost), with CrossQ's own
 # rules: no target network, batch-renormalised critics, the actor updated every 3rd step.
 # CrossQ's default critics (2 x 1024 wide) cost about 126 ms per update on one core here, 8x
 # a SAC update: these critics are 256 x 256, as the zoo's own Pendulum-v1 entry (20 ms).

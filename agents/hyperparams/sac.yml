@@ -11,7 +11,7 @@
 # the update is the cost (about 15 ms for 256 x 256 at batch 256, one core; a smaller network
 # saves little, SB3's per-update overhead dominates), so the update-to-data ratio sets the
 # wall time: 32 members, one gradient step per vector step (1/32), 1.2e6 steps = 37k updates,
-# about 20 min on one core. target_entropy -4 (about 0.03 of exploration noise per flap,
+# about 18 min on one core. target_entropy -4 (about 0.03 of exploration noise per flap,
 # where PPO's own noise fell when it learned to settle in the 0.02 rad band; "auto" is -2).
 # The env keywords differ from PPO's: SAC learns a bang-bang law (|deflection| 0.8-1.0 along
 # a whole circular-orbit response, 0.88-1.0 at the exact equilibrium), so action_cost 2.0

@@ -5,9 +5,10 @@
 #   python -m rl_zoo3.train --algo tqc --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/tqc.yml --eval-env-kwargs score_suite:"'validation'" \
 #       --n-eval-envs 187 --eval-episodes 187 --eval-freq 200000
-# The settings are sac.yml's (the same env keywords, 32 native-vector-env members, gamma 0.995:
-# a horizon of 200 control intervals, 1.7 orbits, so the next perigee pass is in view; one
-# gradient step of 256 per vector step of 32 transitions), with TQC's own defaults (2 critics
+# The settings are those of sac.yml's first 0.5.0 entry (commit bca203f: PPO's env keywords,
+# without sac.yml's later action cost; 32 native-vector-env members, gamma 0.995: a horizon of
+# 200 control intervals, 1.7 orbits, so the next perigee pass is in view; one gradient step of
+# 256 per vector step of 32 transitions), with TQC's own defaults (2 critics
 # of 25 quantiles, 2 dropped per net). One TQC update costs about 1.6 SAC updates here.
 Libration-v0:
   n_envs: 32
