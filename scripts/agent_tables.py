@@ -58,6 +58,7 @@ TABLES: dict[str, Callable[[], str]] = {
         [_json(SCRATCH / f"{a}.json") for a in SCRATCH_ALGOS]),
     "learnability": lambda: ship.learnability_table(_json(SCRATCH / "learnability.json")),
     "sac-probes": lambda: ship.probes_table(_json(SCRATCH / "sac_probes.json")),
+    "sac-study-best": lambda: ship.probes_table(_json(SCRATCH / "sac_study_best.json")),
 }
 
 

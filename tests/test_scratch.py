@@ -25,6 +25,8 @@ RECORDS = {algo: ROOT / "docs" / "agents" / "scratch" / f"{algo}.json"
 SEEDED = ("ppo", "sac")
 LEARNABILITY = ROOT / "docs" / "agents" / "scratch" / "learnability.json"
 SAC_PROBES = ROOT / "docs" / "agents" / "scratch" / "sac_probes.json"
+#: The SAC study's best trial trained to 8e5 steps, 3 seeds (a --probes record).
+SAC_STUDY_BEST = ROOT / "docs" / "agents" / "scratch" / "sac_study_best.json"
 
 
 def _block(text: str, name: str) -> str:
@@ -42,8 +44,8 @@ def test_results_and_readme_tables_are_the_shipped_records():
     assert _block(results, "scratch-seeds") == scratch.seeds_table(recs)
     assert _block(results, "learnability") == scratch.learnability_table(
         json.loads(LEARNABILITY.read_text()))
-    assert _block(results, "sac-probes") == scratch.probes_table(
-        json.loads(SAC_PROBES.read_text()))
+    for marker, record in (("sac-probes", SAC_PROBES), ("sac-study-best", SAC_STUDY_BEST)):
+        assert _block(results, marker) == scratch.probes_table(json.loads(record.read_text()))
     standing = _block((ROOT / "README.md").read_text(), "agents-standing")
     for row in scratch.standing_rows(_records(SEEDED)):
         assert row in standing.splitlines(), row

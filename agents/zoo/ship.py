@@ -321,18 +321,18 @@ def probe_row(run: Path, base: dict[str, Any]) -> dict[str, Any]:
 
 
 def probes_table(record: dict[str, Any]) -> str:
-    """The probes of a ``--probes`` record: what changed, the validation curve, the best
+    """The probes of a ``--probes`` record: what changed, the seed, the validation curve, the best
     model's validation score / median / tumbles, circular scenarios settled, the deflection
     at the circular equilibrium."""
-    lines = ["| change | steps | validation curve (every 1e5 steps) | best: score / median / "
+    lines = ["| change | seed | steps | validation curve (every 1e5 steps) | best: score / median / "
              "tumbles @ steps | circular settled | action at the circular equilibrium |",
-             "|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|"]
     for r in record["runs"]:
         v = r["validation"]
         med = v["median_damping_time_orbits"]
         circ = v["by_class"].get("circular", {})
         lines.append(
-            f"| {r['change']} | {r['timesteps']:.1e} | "
+            f"| {r['change']} | {r['seed']} | {r['timesteps']:.1e} | "
             f"{' '.join(f'{x:.2f}' for x in r['curve']['score'])} | "
             f"{v['optimality_score']:.3f} / {'—' if med is None else f'{med:.2f}'} / "
             f"{v['tumbles']} @ {r['selected_at_timesteps']:.0e} | "
