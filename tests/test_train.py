@@ -157,27 +157,32 @@ def test_hyperparameter_files_are_zoo_format() -> None:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> None:
     """One file, two readers, each holding what it trains with: rl_zoo3 the entry alone
-    (shaping weight 5.0, its callback and the native vector env); agents.cloning.train the entry
-    without the zoo-only keys, its section's keys replacing the entry's whole, ``env_kwargs``
-    included (so the env's default shaping weight 0.2)."""
+    (its env keywords: shaping weight 5.0 for PPO, 20.0 and an action cost 2.0 for SAC; its
+    callback and the native vector env); agents.cloning.train the entry without the zoo-only
+    keys, its section's keys replacing the entry's whole, ``env_kwargs`` included (so the env's
+    default shaping weight 0.2 and no action cost)."""
     import inspect
 
     import gymnasium as gym
     from stable_baselines3 import PPO, SAC
 
     from agents.common.hyperparams import ZOO_ONLY_KEYS
-    from gym_libration.envs.reward import RW_SHAPING
+    from gym_libration.envs.reward import RW_ACTION, RW_SHAPING
 
     raw = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
     entry, section = raw["Libration-v0"], raw["agents.train"]["Libration-v0"]
-    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 5.0}
+    zoo_kwargs = {"ppo": {"randomize": "suite", "shaping_weight": 5.0},
+                  "sac": {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 2.0}}[algo]
+    assert entry["env_kwargs"] == zoo_kwargs
     assert entry["callback"] and entry["vec_env_wrapper"] == "gym_libration.envs.sb3.native_vec_env"
     script, kwargs = split_hyperparams(load_hyperparams(algo, "Libration-v0"))
     assert script["env_kwargs"] == {"randomize": "suite"}
     zoo_env = gym.make("Libration-v0", **entry["env_kwargs"]).unwrapped
     train_env = gym.make("Libration-v0", **script["env_kwargs"]).unwrapped
-    assert zoo_env.config.reward_weights[RW_SHAPING] == 5.0
+    assert zoo_env.config.reward_weights[RW_SHAPING] == zoo_kwargs["shaping_weight"]
+    assert zoo_env.config.reward_weights[RW_ACTION] == zoo_kwargs.get("action_cost", 0.0)
     assert train_env.config.reward_weights[RW_SHAPING] == 0.2
+    assert train_env.config.reward_weights[RW_ACTION] == 0.0
     assert not set(kwargs) & set(ZOO_ONLY_KEYS)
     assert set(kwargs) <= set(inspect.signature({"ppo": PPO, "sac": SAC}[algo]).parameters)
     for key, value in section.items():  # every key the section states is used as stated
