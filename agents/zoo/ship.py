@@ -136,11 +136,12 @@ def equilibrium_action(policy: Any, suite: str = "validation") -> float:
     return worst
 
 
-def seed_row(run: Path) -> dict[str, Any]:
-    """:func:`zoo_run` and the best model's results on the validation and standard suites."""
+def seed_row(run: Path, suites: tuple[str, ...] = ("validation", "standard")) -> dict[str, Any]:
+    """:func:`zoo_run` and the best model's results on ``suites`` (by default the validation
+    and standard suites), with its deflection at the circular equilibrium."""
     row = zoo_run(run)
     agent = SB3Policy(Path(run) / BEST_MODEL)
-    for suite in ("validation", "standard"):
+    for suite in suites:
         row[suite] = _suite_row(evaluate(agent, suite))
     row["circular_equilibrium_action_max"] = equilibrium_action(agent)
     return row
@@ -312,12 +313,8 @@ def probe_row(run: Path, base: dict[str, Any]) -> dict[str, Any]:
     """One probe run (a zoo run with ``-params`` overrides): what it changed against ``base``
     (a run's ``config.yml``), its curve, and its best model on the validation suite (the
     suite it was selected on, never standard) with the circular-equilibrium action."""
-    row = zoo_run(run)
-    row["change"] = changes(read_run_yaml(Path(run) / ENV_ID / "config.yml", "config.yml"), base)
-    agent = SB3Policy(Path(run) / BEST_MODEL)
-    row["validation"] = _suite_row(evaluate(agent, "validation"))
-    row["circular_equilibrium_action_max"] = equilibrium_action(agent)
-    return row
+    config = read_run_yaml(Path(run) / ENV_ID / "config.yml", "config.yml")
+    return {**seed_row(run, suites=("validation",)), "change": changes(config, base)}
 
 
 def probes_table(record: dict[str, Any]) -> str:
@@ -341,6 +338,13 @@ def probes_table(record: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _write(path: Path | None, record: dict[str, Any]) -> None:
+    """Write ``record`` as JSON to ``path`` (every number finite), when a path is given."""
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(record, indent=1, allow_nan=False) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.zoo.ship", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -352,23 +356,17 @@ def main(argv: list[str] | None = None) -> int:
                    help="record the runs as probes against the zoo run BASE_RUN (what each "
                         "changed in its config.yml, its validation results; nothing shipped)")
     args = p.parse_args(argv)
-    if args.probes is not None:
-        if args.ship:
-            p.error("--probes records throwaway runs; it ships nothing (drop --ship)")
-        try:
-            base = read_run_yaml(args.probes / ENV_ID / "config.yml", "config.yml")
-            rows = [probe_row(r, base) for r in args.runs]
-        except (FileNotFoundError, ValueError) as exc:
-            print(f"agents.zoo.ship: error: {exc}", file=sys.stderr)
-            return 2
-        record = {"what": "throwaway probes, selected and scored on the validation suite",
-                  "base_run": str(args.probes), "from_scratch": True, "pure": True, "runs": rows}
-        print(probes_table(record))
-        if args.json:
-            args.json.parent.mkdir(parents=True, exist_ok=True)
-            args.json.write_text(json.dumps(record, indent=1, allow_nan=False) + "\n")
-        return 0
+    if args.probes is not None and args.ship:
+        p.error("--probes records throwaway runs; it ships nothing (drop --ship)")
     try:
+        if args.probes is not None:
+            base = read_run_yaml(args.probes / ENV_ID / "config.yml", "config.yml")
+            record = {"what": "throwaway probes, selected and scored on the validation suite",
+                      "base_run": str(args.probes), "from_scratch": True, "pure": True,
+                      "runs": [probe_row(r, base) for r in args.runs]}
+            print(probes_table(record))
+            _write(args.json, record)
+            return 0
         rows = [seed_row(r) for r in args.runs]
         algos = {r["algo"] for r in rows}
         if len(algos) != 1:
@@ -392,9 +390,7 @@ def main(argv: list[str] | None = None) -> int:
               f"(median {v['median_damping_time_orbits']}, tumbles {v['tumbles']}), standard "
               f"{s['optimality_score']} (median {s['median_damping_time_orbits']}, tumbles "
               f"{s['tumbles']}); {r['timesteps']} steps in {r['train_wall_s']} s")
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(record, indent=1) + "\n")
+    _write(args.json, record)
     if args.ship:
         ship(best, args.ship)
         print(f"shipped seed {best['seed']} ({best['run']}) -> {args.ship}")
