@@ -53,6 +53,9 @@ TUMBLE_PENALTY = 20.0
 SHAPING_WEIGHT = 0.2
 SHAPING_GAMMA = 1.0
 SHAPING_CAP = 2.5
+#: Knee of the potential [rad]: 0 is the plain distance (a cone), δ > 0 its pseudo-Huber form
+#: (quadratic within about δ of the reference, the distance beyond).
+SHAPING_KNEE = 0.0
 #: The legacy reward's weights and Huber width.
 W_ANGLE = 1.0
 W_RATE = 1.0
@@ -68,7 +71,8 @@ ENV_KWARGS = {
     "tau_max": TAU_MAX, "tau1_max": None, "tau2_max": None, "lift_curve": LIFT_CURVE,
     "step_deg": STEP_DEG, "disturbance": DISTURBANCE, "randomize": False, "reward": REWARD,
     "tumble_penalty": TUMBLE_PENALTY, "action_cost": None, "shaping_weight": SHAPING_WEIGHT,
-    "shaping_gamma": SHAPING_GAMMA, "shaping_cap": SHAPING_CAP, "band_tol": TOL,
+    "shaping_gamma": SHAPING_GAMMA, "shaping_cap": SHAPING_CAP, "shaping_knee": SHAPING_KNEE,
+    "band_tol": TOL,
     "band_rate_tol": RATE_TOL, "w_angle": W_ANGLE, "w_rate": W_RATE,
     "huber_delta": HUBER_DELTA,
 }

@@ -206,6 +206,41 @@ def test_time_term_counts_the_intervals_outside_the_band():
     assert shaping_sum == pytest.approx(-0.2 * d_end + 0.2 * min(d0, 2.5), abs=1e-5)
 
 
+@pytest.mark.parametrize("knee", [0.05, 0.3])
+def test_shaping_knee_rounds_the_potential_and_still_telescopes(knee):
+    """``shaping_knee`` δ: Φ = −w(√(d² + δ²) − δ) of the capped distance d to the reference. On
+    one PD trajectory (the shaping does not move the satellite, so the cone's and the knee's
+    envs see the same states) the knee's shaping sums to its own Φ(s_T) − Φ(s_0), computed here
+    from the observations; no step's shaping is larger than the cone's (√(d² + δ²) − δ is
+    1-Lipschitz in d), and inside the band, where the cone still pulls with its full weight,
+    the knee's pull has faded to a fraction about d/δ of it."""
+    law = gym_libration.PDController(kp1=3.0, kd1=3.0, kp2=3.0, kd2=3.0)
+    runs = {}
+    for k in (0.0, knee):
+        env = gym.make("LibrationCircular-v0", episode_orbits=3, shaping_weight=1.0,
+                       shaping_knee=k)
+        obs, _ = env.reset(seed=5)
+        dists, shaping = [math.dist(obs[[ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI]], [0] * 4)], []
+        for _ in range(360):
+            obs, _, _, _, info = env.step(law.predict(obs)[0])
+            shaping.append(info["rewards"]["shaping"])
+            dists.append(math.dist(obs[[ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI]], [0] * 4))
+        runs[k] = (np.array(dists), np.array(shaping))
+    d, cone = runs[0.0]
+    d_knee, rounded = runs[knee]
+    np.testing.assert_array_equal(d, d_knee)
+
+    def phi(x):
+        x = min(x, 2.5)
+        return -(math.sqrt(x * x + knee * knee) - knee)
+
+    assert rounded.sum() == pytest.approx(phi(d[-1]) - phi(d[0]), abs=1e-5)
+    assert np.all(np.abs(rounded) <= np.abs(cone) + 1e-6)
+    inside = d[1:] < 0.02
+    assert inside.sum() > 100 and np.abs(cone[inside]).sum() > 0
+    assert np.abs(rounded[inside]).sum() <= 0.02 / knee * np.abs(cone[inside]).sum()
+
+
 # -- alignment with the damping metric ------------------------------------------------------------
 
 CLASSICAL = ("none", "paper-proportional", "tuned-proportional", "tuned-pd", "tuned-tracking-pd")

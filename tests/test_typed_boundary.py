@@ -98,8 +98,8 @@ KEPT = {"K": lambda env: env.config.params.K, "e": lambda env: env.config.params
         "disturbance": lambda env: env.config.disturbance,
         "step_deg": lambda env: env.config.step_deg,
         "tumble_penalty": None, "shaping_weight": None, "shaping_gamma": None,
-        "shaping_cap": None, "band_tol": None, "band_rate_tol": None, "action_cost": None,
-        "w_angle": None, "w_rate": None, "huber_delta": None, "episode_orbits": None}
+        "shaping_cap": None, "shaping_knee": None, "band_tol": None, "band_rate_tol": None,
+        "action_cost": None, "w_angle": None, "w_rate": None, "huber_delta": None, "episode_orbits": None}
 
 
 @given(name=st.sampled_from(sorted(KEPT)), value=JUNK)

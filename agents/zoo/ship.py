@@ -321,8 +321,12 @@ def probes_table(record: dict[str, Any]) -> str:
     """The probes of a ``--probes`` record: what changed, the seed, the validation curve, the best
     model's validation score / median / tumbles, circular scenarios settled, the deflection
     at the circular equilibrium."""
-    lines = ["| change | seed | steps | validation curve (every 1e5 steps) | best: score / median / "
-             "tumbles @ steps | circular settled | action at the circular equilibrium |",
+    every = sorted({f"{np.diff(r['curve']['timesteps']).min():.0e}".replace("e+0", "e")
+                    for r in record["runs"]
+                    if len(r["curve"]["timesteps"]) > 1})
+    lines = [f"| change | seed | steps | validation curve (every {' or '.join(every) or '—'} "
+             "steps) | best: score / median / tumbles @ steps | circular settled | action at the "
+             "circular equilibrium |",
              "|---|---|---|---|---|---|---|"]
     for r in record["runs"]:
         v = r["validation"]

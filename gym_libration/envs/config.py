@@ -139,6 +139,7 @@ class EnvConfig:
               reward: str = D.REWARD, tumble_penalty: float = D.TUMBLE_PENALTY,
               action_cost: float | None = None, shaping_weight: float = D.SHAPING_WEIGHT,
               shaping_gamma: float = D.SHAPING_GAMMA, shaping_cap: float = D.SHAPING_CAP,
+              shaping_knee: float = D.SHAPING_KNEE,
               band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
               w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
               huber_delta: float = D.HUBER_DELTA) -> EnvConfig:

@@ -120,7 +120,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         time    = −h/2π unless the end state is settled: within the damping metric's band
                   (0.02 rad, 0.02 rad/rad) of the reference motion, or (e > 0) of the state
                   one orbit earlier (a periodic motion, as the metric counts it)
-        shaping = γ_s Φ(s') − Φ(s),  Φ = −0.2 · min(|x − x_ref|₂, 2.5)
+        shaping = γ_s Φ(s') − Φ(s),  Φ = −0.2 · min(|x − x_ref|₂, 2.5)   (shaping_knee 0)
         action  = −(h/2π)·action_cost·(a_1² + a_2²)      (action_cost 0 by default)
         tumble  = −tumble_penalty on the interval where the satellite tumbles
 
@@ -178,8 +178,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     perigee_alt_km=321.87,
     tau_max=2.0, tau1_max=None, tau2_max=None, lift_curve="linear", step_deg=3.0,
     disturbance=1.5, randomize=False, reward="min_time", tumble_penalty=20.0,
-    action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, band_tol=0.02,
-    band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02, render_mode=None)``
+    action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, shaping_knee=0.0,
+    band_tol=0.02, band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02, render_mode=None)``
     (``w_*`` and ``huber_delta`` are the legacy reward's; ``action_cost`` defaults to 0 for
     min_time and 0.01 for legacy). Bad values raise :class:`~gym_libration.checks.InputError`
     (a ``ValueError``) naming the field and its allowed range
@@ -235,6 +235,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
                  reward: str = D.REWARD, tumble_penalty: float = D.TUMBLE_PENALTY,
                  action_cost: float | None = None, shaping_weight: float = D.SHAPING_WEIGHT,
                  shaping_gamma: float = D.SHAPING_GAMMA, shaping_cap: float = D.SHAPING_CAP,
+                 shaping_knee: float = D.SHAPING_KNEE,
                  band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
                  w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
                  huber_delta: float = D.HUBER_DELTA) -> None:

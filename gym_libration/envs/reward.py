@@ -17,7 +17,7 @@ Reward of one interval ``[θ, θ + h]``, ``reward="min_time"`` (default; compone
     r_time    = −h/2π   unless the end state x' is settled:
                         |x' − x_ref| ≤ band  (the reference motion), or, for e > 0,
                         |x' − x(θ + h − 2π)| ≤ band  (2π-periodic: any limit cycle)
-    r_shaping = γ Φ(x') − Φ(x),   Φ(x) = −w · min(|x − x_ref|₂, d_cap)
+    r_shaping = γ Φ(x') − Φ(x),   Φ(x) = −w · (√(d² + δ²) − δ),  d = min(|x − x_ref|₂, d_cap)
     r_action  = −(h/2π) · c_a · (a_1² + a_2²)
     r_tumble  = −P   on the interval where |ψ| or |φ| passes π/2, else 0
 
@@ -25,8 +25,11 @@ Reward of one interval ``[θ, θ + h]``, ``reward="min_time"`` (default; compone
 the undiscounted time term is minus the time spent unsettled, in orbits: the metric's damping
 time, which counts any periodic motion (the tuned PD's limit cycle too) as settled. Φ is a
 potential (Ng, Harada & Russell 1999): the shaping does not change the optimal policy, and
-gives a dense signal toward the reference motion. Every term is bounded: ``|r_time| ≤ h/2π``,
-``|r_shaping| ≤ w·d_cap``, so a tumbling step costs at most ``P + w·d_cap + h/2π (1 + 2c_a)``.
+gives a dense signal toward the reference motion. With the knee δ = 0 (default) Φ is a cone,
+−w·d, whose pull toward the reference has the same size however close the state is; δ > 0
+rounds its tip (pseudo-Huber: ≈ −w d²/2δ within δ, ≈ −w(d − δ) beyond), so that the pull
+fades in the band. Every term is bounded: ``|r_time| ≤ h/2π``, ``|r_shaping| ≤ w·d_cap`` (the
+knee only lowers |Φ|), so a tumbling step costs at most ``P + w·d_cap + h/2π (1 + 2c_a)``.
 
 ``reward="legacy"`` (the reward of earlier releases, now computed on the clipped observation
 so that it stays bounded)::
@@ -53,17 +56,17 @@ REWARD_MIN_TIME, REWARD_LEGACY = range(2)
 
 #: Reward-weight vector layout: form, angle and rate weights and pseudo-Huber knee (legacy),
 #: action cost, tumble penalty, settling band on angles and rates, shaping weight, shaping
-#: discount γ, shaping distance cap.
+#: discount γ, shaping distance cap, shaping knee.
 (RW_FORM, RW_ANGLE, RW_RATE, RW_DELTA, RW_ACTION, RW_TUMBLE, RW_TOL, RW_RATE_TOL, RW_SHAPING,
- RW_GAMMA, RW_DCAP) = range(11)
-N_RW = 11
+ RW_GAMMA, RW_DCAP, RW_KNEE) = range(12)
+N_RW = 12
 
 #: The reward keywords of the envs, each with its slot of the weight vector and its allowed
 #: range ``(low, high, low_open)`` (closed at ``high``), in the order :func:`reward_weights`
 #: checks them. The units: ``w_angle``, ``w_rate`` [1/rad², 1/(rad/rad)²], ``huber_delta``
 #: [rad], ``action_cost`` [-], ``tumble_penalty`` [-], ``shaping_weight`` [1/rad],
-#: ``shaping_gamma`` [-], ``shaping_cap`` [rad], ``band_tol`` [rad], ``band_rate_tol``
-#: [rad/rad].
+#: ``shaping_gamma`` [-], ``shaping_cap`` [rad], ``shaping_knee`` [rad], ``band_tol`` [rad],
+#: ``band_rate_tol`` [rad/rad].
 REWARD_KEYWORDS: dict[str, tuple[int, float, float, bool]] = {
     "w_angle": (RW_ANGLE, 0.0, 1e6, False),
     "w_rate": (RW_RATE, 0.0, 1e6, False),
@@ -73,6 +76,7 @@ REWARD_KEYWORDS: dict[str, tuple[int, float, float, bool]] = {
     "shaping_weight": (RW_SHAPING, 0.0, 1e3, False),
     "shaping_gamma": (RW_GAMMA, 0.0, 1.0, False),
     "shaping_cap": (RW_DCAP, 0.0, 10.0, True),
+    "shaping_knee": (RW_KNEE, 0.0, 10.0, False),
     "band_tol": (RW_TOL, 0.0, 1.0, True),
     "band_rate_tol": (RW_RATE_TOL, 0.0, 1.0, True),
 }
@@ -128,8 +132,9 @@ def reward_weights(reward: str, **weights: float | None) -> np.ndarray:
 @njit(cache=True, inline="always")
 def potential(x0: float, x1: float, x2: float, x3: float, r0: float, r1: float,
               rw: np.ndarray) -> float:
-    """Φ(x) = −w · min(|x − x_ref|₂, d_cap) (0 for the legacy reward) [-], for the state
-    ``(x0 … x3)`` [rad, rad/rad] and the reference ``(r0, r1, 0, 0)``."""
+    """Φ(x) = −w · (√(d² + δ²) − δ), d = min(|x − x_ref|₂, d_cap), knee δ ≥ 0 (δ = 0: −w·d;
+    0 for the legacy reward) [-], for the state ``(x0 … x3)`` [rad, rad/rad] and the
+    reference ``(r0, r1, 0, 0)``."""
     if rw[RW_FORM] != REWARD_MIN_TIME:
         return 0.0
     d0 = x0 - r0
@@ -137,6 +142,9 @@ def potential(x0: float, x1: float, x2: float, x3: float, r0: float, r1: float,
     d = math.sqrt(d0 * d0 + d1 * d1 + x2 * x2 + x3 * x3)
     if not (d < rw[RW_DCAP]):  # also NaN
         d = rw[RW_DCAP]
+    knee = rw[RW_KNEE]
+    if knee > 0.0:
+        d = math.sqrt(d * d + knee * knee) - knee
     return -rw[RW_SHAPING] * d
 
 
