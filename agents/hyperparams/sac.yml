@@ -25,7 +25,7 @@
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
   n_envs: 32
-  n_timesteps: !!float 1.2e6
+  n_timesteps: !!float 4e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 2.0}
@@ -35,7 +35,7 @@ Libration-v0:
   batch_size: 256
   learning_starts: 10000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 4
   gamma: 0.995
   tau: 0.005
   ent_coef: "auto"
