@@ -59,6 +59,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "learnability": lambda: ship.learnability_table(_json(SCRATCH / "learnability.json")),
     "sac-probes": lambda: ship.probes_table(_json(SCRATCH / "sac_probes.json")),
     "sac-study-best": lambda: ship.probes_table(_json(SCRATCH / "sac_study_best.json")),
+    "ppo-probes": lambda: ship.probes_table(_json(SCRATCH / "ppo_probes.json")),
+    "sac-probes-entry": lambda: ship.probes_table(_json(SCRATCH / "sac_probes_entry.json")),
 }
 
 

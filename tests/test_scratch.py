@@ -112,17 +112,48 @@ def test_agents_scratch_refuses_what_is_not_a_zoo_run(tmp_path, capsys):
 
 
 def test_sac_probes_record_names_each_change_and_the_entry_holds_the_kept_one():
-    rec = json.loads(SAC_PROBES.read_text())
+    rec = _probe_record(SAC_PROBES.name)
+    changes = [r["change"] for r in rec["runs"]]
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())
+    kept = entry["Libration-v0"]["env_kwargs"]
+    assert f"env action_cost {kept['action_cost']}, env shaping_weight {kept['shaping_weight']}" \
+        in changes
+
+
+def _probe_record(name):
+    rec = json.loads((ROOT / "docs" / "agents" / "scratch" / name).read_text())
     json.dumps(rec, allow_nan=False)
     changes = [r["change"] for r in rec["runs"]]
     assert len(set(changes)) == len(changes) and "none" not in changes  # one probe a change
     for r in rec["runs"]:
         assert r["eval_suite"] == "validation" and 0.0 <= r["validation"]["optimality_score"] <= 1
         assert 0.0 <= r["circular_equilibrium_action_max"] <= 1.0
-    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())
-    kept = entry["Libration-v0"]["env_kwargs"]
-    assert f"env action_cost {kept['action_cost']}, env shaping_weight {kept['shaping_weight']}" \
-        in changes
+    return rec
+
+
+def test_ppo_plateau_probes_are_below_the_entry_at_their_budget_and_none_is_kept():
+    """The PPO probes of 0.5.1 (seed 0, 1.2e7 steps): each best model scores below the entry's
+    own seed 0 at the same budget (its curve in ppo.json), so the entry holds none of them."""
+    rec = _probe_record("ppo_probes.json")
+    seeds = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo.json").read_text())["runs"]
+    base = next(r for r in seeds if r["seed"] == 0)["curve"]
+    for r in rec["runs"]:
+        budget = r["timesteps"]
+        at_budget = max(s for t, s in zip(base["timesteps"], base["score"]) if t <= budget)
+        assert r["seed"] == 0 and r["validation"]["optimality_score"] < at_budget, r["change"]
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    assert entry["learning_rate"] == 3e-4  # constant, not the probed lin_ schedule
+    assert set(entry["env_kwargs"]) == {"randomize", "shaping_weight"}  # no action cost, no knee
+
+
+def test_sac_entry_probes_name_the_kept_update_ratio():
+    """The SAC probes of 0.5.1 against the 0.5.0 entry: the entry keeps the one that scored
+    best on validation (4 gradient steps per vector step) and the probe's budget."""
+    rec = _probe_record("sac_probes_entry.json")
+    best = max(rec["runs"], key=lambda r: r["validation"]["optimality_score"])
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    assert best["change"] == f"gradient_steps {entry['gradient_steps']}"
+    assert entry["n_timesteps"] == best["timesteps"]
 
 
 @pytest.mark.parametrize(("algo", "least"), [("ppo", 30), ("sac", 20)])
