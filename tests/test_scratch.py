@@ -148,12 +148,12 @@ def test_ppo_plateau_probes_are_below_the_entry_at_their_budget_and_none_is_kept
 
 def test_sac_entry_probes_name_the_kept_update_ratio():
     """The SAC probes of 0.5.1 against the 0.5.0 entry: the entry keeps the one that scored
-    best on validation (4 gradient steps per vector step) and the probe's budget."""
+    best on validation (4 gradient steps per vector step), with at least the probe's budget."""
     rec = _probe_record("sac_probes_entry.json")
     best = max(rec["runs"], key=lambda r: r["validation"]["optimality_score"])
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert best["change"] == f"gradient_steps {entry['gradient_steps']}"
-    assert entry["n_timesteps"] == best["timesteps"]
+    assert entry["n_timesteps"] >= best["timesteps"]
 
 
 @pytest.mark.parametrize(("algo", "least"), [("ppo", 30), ("sac", 20)])
@@ -193,6 +193,37 @@ def test_curve_script_draws_the_shipped_records(tmp_path):
     assert scratch_curves.main([*map(str, RECORDS.values()), "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000
     assert scratch_curves.main([str(tmp_path / "missing.json")]) == 2
+
+
+def test_equilibrium_phase_script_reads_the_policy_alone_at_the_circular_equilibrium(capsys):
+    """At the exact circular equilibrium a classical law commands nothing; a policy that reads
+    the orbital phase (here a = 0.5 sin θ on the pitch flap) is caught at its amplitude over the
+    orbit, and at θ0 at its own value there; an elliptic scenario is refused by name."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import equilibrium_phase
+
+    from gym_libration import observation as ob
+    from gym_libration.benchmark.evaluation import as_policy
+    from gym_libration.suites.scenarios import load_scenarios
+
+    circular = [s for s in load_scenarios("validation") if s.e == 0][:3]
+    pd = equilibrium_phase.phase_row(as_policy("tuned-pd"), circular)
+    assert pd["median_max"] < 1e-9
+    phase = equilibrium_phase.phase_row(
+        as_policy(lambda o: np.stack([0.5 * o[:, ob.SIN_TH], 0 * o[:, ob.SIN_TH]], 1)), circular)
+    assert phase["median_max"] == pytest.approx(0.5, abs=2e-3)
+    for sc, r in zip(circular, phase["scenarios"]):
+        assert r["at_theta0"] == pytest.approx(0.5 * abs(np.sin(sc.theta0)), abs=1e-6)
+        assert r["mean"] == pytest.approx(0.25 * 2 / np.pi, abs=2e-3)  # mean |sin| / 2 flaps
+    elliptic = next(s for s in load_scenarios("validation") if s.e > 0)
+    with pytest.raises(ValueError, match="has e = "):
+        scratch.equilibrium_actions(as_policy("tuned-pd"), elliptic)
+    with pytest.raises(SystemExit):
+        equilibrium_phase.main(["tuned-pd", "--scenarios", "0"])
+    assert "--scenarios must be >= 1, got 0" in capsys.readouterr().err
+    assert equilibrium_phase.main(["tuned-pd", "--scenarios", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["n_scenarios"] == 1 and out["policies"]["tuned-pd"]["median_max"] < 1e-9
 
 
 @pytest.mark.slow

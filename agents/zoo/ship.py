@@ -114,26 +114,38 @@ def _suite_row(res: dict[str, Any]) -> dict[str, Any]:
             "by_class": res["summary"]["by_class"]}
 
 
-def equilibrium_action(policy: Any, suite: str = "validation") -> float:
-    """max |deflection| the policy commands over one orbit while the satellite sits exactly at
-    the equilibrium of the suite's first circular scenario (e = 0; zero control keeps it
-    there). In a circular orbit the damping metric counts only the equilibrium as settled,
-    so any deflection there is a forcing that keeps the satellite from settling."""
+def equilibrium_actions(policy: Any, scenario: Any) -> np.ndarray:
+    """The deflections ``(steps_per_orbit, 2)`` the policy commands over one orbit while the
+    satellite of the circular ``scenario`` (e = 0) sits exactly at its equilibrium, from the
+    scenario's θ0, one per control interval. Zero control keeps it there, so the answer is
+    the policy's alone: in a circular orbit the orbital phase θ changes nothing in the
+    dynamics, and the damping metric counts only the equilibrium as settled, so any
+    deflection there is a forcing that keeps the satellite from settling."""
     import gymnasium as gym
 
     from gym_libration.dynamics import equilibrium_pitch
+
+    if scenario.e != 0:
+        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
+                         "a fixed state only in a circular orbit (e = 0)")
+    env = gym.make(ENV_ID, K=scenario.K, e=0.0, B_fp=scenario.B_fp, n=scenario.n,
+                   perigee_alt_km=scenario.perigee_alt_km, tau_max=scenario.tau_max).unwrapped
+    psi_e = equilibrium_pitch(0.0, scenario.params().as_array())
+    o, _ = env.reset(seed=0, options={"state": [psi_e, 0.0, 0.0, 0.0], "theta0": scenario.theta0})
+    out = np.zeros((env.config.steps_per_orbit, 2))
+    for k in range(len(out)):
+        out[k] = np.clip(np.asarray(policy.predict(o[None], deterministic=True)[0][0]), -1, 1)
+        o, *_ = env.step(np.zeros(2))  # stays at the equilibrium: the policy's answer there
+    return out
+
+
+def equilibrium_action(policy: Any, suite: str = "validation") -> float:
+    """max |deflection| over one orbit at the equilibrium of the suite's first circular
+    scenario (:func:`equilibrium_actions`)."""
     from gym_libration.suites.scenarios import load_scenarios
 
     sc = next(s for s in load_scenarios(suite) if s.e == 0)
-    env = gym.make(ENV_ID, K=sc.K, e=0.0, B_fp=sc.B_fp, tau_max=sc.tau_max).unwrapped
-    psi_e = equilibrium_pitch(0.0, sc.params().as_array())
-    o, _ = env.reset(seed=0, options={"state": [psi_e, 0.0, 0.0, 0.0], "theta0": 0.0})
-    worst = 0.0
-    for _ in range(env.config.steps_per_orbit):
-        a = np.clip(np.asarray(policy.predict(o[None], deterministic=True)[0][0]), -1.0, 1.0)
-        worst = max(worst, float(np.max(np.abs(a))))
-        o, *_ = env.step(np.zeros(2))  # stays at the equilibrium: the policy's answer there
-    return worst
+    return float(np.max(np.abs(equilibrium_actions(policy, sc))))
 
 
 def seed_row(run: Path, suites: tuple[str, ...] = ("validation", "standard")) -> dict[str, Any]:

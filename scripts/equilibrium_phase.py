@@ -1,0 +1,79 @@
+"""What a policy commands at the exact equilibrium of circular orbits, over one orbit.
+
+In a circular orbit (e = 0) the orbital phase θ changes nothing in the dynamics and zero
+deflection keeps the satellite at its equilibrium, which is the only state the damping metric
+counts as settled there. So whatever a policy commands at that state is a forcing that holds
+the satellite out of the band, and if it changes with θ, the policy reads a phase that does
+not matter (it matters only through e cos θ, e sin θ in an elliptic orbit). For each policy
+and each of the first ``--scenarios`` circular scenarios of the suite: the largest |deflection|
+over the orbit, the one at the scenario's θ0, and the mean |deflection|; then the median of
+each over the scenarios::
+
+    python scripts/equilibrium_phase.py tuned-pd sb3:agents/trained/scratch-ppo \\
+        sb3:agents/trained/scratch-sac --scenarios 10
+    python scripts/equilibrium_phase.py sb3:agents/trained/scratch-sac --json
+
+(``agents.zoo.ship`` records the first scenario's largest value as
+``circular_equilibrium_action_max``.)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from agents.zoo.ship import equilibrium_actions  # noqa: E402
+from gym_libration.benchmark.evaluation import as_policy  # noqa: E402
+from gym_libration.suites.scenarios import load_scenarios  # noqa: E402
+
+
+def phase_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
+    """Per scenario and as medians: max |a| over the orbit, |a| at θ0, mean |a| (both flaps)."""
+    per = []
+    for sc in scenarios:
+        a = np.abs(equilibrium_actions(policy, sc))
+        per.append({"scenario": sc.name, "max": float(a.max()), "at_theta0": float(a[0].max()),
+                    "mean": float(a.mean())})
+    return {"scenarios": per, **{f"median_{k}": float(np.median([r[k] for r in per]))
+                                 for k in ("max", "at_theta0", "mean")}}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("policies", nargs="+", metavar="SPEC", help="policy SPECs (libration evaluate's)")
+    p.add_argument("--suite", default="validation", help="suite name or JSON file (default validation)")
+    p.add_argument("--scenarios", type=int, default=10, metavar="N",
+                   help="the first N circular scenarios of the suite, N >= 1 (default 10)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    args = p.parse_args(argv)
+    if args.scenarios < 1:
+        p.error(f"--scenarios must be >= 1, got {args.scenarios}")
+    circular = [s for s in load_scenarios(args.suite) if s.e == 0][:args.scenarios]
+    if not circular:
+        p.error(f"--suite {args.suite!r} has no circular scenario (e = 0)")
+    rows = {spec: phase_row(as_policy(spec), circular) for spec in args.policies}
+    if args.json:
+        print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows},
+                         allow_nan=False))
+        return 0
+    print(f"deflection at the circular equilibrium, medians over {len(circular)} scenarios "
+          f"of {args.suite}")
+    print("| policy | max over the orbit | at θ0 | mean |")
+    print("|---|---|---|---|")
+    for spec, r in rows.items():
+        print(f"| {spec} | {r['median_max']:.3f} | {r['median_at_theta0']:.3f} | "
+              f"{r['median_mean']:.3f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
