@@ -348,7 +348,7 @@ def probes_table(record: dict[str, Any]) -> str:
             f"| {r['change']} | {r['seed']} | {r['timesteps']:.1e} | "
             f"{' '.join(f'{x:.2f}' for x in r['curve']['score'])} | "
             f"{v['optimality_score']:.3f} / {'—' if med is None else f'{med:.2f}'} / "
-            f"{v['tumbles']} @ {r['selected_at_timesteps']:.0e} | "
+            f"{v['tumbles']} @ {r['selected_at_timesteps']:.2g} | "
             f"{circ.get('settled', '—')} of {circ.get('n_scenarios', '—')} | "
             f"{r['circular_equilibrium_action_max']:.2f} |")
     return "\n".join(lines)
