@@ -14,7 +14,11 @@ each over the scenarios::
     python scripts/equilibrium_phase.py sb3:agents/trained/scratch-sac --json
 
 (``agents.zoo.ship`` records the first scenario's largest value as
-``circular_equilibrium_action_max``.)
+``circular_equilibrium_action_max``.) With ``--settle``, also the test of cause: every circular
+scenario of the suite run by the evaluation as it is, and again with the policy's phase
+entries (cos θ, sin θ) held at θ = 0, π/2 and π (the satellite's phase still turns; only what
+the policy reads of it is fixed): the fraction that settles and the optimality score. A policy
+whose phase-following holds it out of the band settles more with the phase held.
 """
 
 from __future__ import annotations
@@ -31,7 +35,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from agents.zoo.ship import equilibrium_actions  # noqa: E402
-from gym_libration.benchmark.evaluation import as_policy  # noqa: E402
+from gym_libration import observation as ob  # noqa: E402
+from gym_libration.benchmark.evaluation import as_policy, evaluate  # noqa: E402
 from gym_libration.suites.scenarios import load_scenarios  # noqa: E402
 
 
@@ -46,6 +51,34 @@ def phase_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
                                  for k in ("max", "at_theta0", "mean")}}
 
 
+class PhaseHeld:
+    """``policy`` reading the phase entries (cos θ, sin θ) of the observation held at ``theta``."""
+
+    def __init__(self, policy: Any, theta: float) -> None:
+        self.policy, self.cos, self.sin = policy, float(np.cos(theta)), float(np.sin(theta))
+
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        o = np.array(obs, dtype=np.float32, copy=True)
+        o[:, ob.COS_TH], o[:, ob.SIN_TH] = self.cos, self.sin
+        return self.policy.predict(o, state=state, episode_start=episode_start,
+                                   deterministic=deterministic)
+
+
+#: The phases at which --settle holds the policy's phase entries [rad].
+HELD = {"0": 0.0, "pi/2": np.pi / 2, "pi": np.pi}
+
+
+def settle_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
+    """Settled fraction and optimality score on ``scenarios``, as is and with the phase held."""
+    def row(p: Any) -> dict[str, float]:
+        sm = evaluate(p, scenarios)["summary"]
+        return {"settled_fraction": float(sm["settled_fraction"]),
+                "optimality_score": float(sm["optimality_score"])}
+    return {"as_is": row(policy), **{f"held_{k}": row(PhaseHeld(policy, th))
+                                     for k, th in HELD.items()}}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -53,6 +86,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--suite", default="validation", help="suite name or JSON file (default validation)")
     p.add_argument("--scenarios", type=int, default=10, metavar="N",
                    help="the first N circular scenarios of the suite, N >= 1 (default 10)")
+    p.add_argument("--settle", action="store_true",
+                   help="also run every circular scenario as is and with the phase held")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
     if args.scenarios < 1:
@@ -61,9 +96,13 @@ def main(argv: list[str] | None = None) -> int:
     if not circular:
         p.error(f"--suite {args.suite!r} has no circular scenario (e = 0)")
     rows = {spec: phase_row(as_policy(spec), circular) for spec in args.policies}
+    every = [s for s in load_scenarios(args.suite) if s.e == 0]
+    settle = ({spec: settle_row(as_policy(spec), every) for spec in args.policies}
+              if args.settle else {})
     if args.json:
-        print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows},
-                         allow_nan=False))
+        print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows,
+                          **({"settle": {"n_scenarios": len(every), "policies": settle}}
+                             if settle else {})}, allow_nan=False))
         return 0
     print(f"deflection at the circular equilibrium, medians over {len(circular)} scenarios "
           f"of {args.suite}")
@@ -72,6 +111,15 @@ def main(argv: list[str] | None = None) -> int:
     for spec, r in rows.items():
         print(f"| {spec} | {r['median_max']:.3f} | {r['median_at_theta0']:.3f} | "
               f"{r['median_mean']:.3f} |")
+    if settle:
+        print(f"\ncircular scenarios settled (score), all {len(every)} of {args.suite}, the "
+              "policy's phase entries as they are and held")
+        print("| policy | as is | " + " | ".join(f"held at θ = {k}" for k in HELD) + " |")
+        print("|---|---|" + "---|" * len(HELD))
+        for spec, r in settle.items():
+            print(f"| {spec} | " + " | ".join(
+                f"{v['settled_fraction']:.2f} ({v['optimality_score']:.3f})"
+                for v in r.values()) + " |")
     return 0
 
 

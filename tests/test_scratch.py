@@ -226,6 +226,32 @@ def test_equilibrium_phase_script_reads_the_policy_alone_at_the_circular_equilib
     assert out["n_scenarios"] == 1 and out["policies"]["tuned-pd"]["median_max"] < 1e-9
 
 
+def test_equilibrium_phase_settle_holds_only_what_the_policy_reads_of_the_phase():
+    """Held phase entries change nothing for the tuned PD (it does not read them); a PD that adds
+    0.5 sin θ to its pitch flap settles no circular scenario as it is, and settles exactly as the
+    PD does with the phase held at θ = 0, where its addition vanishes."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import equilibrium_phase
+
+    from gym_libration import observation as ob
+    from gym_libration.benchmark.evaluation import as_policy
+    from gym_libration.suites.scenarios import load_scenarios
+
+    circular = [s for s in load_scenarios("validation") if s.e == 0][:3]
+    pd = as_policy("tuned-pd")
+    plain = equilibrium_phase.settle_row(pd, circular)
+    assert all(r == plain["as_is"] for r in plain.values()) and plain["as_is"]["settled_fraction"] == 1
+
+    def phase_pd(o):
+        a = np.asarray(pd.predict(o, deterministic=True)[0], dtype=float)
+        a[:, 0] += 0.5 * o[:, ob.SIN_TH]
+        return a
+
+    forced = equilibrium_phase.settle_row(as_policy(phase_pd), circular)
+    assert forced["as_is"]["settled_fraction"] == 0.0
+    assert forced["held_0"] == plain["as_is"]
+
+
 @pytest.mark.slow
 def test_a_short_run_from_scratch_learns():
     """About a minute of PPO from scratch with the zoo entry's env keywords and algorithm
