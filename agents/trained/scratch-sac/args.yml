@@ -1,5 +1,5 @@
 algo: sac
-conf_file: agents/hyperparams/sac.yml
+conf_file: hyperparams/sac.yml
 device: auto
 env: Libration-v0
 env_kwargs: null
@@ -8,7 +8,7 @@ eval_episodes: 187
 eval_freq: 100000
 gym_packages: '[''gym_libration'']'
 hyperparams: null
-log_folder: logs_sacb/s2
+log_folder: logs/seeds
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187
