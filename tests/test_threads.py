@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 
+import numba
 import numpy as np
 import pytest
 
@@ -49,6 +50,8 @@ def _child(q) -> None:
 
 
 @pytest.mark.skipif("fork" not in mp.get_all_start_methods(), reason="no fork on this platform")
+@pytest.mark.skipif(numba.get_num_threads() < 2,
+                    reason="one CPU in this process's affinity: the env steps on the caller, no pool")
 def test_a_forked_child_steps_with_a_fresh_pool():
     _run(2 * CHUNK + 1, steps=3)  # the parent's pool exists
     assert threads._pool["executor"] is not None
