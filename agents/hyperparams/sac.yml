@@ -15,9 +15,10 @@
 # the 0.5.0 entry (docs/agents/scratch/sac_probes_entry.json, seed 0, one lever at a time):
 # 4 updates 0.193 / 3.07 orbits on validation at 4e5 steps (the entry's seeds 0.165-0.180 /
 # 3.37-3.88), a pseudo-Huber potential (shaping_knee 0.1) 0.183 / 3.01, target entropy -8
-# 0.173 / 3.88; none settles a circular orbit. 4 updates are kept, with the probe's budget (its curve
-# was at its highest at 4e5: a longer budget is not measured).
-# target_entropy -4 (about 0.03 of exploration noise per flap, where PPO's own noise fell when it learned to settle in the 0.02 rad band; "auto" is -2).
+# 0.173 / 3.88; none settles a circular orbit. 4 updates are kept, with the probe's budget
+# (its curve was at its highest at 4e5; a longer budget is not measured). target_entropy -4
+# (about 0.03 of exploration noise per flap, where PPO's own noise fell when it learned to
+# settle in the 0.02 rad band; "auto" is -2).
 # The env keywords differ from PPO's: SAC learns a bang-bang law (|deflection| 0.8-1.0 along
 # a whole circular-orbit response, 0.88-1.0 at the exact equilibrium), so action_cost 2.0
 # (a full deflection of both flaps costs four times the time term) and a 4x stronger shaping
