@@ -1,5 +1,5 @@
 algo: tqc
-conf_file: agents/hyperparams/tqc.yml
+conf_file: hyperparams/tqc.yml
 device: auto
 env: Libration-v0
 env_kwargs: null
@@ -8,14 +8,14 @@ eval_episodes: 187
 eval_freq: 100000
 gym_packages: '[''gym_libration'']'
 hyperparams: null
-log_folder: logs
+log_folder: logs/seeds
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187
 n_evaluations: null
 n_jobs: 1
 n_startup_trials: 10
-n_timesteps: 600000
+n_timesteps: -1
 n_trials: 500
 no_optim_plots: false
 num_threads: -1

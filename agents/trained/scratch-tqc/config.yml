@@ -6,27 +6,29 @@ pure: true
 residual: null
 trainer: rl_zoo3 (python -m rl_zoo3.train, the README's command)
 seed: 0
-timesteps: 600000
-train_wall_s: 1306.4
-selected_at_timesteps: 500000
+timesteps: 400000
+train_wall_s: 1848.6
+selected_at_timesteps: 100000
 selection: 'the zoo''s EvalCallback: highest validation optimality score (score_suite
   eval env) within the run; the shipped seed: highest validation score of the project''s
   evaluation over the seeds'
 env_kwargs:
+  action_cost: 2.0
   randomize: suite
-  shaping_weight: 5.0
+  shaping_weight: 20.0
 hyperparams:
   batch_size: '256'
   buffer_size: '1000000'
-  callback: '[''agents.callbacks.BestVecNormalize'']'
+  callback: '[''agents.common.callbacks.BestVecNormalize'']'
   ent_coef: auto
-  env_kwargs: '{''randomize'': ''suite'', ''shaping_weight'': 5.0}'
+  env_kwargs: '{''action_cost'': 2.0, ''randomize'': ''suite'', ''shaping_weight'':
+    20.0}'
   gamma: '0.995'
-  gradient_steps: '1'
+  gradient_steps: '4'
   learning_rate: '0.0003'
   learning_starts: '10000'
   n_envs: '32'
-  n_timesteps: '1500000.0'
+  n_timesteps: '400000.0'
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   policy: MlpPolicy
   policy_kwargs: dict(net_arch=[256, 256], n_critics=2)
@@ -42,43 +44,43 @@ normalization_folded:
   min_std: 1.0e-06
   guarded: []
   obs_low:
-  - -2.792256257487143
-  - -3.666326039954378
-  - -2.086878096275435
-  - -3.331423983624813
-  - -7.0715350604073075
-  - -7.057240018063164
-  - -3.9434614484693067
-  - 1.9989511938027609
-  - 1.9989511938027609
-  - -0.7119715532033815
-  - -0.28329279451551076
-  - -1.0865585277123426
-  - -2.7279087113930798
-  - -3.5481017406491246
-  - -3.1177014363821525
-  - -4.357789469505667
-  - -2.941766268102966
-  - -4.554599506107976
+  - -2.9612910234852703
+  - -4.241040454924303
+  - -2.282165848630579
+  - -3.5447471232934786
+  - -7.075678385615512
+  - -7.043257637199388
+  - -3.9092747655141
+  - 1.9987753184301873
+  - 1.9987753184301873
+  - -0.7888605657969953
+  - -0.2805299311888261
+  - -1.0259758417638687
+  - -2.886757235039511
+  - -4.120725591963679
+  - -3.1226510671263585
+  - -4.642251809229764
+  - -3.1275413360143545
+  - -4.754345079706653
   obs_high:
-  - 2.807363952242887
-  - 3.676430030652815
-  - 2.09325804508772
-  - 3.331085718230971
-  - 7.079196418740234
-  - 7.074974436702345
-  - 4.756710925247254
-  - 2.001048805397288
-  - 2.001048805397288
-  - 2.216909014157093
-  - 0.3636213834931346
-  - 1.5110978680444858
-  - 2.741219003318144
-  - 3.5559697513822948
-  - 3.125869340429476
-  - 4.362639768141621
-  - 2.94181388195417
-  - 4.554012626363185
+  - 2.969516410789072
+  - 4.243274446930627
+  - 2.2923628470760677
+  - 3.5519520602287873
+  - 7.086500463127192
+  - 7.074856235738067
+  - 4.70784061438715
+  - 2.0012246775710927
+  - 2.0012246775710927
+  - 2.298992213783959
+  - 0.3608717681407573
+  - 1.4442107069505683
+  - 2.8923935722716743
+  - 4.12027507999703
+  - 3.1272642697129682
+  - 4.639625484746777
+  - 3.133264492453566
+  - 4.760989499928698
 observation:
   dim: 18
   names:
