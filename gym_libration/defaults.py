@@ -72,7 +72,6 @@ ENV_KWARGS = {
     "step_deg": STEP_DEG, "disturbance": DISTURBANCE, "randomize": False, "reward": REWARD,
     "tumble_penalty": TUMBLE_PENALTY, "action_cost": None, "shaping_weight": SHAPING_WEIGHT,
     "shaping_gamma": SHAPING_GAMMA, "shaping_cap": SHAPING_CAP, "shaping_knee": SHAPING_KNEE,
-    "band_tol": TOL,
-    "band_rate_tol": RATE_TOL, "w_angle": W_ANGLE, "w_rate": W_RATE,
+    "band_tol": TOL, "band_rate_tol": RATE_TOL, "w_angle": W_ANGLE, "w_rate": W_RATE,
     "huber_delta": HUBER_DELTA,
 }

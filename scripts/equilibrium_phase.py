@@ -92,12 +92,16 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     if args.scenarios < 1:
         p.error(f"--scenarios must be >= 1, got {args.scenarios}")
-    circular = [s for s in load_scenarios(args.suite) if s.e == 0][:args.scenarios]
-    if not circular:
+    try:
+        every = [s for s in load_scenarios(args.suite) if s.e == 0]
+        policies = {spec: as_policy(spec) for spec in args.policies}
+    except (ValueError, OSError) as exc:  # a bad SPEC or suite: its message names it
+        p.error(str(exc))
+    if not every:
         p.error(f"--suite {args.suite!r} has no circular scenario (e = 0)")
-    rows = {spec: phase_row(as_policy(spec), circular) for spec in args.policies}
-    every = [s for s in load_scenarios(args.suite) if s.e == 0]
-    settle = ({spec: settle_row(as_policy(spec), every) for spec in args.policies}
+    circular = every[:args.scenarios]
+    rows = {spec: phase_row(pol, circular) for spec, pol in policies.items()}
+    settle = ({spec: settle_row(pol, every) for spec, pol in policies.items()}
               if args.settle else {})
     if args.json:
         print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows,

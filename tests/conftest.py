@@ -11,8 +11,12 @@ from hypothesis import HealthCheck, settings  # noqa: E402 (after the environmen
 
 #: The property tests (tests/test_typed_boundary.py) in CI: the same examples on every run
 #: (derandomize: no seed, no example database), a bounded number of them, no deadline (the
-#: first call compiles numba kernels). ``HYPOTHESIS_PROFILE=explore`` draws fresh examples.
+#: first call compiles numba kernels). ``HYPOTHESIS_PROFILE=explore`` draws fresh examples,
+#: ``deep`` thousands of them.
 settings.register_profile("ci", derandomize=True, database=None, max_examples=100,
                           deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("explore", max_examples=300, deadline=None)
+#: Before a change to the input checks lands: thousands of fresh examples a property.
+settings.register_profile("deep", max_examples=3000, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

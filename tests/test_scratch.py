@@ -221,6 +221,9 @@ def test_equilibrium_phase_script_reads_the_policy_alone_at_the_circular_equilib
     with pytest.raises(SystemExit):
         equilibrium_phase.main(["tuned-pd", "--scenarios", "0"])
     assert "--scenarios must be >= 1, got 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        equilibrium_phase.main(["nosuch"])
+    assert "unknown policy 'nosuch'" in capsys.readouterr().err
     assert equilibrium_phase.main(["tuned-pd", "--scenarios", "1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["n_scenarios"] == 1 and out["policies"]["tuned-pd"]["median_max"] < 1e-9
