@@ -56,6 +56,9 @@ SHAPING_CAP = 2.5
 #: Knee of the potential [rad]: 0 is the plain distance (a cone), δ > 0 its pseudo-Huber form
 #: (quadratic within about δ of the reference, the distance beyond).
 SHAPING_KNEE = 0.0
+#: Form of the observation's phase entries (:data:`gym_libration.observation.PHASE_FORMS`):
+#: ``"angle"`` (cos θ, sin θ) or ``"eccentric"`` (e cos θ, e sin θ).
+PHASE_OBSERVATION = "angle"
 #: The legacy reward's weights and Huber width.
 W_ANGLE = 1.0
 W_RATE = 1.0
@@ -73,5 +76,5 @@ ENV_KWARGS = {
     "tumble_penalty": TUMBLE_PENALTY, "action_cost": None, "shaping_weight": SHAPING_WEIGHT,
     "shaping_gamma": SHAPING_GAMMA, "shaping_cap": SHAPING_CAP, "shaping_knee": SHAPING_KNEE,
     "band_tol": TOL, "band_rate_tol": RATE_TOL, "w_angle": W_ANGLE, "w_rate": W_RATE,
-    "huber_delta": HUBER_DELTA,
+    "huber_delta": HUBER_DELTA, "phase_observation": PHASE_OBSERVATION,
 }

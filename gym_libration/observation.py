@@ -8,8 +8,9 @@ index  name                meaning [unit]
 1      ``DPSI``            pitch rate ``ψ'`` [rad per rad of true anomaly]
 2      ``PHI``             roll ``φ`` [rad]
 3      ``DPHI``            roll rate ``φ'`` [rad/rad]
-4      ``COS_TH``          ``cos θ`` (orbital phase) [-]
-5      ``SIN_TH``          ``sin θ`` [-]
+4      ``COS_TH``          ``cos θ`` (orbital phase) [-]; ``e cos θ`` with the eccentric
+                           phase observation
+5      ``SIN_TH``          ``sin θ`` [-]; ``e sin θ`` with the eccentric phase observation
 6      ``TAU_RATIO``       ``τ_max(θ)/τ_max,p = B_fE(θ)/B_fp`` (Eq. 27) [-]
 7      ``TAU1_P``          pitch flap bound at perigee ``(τ_1,max)_p`` [-]
 8      ``TAU2_P``          roll flap bound at perigee ``(τ_2,max)_p`` [-]
@@ -28,7 +29,16 @@ The reference motion (12–13) is the forced periodic libration of the uncontrol
 (:mod:`gym_libration.reference`), the motion the satellite can reach and keep with zero
 deflection. The change over the last orbit (14–17) tells whether the motion has become
 2π-periodic, which is what the damping metric calls settled; the default reward is a
-function of these. The parameters (7–11) are always present, constant within an episode, so
+function of these.
+
+The phase (4–5) has two forms, an env keyword (``phase_observation``): ``"angle"`` (the
+default, ``cos θ``, ``sin θ``) and ``"eccentric"`` (``e cos θ``, ``e sin θ``, names
+``e_cos_theta``, ``e_sin_theta``). The phase enters the dynamics only through these products
+(Eqs. 5, 21, 22: ``1 + e cos θ`` and ``e sin θ``; ``B_fE(θ)/B_fp`` (6) and ``ψ_e(θ)`` are
+functions of ``e cos θ`` too), so in a circular orbit the eccentric form is zero and a policy
+reading it cannot answer a phase that changes nothing. Policies see the default form and
+convert it to the one they were trained on (:func:`convert`, from the layout their
+``config.yml`` records). The parameters (7–11) are always present, constant within an episode, so
 that one layout serves fixed and randomized parameters alike. Every entry is clipped to the
 observation space's finite bounds (angles ±π, roll ±π/2, rates ±``RATE_BOUND``).
 """
@@ -50,23 +60,55 @@ OBS_DIM = 18
 NAMES = ("psi_minus_psi_e", "dpsi", "phi", "dphi", "cos_theta", "sin_theta", "tau_ratio",
          "tau1_max_p", "tau2_max_p", "K", "e", "B_fp", "psi_minus_psi_ref", "dpsi_minus_dpsi_ref",
          "cycle_psi_angle", "cycle_psi_rate", "cycle_phi_angle", "cycle_phi_rate")
+#: The forms of the phase entries (4, 5), the env keyword ``phase_observation``: their names.
+PHASE_FORMS = {"angle": ("cos_theta", "sin_theta"), "eccentric": ("e_cos_theta", "e_sin_theta")}
 #: Names of earlier releases → today's (0.4.0: the change of ψ over the last orbit was
 #: ``cycle_dpsi_*``, "dpsi" being the pitch *rate* of entry 1); a recorded layout is read
 #: through this map (:func:`same_layout`), so models saved before a rename still load.
 RENAMED = {"cycle_dpsi_angle": "cycle_psi_angle", "cycle_dpsi_rate": "cycle_psi_rate"}
 
 
-def layout() -> dict:
+def names(phase: str = "angle") -> tuple[str, ...]:
+    """The entries' names with the phase entries in form ``phase`` (:data:`PHASE_FORMS`)."""
+    return NAMES[:COS_TH] + PHASE_FORMS[phase] + NAMES[SIN_TH + 1:]
+
+
+def layout(phase: str = "angle") -> dict:
     """The observation layout, as every saved model's ``config.yml`` records it:
-    ``{"dim": OBS_DIM, "names": [...]}``."""
-    return {"dim": OBS_DIM, "names": list(NAMES)}
+    ``{"dim": OBS_DIM, "names": [...]}`` (the phase entries in form ``phase``)."""
+    return {"dim": OBS_DIM, "names": list(names(phase))}
+
+
+def layout_phase(recorded: dict) -> str | None:
+    """The phase form (a key of :data:`PHASE_FORMS`) of a recorded layout (``config.yml``'s
+    ``observation``), names of earlier releases (:data:`RENAMED`) read as today's; None when
+    it is not one of today's layouts."""
+    got = [RENAMED.get(n, n) for n in recorded.get("names", [])]
+    if recorded.get("dim") != OBS_DIM:
+        return None
+    return next((phase for phase in PHASE_FORMS if got == list(names(phase))), None)
 
 
 def same_layout(recorded: dict) -> bool:
-    """Whether a recorded layout (``config.yml``'s ``observation``) is this one, names of
-    earlier releases (:data:`RENAMED`) read as today's."""
-    names = [RENAMED.get(n, n) for n in recorded.get("names", [])]
-    return recorded.get("dim") == OBS_DIM and names == list(NAMES)
+    """Whether a recorded layout is one of today's (either phase form)."""
+    return layout_phase(recorded) is not None
+
+
+def scale_phase(obs: np.ndarray) -> None:
+    """In place: the phase entries of observations ``obs`` (..., OBS_DIM) multiplied by their
+    eccentricity (entry ``E``): the ``"eccentric"`` form from the ``"angle"`` one."""
+    obs[..., COS_TH] *= obs[..., E]
+    obs[..., SIN_TH] *= obs[..., E]
+
+
+def convert(obs: np.ndarray, phase: str) -> np.ndarray:
+    """Observations ``obs`` (..., OBS_DIM) of the default (``"angle"``) form in form
+    ``phase``: ``obs`` itself for ``"angle"``, a scaled copy for ``"eccentric"``."""
+    if phase == "angle":
+        return obs
+    out = np.array(obs, dtype=np.float32)
+    scale_phase(out)
+    return out
 #: Bound of the observed rates and rate deviations [rad/rad] (a faster satellite tumbles).
 RATE_BOUND = 20.0
 #: Angle-type and rate-type entries (clipped to ±π and ±RATE_BOUND; roll to ±π/2).

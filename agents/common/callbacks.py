@@ -1,7 +1,8 @@
 """SB3 callbacks of both training paths: for :mod:`agents.cloning.train`, validation-suite
 model selection and the actor freeze that lets a critic catch up with a cloned policy
 (imported by ``train()`` only, so that ``--help`` needs no torch); for rl_zoo3's runs (named by
-the zoo entries' ``callback:``), :class:`BestVecNormalize` and :class:`WallClockLimit`."""
+the zoo entries' ``callback:``), :class:`BestVecNormalize`, :class:`SameObservation` and
+:class:`WallClockLimit`."""
 
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from agents.common.actor import policy_parameters
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy
+from gym_libration.checks import InputError
 from gym_libration.suites.bounds import bounds_for
 from gym_libration.suites.scenarios import load_scenarios
 
@@ -297,3 +299,40 @@ class BestVecNormalize(BaseCallback):
         d = self._params_dir()
         if d is not None and (d / "vecnormalize.pkl").is_file():
             shutil.copy2(d / "vecnormalize.pkl", d / self.FILE)
+
+
+def phase_observation_of(venv: Any) -> str:
+    """The phase form (``phase_observation``) a ``VecEnv`` of libration envs observes,
+    ``"angle"`` for an env without the attribute."""
+    try:
+        return str(venv.get_attr("phase_observation", indices=[0])[0])
+    except AttributeError:
+        return "angle"
+
+
+class SameObservation(BaseCallback):
+    """Refuse, when training starts, an eval env that observes otherwise than the training env.
+
+    rl_zoo3 builds its eval env from ``--eval-env-kwargs`` alone (``score_suite:'validation'``),
+    not from the entry's ``env_kwargs``; an entry with ``phase_observation: eccentric`` whose
+    eval env observes the default form would score, and select the best model, on an
+    observation the agent never saw. Named in the zoo entry's ``callback``, this compares the
+    training env's ``phase_observation`` with every ``EvalCallback``'s eval env and raises an
+    ``InputError`` naming the keyword to add.
+    """
+
+    def _on_training_start(self) -> None:
+        train = phase_observation_of(self.training_env)
+        for cb in getattr(self.locals.get("callback"), "callbacks", []):
+            eval_env = getattr(cb, "eval_env", None)
+            if eval_env is None:
+                continue
+            seen = phase_observation_of(eval_env)
+            if seen != train:
+                raise InputError(
+                    f"the training env observes phase_observation={train!r} but the eval env "
+                    f"{seen!r}, so the evaluation would score an observation the agent never "
+                    f"sees; add phase_observation:\"'{train}'\" to --eval-env-kwargs")
+
+    def _on_step(self) -> bool:
+        return True

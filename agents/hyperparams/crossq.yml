@@ -30,3 +30,4 @@ Libration-v0:
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - agents.common.callbacks.BestVecNormalize
+    - agents.common.callbacks.SameObservation

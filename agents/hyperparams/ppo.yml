@@ -52,6 +52,7 @@ Libration-v0:
   policy_kwargs: "dict(log_std_init=0.0, ortho_init=True, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   callback:
     - agents.common.callbacks.BestVecNormalize
+    - agents.common.callbacks.SameObservation
 
 LibrationCircular-v0:
   n_envs: 256

@@ -50,6 +50,7 @@ Libration-v0:
   policy_kwargs: "dict(net_arch=[256, 256])"
   callback:
     - agents.common.callbacks.BestVecNormalize
+    - agents.common.callbacks.SameObservation
 
 LibrationCircular-v0:
   n_envs: 16

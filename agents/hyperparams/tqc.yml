@@ -32,3 +32,4 @@ Libration-v0:
   policy_kwargs: "dict(net_arch=[256, 256], n_critics=2)"
   callback:
     - agents.common.callbacks.BestVecNormalize
+    - agents.common.callbacks.SameObservation

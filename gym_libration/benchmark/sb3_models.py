@@ -206,7 +206,9 @@ class SB3Policy:
     ``config.yml`` is refused unless ``config="none"`` says that it has none; a config that
     records normalisation without a ``vecnormalize.pkl`` is refused unless
     ``vecnormalize="none"``. The algorithm is the recorded one (``config.yml``'s ``algo``, the
-    zoo's ``args.yml``, else the zip's policy class).
+    zoo's ``args.yml``, else the zip's policy class). A model trained with
+    ``phase_observation="eccentric"`` (recorded in its config's layout or ``env_kwargs``) is
+    given the default observation converted to that form (:meth:`predict`).
 
     SB3 model files and ``vecnormalize.pkl`` are pickles: loading one runs its code. Load only
     files you trust.
@@ -239,6 +241,7 @@ class SB3Policy:
                              f"normalisation and residual base are unknown; {how} (or "
                              f"config=none for a model trained without either)")
         self.config = _model_config(p, cfg_file) if cfg_file is not None else {}
+        self.phase = recorded_phase(self.config, f"sb3 model {str(p)!r}")
         vn_file = _explicit(vecnormalize, "vecnormalize", found["vecnormalize"])
         if vn_file is None and vecnormalize is None and _normalize_wanted(self.config):
             raise ValueError(f"sb3 model {str(p)!r}: its config.yml records observation "
@@ -279,6 +282,7 @@ class SB3Policy:
         pol = cls.__new__(cls)
         pol.model, pol.normalizer, pol.path = model, normalizer, None
         pol.config = dict(config or {})
+        pol.phase = recorded_phase(pol.config, "the live model's config")
         pol.algo = type(model).__name__.lower()
         pol.files = {}
         return _with_residual(pol)
@@ -300,7 +304,10 @@ class SB3Policy:
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation, dtype=np.float32)
+        """The model's action for observations of the default layout (``phase_observation=
+        "angle"``, what the evaluation's env gives), converted first to the phase form the
+        model was trained on (``self.phase``, :func:`recorded_phase`), then normalised."""
+        obs = ob.convert(np.asarray(observation, dtype=np.float32), self.phase)
         if self.normalizer is not None and getattr(self.normalizer, "norm_obs", True):
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
         box = self.config.get("normalization_folded") if isinstance(self.config, dict) else None
@@ -352,6 +359,40 @@ def _load_vecnormalize(path: Path) -> Any:
     return norm
 
 
+def recorded_env_kwargs(config: Mapping[str, Any], what: str) -> dict[str, Any]:
+    """The env keywords a run's ``config.yml`` records (``env_kwargs``: a mapping, or the
+    zoo's string form ``"dict(...)"``), ``{}`` when none; ValueError when unreadable."""
+    kw = config.get("env_kwargs")
+    if kw is None:
+        return {}
+    if isinstance(kw, str):  # rl_zoo3 evaluates it; here only dict(...) of literals is read
+        try:
+            kw = eval(kw, {"__builtins__": {}}, {"dict": dict})  # noqa: S307
+        except Exception as exc:  # noqa: BLE001
+            raise ValueError(f"{what}: env_kwargs {kw!r} is not a dict of literals: "
+                             f"{type(exc).__name__}: {exc}") from None
+    if not isinstance(kw, Mapping):
+        raise ValueError(f"{what}: env_kwargs must be a mapping, got {kw!r}")
+    return dict(kw)
+
+
+def recorded_phase(config: Mapping[str, Any], what: str) -> str:
+    """The form of the phase entries a run was trained on
+    (:data:`gym_libration.observation.PHASE_FORMS`): its recorded observation layout's, and its
+    env keyword ``phase_observation`` (a zoo run records only that), ``"angle"`` when neither
+    names one; ValueError when the two disagree or the keyword is not a form."""
+    kw = recorded_env_kwargs(config, what).get("phase_observation")
+    if kw is not None and kw not in ob.PHASE_FORMS:
+        raise ValueError(f"{what}: env_kwargs phase_observation={kw!r}; allowed: "
+                         f"{list(ob.PHASE_FORMS)}")
+    layout = config.get("observation")
+    phase = ob.layout_phase(layout) if isinstance(layout, Mapping) else None
+    if phase is not None and kw is not None and phase != kw:
+        raise ValueError(f"{what}: its observation layout has the {phase!r} phase entries but "
+                         f"its env_kwargs phase_observation is {kw!r}")
+    return phase or kw or "angle"
+
+
 def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
     """The run's ``config.yml`` ``cfg`` (``agents/cloning/train.py`` or rl_zoo3); ValueError when
     malformed or when it records another observation layout (names of earlier releases read
@@ -368,7 +409,9 @@ def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
                          f"'dim' and 'names', got {layout!r}")
     if layout is not None and not ob.same_layout(layout):
         raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
-                         f"{layout}, this package produces {list(ob.NAMES)}; retrain it")
+                         f"{layout}, this package produces {list(ob.NAMES)} (or, with "
+                         f"phase_observation='eccentric', {list(ob.names('eccentric'))}); "
+                         f"retrain it")
     check_env_version(data.get("env_version"), f"sb3 model {str(model_file)!r}")
     if data.get("residual") and not isinstance(data.get("residual_gains"), dict):
         raise ValueError(f"config.yml {str(cfg)!r}: a residual model needs 'residual_gains' "

@@ -118,6 +118,7 @@ class EnvConfig:
     reward: str = D.REWARD
     suite: bool = False
     fixed: frozenset[str] = frozenset()
+    phase_observation: str = D.PHASE_OBSERVATION
 
     @property
     def h(self) -> float:
@@ -142,12 +143,15 @@ class EnvConfig:
               shaping_knee: float = D.SHAPING_KNEE,
               band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
               w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
-              huber_delta: float = D.HUBER_DELTA) -> EnvConfig:
+              huber_delta: float = D.HUBER_DELTA,
+              phase_observation: str = D.PHASE_OBSERVATION) -> EnvConfig:
         """Validate the environment keywords (InputError naming the field and its range).
 
         ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;
         ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
-        ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.reward`).
+        ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.reward`);
+        ``phase_observation`` the form of the observation's phase entries
+        (:data:`gym_libration.observation.PHASE_FORMS`).
         """
         kw = env_keywords_checked(locals())  # the typed boundary (envs.inputs.EnvKeywords)
         params = LibrationParams(  # the physical keywords: LibrationParams' rules
@@ -158,7 +162,7 @@ class EnvConfig:
         rw = reward_weights(kw.reward, **{k: getattr(kw, k) for k in REWARD_KEYWORDS})
         return cls(params=params, step_deg=kw.step_deg, disturbance=kw.disturbance,
                    randomize=_ranges(kw.randomize), reward_weights=rw, reward=kw.reward,
-                   suite=kw.randomize == SUITE)
+                   suite=kw.randomize == SUITE, phase_observation=kw.phase_observation)
 
     def keeping(self, given: Collection[str]) -> EnvConfig:
         """This configuration with the physical fields named in ``given`` (the keywords the

@@ -17,6 +17,7 @@ from pydantic import BaseModel, Field, InstanceOf, create_model
 
 from ..checks import InputError
 from ..inputs import MAX_NUM_ENVS, STRICT, Count, OneOf, Real, validate
+from ..observation import PHASE_FORMS
 from .reward import REWARD_KEYWORDS, REWARDS
 
 
@@ -32,6 +33,7 @@ class _EnvFields(BaseModel):
                          Field(description="a bool, None, 'suite' or a mapping of K, e, B_fp "
                                            "to (low, high)")]
     reward: OneOf(*REWARDS)
+    phase_observation: OneOf(*PHASE_FORMS)
 
 
 #: The model of the env keywords: :class:`_EnvFields` and one field per reward keyword,
@@ -64,9 +66,11 @@ class VectorArgs(BaseModel):
 
 
 #: The keywords a ``score_suite`` env takes: its scenarios set the parameters, the start and
-#: the horizon, and its reward is the score, so every other keyword would be dropped; these
-#: four are checked against the bounds' settings instead.
-SCORE_SUITE_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol")
+#: the horizon, and its reward is the score, so every other keyword would be dropped; the
+#: first four are checked against the bounds' settings instead, ``phase_observation`` sets what
+#: the policy sees (an agent trained on the eccentric form is scored on it).
+SCORE_SUITE_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol",
+                        "phase_observation")
 
 
 def check_combinations(given: Collection[str], score_suite: Any, randomize: Any) -> None:

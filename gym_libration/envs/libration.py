@@ -88,8 +88,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     | 1     | ψ'                                            | rad/rad |
     | 2     | φ                                             | rad     |
     | 3     | φ'                                            | rad/rad |
-    | 4     | cos θ                                         | -       |
-    | 5     | sin θ                                         | -       |
+    | 4     | cos θ (``phase_observation="eccentric"``: e cos θ) | -  |
+    | 5     | sin θ (``phase_observation="eccentric"``: e sin θ) | -  |
     | 6     | τ_max(θ)/τ_max,p = B_fE(θ)/B_fp               | -       |
     | 7     | (τ_1,max)_p                                   | -       |
     | 8     | (τ_2,max)_p                                   | -       |
@@ -111,6 +111,12 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     settled. The bounds are finite: angle-type entries ±π, roll ±π/2, rate-type entries ±20
     (clipped there; a satellite that fast is tumbling), τ ratio [0, 2], flap bounds and B_fp
     [0, 1000], K and e [0, 1].
+
+    ``phase_observation="eccentric"`` observes the phase as ``e cos θ``, ``e sin θ``: the
+    products through which it enters the dynamics (Eqs. 5, 21, 22), zero in a circular orbit,
+    where θ changes nothing (:mod:`gym_libration.observation`). An agent trained on it records
+    the form in its ``config.yml`` (its ``observation`` layout and ``env_kwargs``); the
+    evaluation converts the default observation to it.
 
     ## Rewards
 
@@ -179,13 +185,15 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     tau_max=2.0, tau1_max=None, tau2_max=None, lift_curve="linear", step_deg=3.0,
     disturbance=1.5, randomize=False, reward="min_time", tumble_penalty=20.0,
     action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, shaping_knee=0.0,
-    band_tol=0.02, band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02, render_mode=None)``
+    band_tol=0.02, band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02,
+    phase_observation="angle", render_mode=None)``
     (``w_*`` and ``huber_delta`` are the legacy reward's; ``action_cost`` defaults to 0 for
     min_time and 0.01 for legacy). Bad values raise :class:`~gym_libration.checks.InputError`
     (a ``ValueError``) naming the field and its allowed range
     (:class:`gym_libration.envs.inputs.EnvKeywords`); unknown keywords ``TypeError``. With
-    ``score_suite`` every keyword but ``step_deg``, ``lift_curve``, ``band_tol`` and
-    ``band_rate_tol`` is refused (it would be dropped), as is ``disturbance`` with
+    ``score_suite`` every keyword but ``step_deg``, ``lift_curve``, ``band_tol``,
+    ``band_rate_tol`` and ``phase_observation`` is refused (it would be dropped), as is
+    ``disturbance`` with
     ``randomize="suite"``. ``LibrationCircular-v0`` is the same with
     ``e=0``.
 
@@ -215,6 +223,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     version, as it refuses another observation layout. From 1.0 on, a change of observation,
     action, reward or dynamics bumps the id (``Libration-v1``).
 
+    * v0 (0.5.2): ``phase_observation`` added; its default (``"angle"``) is the 0.2.0
+      observation, so the contract is unchanged (env_version 0.2.0).
     * v0 (0.3.0, 0.4.0): unchanged (env_version 0.2.0).
     * v0 (0.2.0): min-time reward about the reference motion (the earlier reward is
       ``reward="legacy"``), observation 12 → 18 entries (agents of the 12-entry layout are
@@ -238,7 +248,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
                  shaping_knee: float = D.SHAPING_KNEE,
                  band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
                  w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
-                 huber_delta: float = D.HUBER_DELTA) -> None:
+                 huber_delta: float = D.HUBER_DELTA,
+                 phase_observation: str = D.PHASE_OBSERVATION) -> None:
         # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them,
         # with the defaults of defaults.ENV_KWARGS (tests/test_env_api.py holds them)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -259,6 +270,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._k = 0
         self._x = np.zeros(4)
         self._obs = np.zeros(ob.OBS_DIM, dtype=np.float32)
+        self._eccentric = self.config.phase_observation == "eccentric"
         self._out = np.zeros(N_OUT)
         self._psi_e = 0.0
         n = self.config.steps_per_orbit
@@ -281,6 +293,11 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._clock: Any = None
 
     # -- state accessors ----------------------------------------------------------------
+    @property
+    def phase_observation(self) -> str:
+        """Form of the observation's phase entries, ``"angle"`` or ``"eccentric"``."""
+        return self.config.phase_observation
+
     @property
     def params(self) -> LibrationParams:
         """Parameters of the current episode."""
@@ -321,6 +338,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._x[:] = x0
         self._reference = self.config.start_reference(self._p, theta0, self._ref)
         self._psi_e = start_member(theta0, self._x, self._p, self._ref, self._buf, self._obs)
+        if self._eccentric:
+            ob.scale_phase(self._obs)
         self._last_action = None
         self._tumbled = self._warned_after_tumble = False
         if self._suite is not None:
@@ -357,6 +376,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         o = self._out
         step_member(theta, self._k, self._x, self._p, a1, a2, self._h, self._rw, self._ref,
                     self._buf, self._obs, o)
+        if self._eccentric:
+            ob.scale_phase(self._obs)
         self._k += 1
         v = o.tolist()  # Python floats: one conversion instead of one per field
         self._psi_e = v[O_PSI_E]
