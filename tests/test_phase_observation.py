@@ -255,3 +255,20 @@ def test_records_refuse_a_zoo_run_scored_on_another_observation(tmp_path):
             with pytest.raises(ValueError, match="phase_observation:\"'eccentric'\" to "
                                                  "--eval-env-kwargs"):
                 zoo_run(run)
+
+
+def test_cloning_refuses_the_eccentric_form_with_a_teacher(tmp_path, capsys):
+    """The teachers and the residual's base laws read the default observation: cloning them
+    on the eccentric form would train on what they never answered."""
+    import agents.cloning.train as tr
+
+    hp = {"n_envs": 2, "n_timesteps": 64, "policy": "MlpPolicy", "n_steps": 32,
+          "batch_size": 32, "env_kwargs": "dict(randomize='suite', phase_observation='eccentric')",
+          "residual": None, "bc_teacher": "tuned-tracking-pd", "bc_rounds": 1, "bc_steps": 64,
+          "bc_epochs": 1}
+    f = tmp_path / "ppo.yml"
+    f.write_text(yaml.safe_dump({"Libration-v0": hp}))
+    rc = tr.main(["--algo", "ppo", "--timesteps", "64", "--out", str(tmp_path / "run"),
+                  "--hyperparams", str(f), "--no-progress"])
+    assert rc == 2
+    assert "phase_observation='eccentric' with bc_teacher" in capsys.readouterr().err
