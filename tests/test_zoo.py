@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TINY = {"train": ["-n", "256", "-params", "n_envs:2", "n_steps:64", "batch_size:64",
                   "policy_kwargs:dict(net_arch=[16], activation_fn=th.nn.ReLU)",
                   "--eval-freq", "128", "--n-eval-envs", "2", "--eval-episodes", "2",
-                  "--eval-env-kwargs", "score_suite:'EVAL_FILE'", "--seed", "0"],
+                  "--eval-env-kwargs", "score_suite:'EVAL_FILE'", "PHASE", "--seed", "0"],
         "enjoy": ["-n", "700"]}  # one 5-orbit episode (600 steps) ends
 #: Keys the tiny budget overrides (all others must be the project's values).
 OVERRIDDEN = {"n_envs", "n_steps", "batch_size", "n_timesteps", "policy_kwargs"}
@@ -39,6 +39,21 @@ def documented_commands() -> list[list[str]]:
         if lang == "bash" and "rl_zoo3.train" in code:
             return [shlex.split(line) for line in code.replace("\\\n", " ").splitlines() if line.strip()]
     raise AssertionError("README.md has no bash block with `python -m rl_zoo3.train`")
+
+
+def eval_env_kwargs(argv: list[str]) -> list[str]:
+    """The ``key:value`` items of a command's ``--eval-env-kwargs``."""
+    i = argv.index("--eval-env-kwargs") + 1
+    out = []
+    while i < len(argv) and not argv[i].startswith("-"):
+        out.append(argv[i])
+        i += 1
+    return out
+
+
+def phase_item(entry: dict) -> str:
+    """The ``--eval-env-kwargs`` item that makes the eval env observe as the entry's env."""
+    return f"phase_observation:'{(entry.get('env_kwargs') or {}).get('phase_observation', 'angle')}'"
 
 
 def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
@@ -56,13 +71,18 @@ def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
 def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     train, enjoy, evaluate = documented_commands()
     assert train[:3] == ["python", "-m", "rl_zoo3.train"] and enjoy[:3] == ["python", "-m", "rl_zoo3.enjoy"]
-    assert train[train.index("--eval-env-kwargs") + 1] == "score_suite:'validation'"
+    project = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    # the eval env scores the validation suite and observes as the training env does
+    assert "score_suite:'validation'" in eval_env_kwargs(train)
+    if "phase_observation" in (project.get("env_kwargs") or {}):
+        assert phase_item(project) in eval_env_kwargs(train)
     (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
     from gym_libration.suites.scenarios import load_scenarios
 
     eval_file = tmp_path / "two.json"  # two validation scenarios with best known times
     eval_file.write_text(json.dumps([s.to_dict() for s in load_scenarios("validation")[:2]]))
-    tiny = [a.replace("EVAL_FILE", str(eval_file)) for a in TINY["train"]]
+    tiny = [a.replace("EVAL_FILE", str(eval_file)).replace("PHASE", phase_item(project))
+            for a in TINY["train"]]
 
     out = _run(train + tiny, tmp_path).stdout
     assert "Loading hyperparameters from: agents/hyperparams/ppo.yml" in out
@@ -71,7 +91,6 @@ def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     text = (run / "Libration-v0" / "config.yml").read_text()
     assert "!!python/name:torch.nn.modules.activation.ReLU" in text  # the zoo's own tag
     saved = yaml.unsafe_load(text)  # written here
-    project = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
     assert set(saved) == set(project)
     for key in set(project) - OVERRIDDEN:
         assert saved[key] == project[key], key
@@ -119,7 +138,9 @@ def _train_tiny(tmp_path: Path, folder: str, *extra: str) -> Path:
         (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
     argv = train + ["-n", "1024", "-params", "n_envs:4", "n_steps:64", "batch_size:64", *extra,
                     "--eval-freq", "512", "--n-eval-envs", "2", "--eval-episodes", "2",
-                    "--eval-env-kwargs", f"score_suite:'{eval_file}'", "--seed", "5",
+                    "--eval-env-kwargs", f"score_suite:'{eval_file}'",
+                    phase_item(yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml")
+                                              .read_text())["Libration-v0"]), "--seed", "5",
                     "--log-folder", folder]
     out = _run(argv, tmp_path).stdout
     assert "ep_rew_mean" in out  # episode statistics reach the zoo's logger
