@@ -16,6 +16,7 @@ import yaml
 
 import gym_libration  # noqa: F401 (registers Libration-v0)
 from agents.zoo import ship as scratch
+from gym_libration import observation as ob
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The from-scratch records: PPO and SAC over 3 seeds (shipped), TQC and CrossQ one seed each
@@ -90,18 +91,28 @@ def test_shipped_scratch_agent_config_and_plain_sb3_act_as_the_evaluation(algo):
     assert not (d / "vecnormalize.pkl").exists()  # folded: raw observations in plain SB3
 
     pol = make_policy(f"sb3:{d}")
+    # the evaluation steps the default env; a user makes the env with the recorded keywords'
+    # phase form (the layout says the same), in lock-step here
+    phase = (cfg["env_kwargs"] or {}).get("phase_observation", "angle")
+    assert cfg["observation"]["names"][4:6] == list(ob.PHASE_FORMS[phase])
     env = gym.make("Libration-v0", randomize="suite")
+    user = gym.make("Libration-v0", randomize="suite", phase_observation=phase)
     o, _ = env.reset(seed=1)
-    batch = []
+    u, _ = user.reset(seed=1)
+    batch, seen = [], []
     for k in range(500):
         batch.append(o)
-        o, _, term, trunc, _ = env.step(pol.predict(o[None])[0][0])
+        seen.append(u)
+        a = pol.predict(o[None])[0][0]
+        o, _, term, trunc, _ = env.step(a)
+        u, _, _, _, _ = user.step(a)
         if term or trunc:
             o, _ = env.reset(seed=100 + k)
+            u, _ = user.reset(seed=100 + k)
     batch = np.array(batch, np.float32)
     plain = {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo].load(d / "model.zip",
                                                                             device="cpu")
-    a_plain, _ = plain.predict(batch, deterministic=True)
+    a_plain, _ = plain.predict(np.array(seen, np.float32), deterministic=True)
     a_eval, _ = pol.predict(batch, deterministic=True)
     np.testing.assert_allclose(np.clip(a_plain, -1, 1), a_eval, atol=1e-6)
 
