@@ -10,13 +10,14 @@
 # perigee pass, where the flaps act, is in view (0.4.0's 0.99 was 100 intervals). On this CPU
 # the update is the cost (about 15 ms for 256 x 256 at batch 256, one core; a smaller network
 # saves little, SB3's per-update overhead dominates), so the update-to-data ratio sets the
-# wall time: 32 members, 4 gradient steps per vector step (1/8; 0.5.0 took 1, 1/32), 4e5
-# steps = 50k updates, about 15 min on one core beside another job. The 0.5.1 probes against
+# wall time: 32 members, 4 gradient steps per vector step (1/8; 0.5.0 took 1, 1/32), 8e5
+# steps = 100k updates, about 40 min on one core beside other jobs (0.5.2: the curve of seed
+# 0 run on to 8e5 rose to 0.21 at 6e5 and stayed, 0.212 / 2.93 orbits on validation against
+# 0.193 / 3.07 for its best within 4e5, the 0.5.1 budget). The 0.5.1 probes against
 # the 0.5.0 entry (docs/agents/scratch/sac_probes_entry.json, seed 0, one lever at a time):
 # 4 updates 0.193 / 3.07 orbits on validation at 4e5 steps (the entry's seeds 0.165-0.180 /
 # 3.37-3.88), a pseudo-Huber potential (shaping_knee 0.1) 0.183 / 3.01, target entropy -8
-# 0.173 / 3.88; none settles a circular orbit. 4 updates are kept, with the probe's budget
-# (its curve was at its highest at 4e5; a longer budget is not measured). target_entropy -4
+# 0.173 / 3.88; none settles a circular orbit. 4 updates are kept. target_entropy -4
 # (about 0.03 of exploration noise per flap, where PPO's own noise fell when it learned to
 # settle in the 0.02 rad band; "auto" is -2).
 # The env keywords differ from PPO's: SAC learns a bang-bang law (|deflection| 0.8-1.0 along
@@ -31,7 +32,7 @@
 # each vector step 64 transitions and 4 gradient steps of 512, lr 3e-5 (a cloned policy).
 Libration-v0:
   n_envs: 32
-  n_timesteps: !!float 4e5
+  n_timesteps: !!float 8e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 2.0}
