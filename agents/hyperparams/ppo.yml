@@ -3,27 +3,25 @@
 # `Libration-v0` is the FROM-SCRATCH configuration (no teacher, no cloning, no optimizer, no
 # classical law): what rl_zoo3 trains with
 #   python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration \
-#       --conf-file agents/hyperparams/ppo.yml \
-#       --eval-env-kwargs score_suite:"'validation'" phase_observation:"'eccentric'" \
+#       --conf-file agents/hyperparams/ppo.yml --eval-env-kwargs score_suite:"'validation'" \
 #       --n-eval-envs 187 --eval-episodes 187 --eval-freq 1000000
 # (without --conf-file rl_zoo3 trains with its own defaults). `vec_env_wrapper` makes the zoo
 # step the native vector env (gym_libration.envs.sb3.native_vec_env: same members, same seeds,
 # the DummyVecEnv's learning curve at the native env's speed). The algorithm settings are the
 # hand-set ones of the learnability probes (docs/RESULTS.md, 0.4.0, probe K); the budget,
-# 1.2e7 steps, is where the validation curve stops rising (0.5.2's probe of the eccentric
-# phase observation: 0.35 at 6e6, 0.37 from 9e6 on; 0.5.0's angle form: 1.4e7, three seeds;
-# about 11 min on one core). rl_zoo3's own tuner ran on this entry (30 trials at
+# 1.4e7 steps, is where the validation curve stops rising (three seeds, docs/RESULTS.md,
+# 0.5.0; about 13 min on one core). rl_zoo3's own tuner ran on this entry (30 trials at
 # 3e5 steps: the best, 0.180, beats this entry's 0.140 at that budget but was not trained to
 # convergence, so the entry stays hand-set); its record is docs/agents/scratch/optuna_ppo.json.
 # The env keywords are the learnability
 # findings of docs/RESULTS.md (0.4.0, from scratch): whole scenarios of the benchmark
 # distribution (randomize: suite) and a 25x stronger potential shaping (shaping_weight 5.0;
 # the env's default is 0.2), which with gamma < 1 acts as a dense cost on the distance from
-# the reference motion; and the eccentric phase observation (phase_observation: eccentric,
-# e cos θ and e sin θ in place of cos θ and sin θ, zero in a circular orbit, where the phase
-# changes nothing: 0.374 on validation at 1.2e7 steps against 0.344 for seed 0 of the angle
-# form, docs/RESULTS.md 0.5.2). The zoo builds its eval env from --eval-env-kwargs alone, so
-# the command names it there too; the SameObservation callback refuses a run that does not.
+# the reference motion. The eccentric phase observation (phase_observation: eccentric, e cos θ
+# and e sin θ, zero in a circular orbit) is not kept: over 3 seeds at 1.2e7 steps it scored
+# 0.351 ± 0.018 on validation (this entry: 0.351 ± 0.003 at 1.4e7) and 0.350 on standard
+# (0.374), its first seed's 0.374 a lucky draw (docs/agents/scratch/ppo_phase.json,
+# docs/RESULTS.md 0.5.2).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (the 0.2.0 agents): each of its keys replaces the entry's
@@ -40,10 +38,10 @@
 # waits for the next perigee pass, one orbit later), lambda 0.95; 256 native-vector-env members.
 Libration-v0:
   n_envs: 256
-  n_timesteps: !!float 1.2e7
+  n_timesteps: !!float 1.4e7
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: suite, shaping_weight: 5.0, phase_observation: eccentric}
+  env_kwargs: {randomize: suite, shaping_weight: 5.0}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   n_steps: 64
   batch_size: 4096
