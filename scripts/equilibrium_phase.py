@@ -19,6 +19,12 @@ scenario of the suite run by the evaluation as it is, and again with the policy'
 entries (cos θ, sin θ) held at θ = 0, π/2 and π (the satellite's phase still turns; only what
 the policy reads of it is fixed): the fraction that settles and the optimality score. A policy
 whose phase-following holds it out of the band settles more with the phase held.
+
+With ``--limit-cycle``, where the closed loop ends instead: each of the first ``--scenarios``
+circular scenarios run by the evaluation (its horizon), and over its last orbit the mean
+deflection of each flap and its standard deviation (the chatter), the mean offset of pitch from
+ψ_e and of roll from 0 [rad] and their peak-to-peak; medians over the scenarios. The damping
+band is 0.02 rad: an offset past it is a motion the metric does not count as settled.
 """
 
 from __future__ import annotations
@@ -36,7 +42,8 @@ sys.path.insert(0, str(ROOT))
 
 from agents.zoo.ship import equilibrium_actions  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
-from gym_libration.benchmark.evaluation import as_policy, evaluate  # noqa: E402
+from gym_libration.benchmark.evaluation import as_policy, evaluate, rollout  # noqa: E402
+from gym_libration.dynamics import equilibrium_pitch  # noqa: E402
 from gym_libration.suites.scenarios import load_scenarios  # noqa: E402
 
 
@@ -79,6 +86,33 @@ def settle_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
                                      for k, th in HELD.items()}}
 
 
+#: The last-orbit quantities of --limit-cycle (per scenario, then medians).
+CYCLE_KEYS = ("pitch_flap_mean", "roll_flap_mean", "pitch_flap_std", "roll_flap_std",
+              "pitch_offset", "roll_offset", "pitch_p2p", "roll_p2p")
+
+
+def limit_cycle_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
+    """Over the last orbit of each circular scenario's rollout: flap deflections (torque over
+    its bound, which is constant at e = 0) mean and std, pitch offset from ψ_e and roll offset
+    [rad], their peak-to-peak; medians over the scenarios (a tumbled scenario is skipped)."""
+    ro = rollout(policy, scenarios)
+    n = int(round(360.0 / ro.step_deg))
+    per = []
+    for i, sc in enumerate(scenarios):
+        if ro.tumbled[i]:
+            continue
+        _, x, u = ro.member(i)
+        p = sc.params()
+        a = u[-n:] / np.array([p.tau1_max, p.tau2_max])
+        dpsi = x[-n:, 0] - equilibrium_pitch(0.0, p.as_array())
+        phi = x[-n:, 2]
+        vals = (a[:, 0].mean(), a[:, 1].mean(), a[:, 0].std(), a[:, 1].std(), dpsi.mean(),
+                phi.mean(), np.ptp(dpsi), np.ptp(phi))
+        per.append({"scenario": sc.name, **{k: float(v) for k, v in zip(CYCLE_KEYS, vals)}})
+    return {"scenarios": per, **{f"median_{k}": (float(np.median([r[k] for r in per]))
+                                                 if per else None) for k in CYCLE_KEYS}}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -88,6 +122,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="the first N circular scenarios of the suite, N >= 1 (default 10)")
     p.add_argument("--settle", action="store_true",
                    help="also run every circular scenario as is and with the phase held")
+    p.add_argument("--limit-cycle", action="store_true",
+                   help="also show where the closed loop ends over the last orbit of the first "
+                        "N circular scenarios")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
     if args.scenarios < 1:
@@ -103,10 +140,13 @@ def main(argv: list[str] | None = None) -> int:
     rows = {spec: phase_row(pol, circular) for spec, pol in policies.items()}
     settle = ({spec: settle_row(pol, every) for spec, pol in policies.items()}
               if args.settle else {})
+    cycle = ({spec: limit_cycle_row(pol, circular) for spec, pol in policies.items()}
+             if args.limit_cycle else {})
     if args.json:
         print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows,
                           **({"settle": {"n_scenarios": len(every), "policies": settle}}
-                             if settle else {})}, allow_nan=False))
+                             if settle else {}),
+                          **({"limit_cycle": cycle} if cycle else {})}, allow_nan=False))
         return 0
     print(f"deflection at the circular equilibrium, medians over {len(circular)} scenarios "
           f"of {args.suite}")
@@ -124,6 +164,15 @@ def main(argv: list[str] | None = None) -> int:
             print(f"| {spec} | " + " | ".join(
                 f"{v['settled_fraction']:.2f} ({v['optimality_score']:.3f})"
                 for v in r.values()) + " |")
+    if cycle:
+        print(f"\nlast orbit of the closed loop, medians over {len(circular)} circular scenarios "
+              f"(deflections [-], offsets and peak-to-peak [rad]; the band is 0.02)")
+        print("| policy | " + " | ".join(k.replace("_", " ") for k in CYCLE_KEYS) + " |")
+        print("|---|" + "---|" * len(CYCLE_KEYS))
+        for spec, r in cycle.items():
+            print(f"| {spec} | " + " | ".join(
+                "—" if r[f"median_{k}"] is None else f"{r[f'median_{k}']:.3f}"
+                for k in CYCLE_KEYS) + " |")
     return 0
 
 

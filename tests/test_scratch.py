@@ -266,6 +266,33 @@ def test_equilibrium_phase_settle_holds_only_what_the_policy_reads_of_the_phase(
     assert forced["held_0"] == plain["as_is"]
 
 
+def test_equilibrium_phase_limit_cycle_finds_a_held_roll_offset():
+    """The tuned PD ends at the equilibrium; the PD with a constant roll deflection of 0.3
+    added ends at a roll offset past the 0.02 rad band (its feedback takes back part of the
+    bias), of the sign of the torque, with a steady roll deflection and no chatter."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import equilibrium_phase
+
+    from gym_libration.benchmark.evaluation import as_policy
+    from gym_libration.suites.scenarios import load_scenarios
+
+    circular = [s for s in load_scenarios("validation") if s.e == 0][:2]
+    pd = as_policy("tuned-pd")
+    clean = equilibrium_phase.limit_cycle_row(pd, circular)
+    assert len(clean["scenarios"]) == 2
+    assert all(abs(clean[f"median_{k}"]) < 0.005 for k in equilibrium_phase.CYCLE_KEYS)
+
+    def biased(o):
+        a = np.asarray(pd.predict(o, deterministic=True)[0], dtype=float)
+        return a + np.array([0.0, 0.3])
+
+    held = equilibrium_phase.limit_cycle_row(as_policy(biased), circular)
+    assert held["median_roll_offset"] > 0.02  # outside the band: never settled
+    assert 0.05 < held["median_roll_flap_mean"] < 0.3  # the bias, less the PD's answer
+    assert held["median_roll_flap_std"] < 0.01 and held["median_roll_p2p"] < 0.005
+    assert abs(held["median_pitch_offset"]) < 0.005
+
+
 @pytest.mark.slow
 def test_a_short_run_from_scratch_learns():
     """About a minute of PPO from scratch with the zoo entry's env keywords and algorithm
