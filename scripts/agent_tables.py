@@ -61,6 +61,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "sac-study-best": lambda: ship.probes_table(_json(SCRATCH / "sac_study_best.json")),
     "ppo-probes": lambda: ship.probes_table(_json(SCRATCH / "ppo_probes.json")),
     "sac-probes-entry": lambda: ship.probes_table(_json(SCRATCH / "sac_probes_entry.json")),
+    "ppo-phase": lambda: ship.seeds_table([_json(SCRATCH / "ppo_phase.json")]),
 }
 
 

@@ -334,3 +334,19 @@ def test_equilibrium_action_is_zero_for_a_pd_law_and_sees_a_bias():
             return np.tile([0.0, 0.3], (len(obs), 1)) + 0.2 * obs[:, [4, 5]], state
 
     assert scratch.equilibrium_action(Biased()) == pytest.approx(0.3 + 0.2, abs=2e-3)
+
+
+def test_ppo_phase_record_holds_the_eccentric_seeds_and_the_entry_keeps_the_angle_form():
+    """0.5.2: the eccentric phase observation over 3 PPO seeds (docs/agents/scratch/
+    ppo_phase.json) scores no better on validation than the entry's seeds (ppo.json), so the
+    entry keeps the angle form."""
+    rec = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo_phase.json").read_text())
+    json.dumps(rec, allow_nan=False)
+    assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
+    assert all(r["env_kwargs"]["phase_observation"] == "eccentric" for r in rec["runs"])
+    entry_rec = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo.json").read_text())
+    new = rec["over_seeds"]["validation"]["optimality_score"]
+    old = entry_rec["over_seeds"]["validation"]["optimality_score"]
+    assert new["mean"] <= old["mean"] + max(old["std"], new["std"])
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    assert "phase_observation" not in entry["env_kwargs"]
