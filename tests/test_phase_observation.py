@@ -260,6 +260,9 @@ def test_records_refuse_a_zoo_run_scored_on_another_observation(tmp_path):
 def test_cloning_refuses_the_eccentric_form_with_a_teacher(tmp_path, capsys):
     """The teachers and the residual's base laws read the default observation: cloning them
     on the eccentric form would train on what they never answered."""
+    import numba
+    import torch
+
     import agents.cloning.train as tr
 
     hp = {"n_envs": 2, "n_timesteps": 64, "policy": "MlpPolicy", "n_steps": 32,
@@ -268,7 +271,12 @@ def test_cloning_refuses_the_eccentric_form_with_a_teacher(tmp_path, capsys):
           "bc_epochs": 1}
     f = tmp_path / "ppo.yml"
     f.write_text(yaml.safe_dump({"Libration-v0": hp}))
-    rc = tr.main(["--algo", "ppo", "--timesteps", "64", "--out", str(tmp_path / "run"),
-                  "--hyperparams", str(f), "--no-progress"])
+    threads = (numba.get_num_threads(), torch.get_num_threads())
+    try:  # the trainer sets the process's thread counts before it reads the entry
+        rc = tr.main(["--algo", "ppo", "--timesteps", "64", "--out", str(tmp_path / "run"),
+                      "--hyperparams", str(f), "--no-progress"])
+    finally:
+        numba.set_num_threads(threads[0])
+        torch.set_num_threads(threads[1])
     assert rc == 2
     assert "phase_observation='eccentric' with bc_teacher" in capsys.readouterr().err
