@@ -8,14 +8,14 @@ eval_episodes: 187
 eval_freq: 100000
 gym_packages: '[''gym_libration'']'
 hyperparams: null
-log_folder: logs/seeds
+log_folder: logs/probes
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187
 n_evaluations: null
 n_jobs: 1
 n_startup_trials: 10
-n_timesteps: -1
+n_timesteps: 800000
 n_trials: 500
 no_optim_plots: false
 num_threads: -1
@@ -26,7 +26,7 @@ pruner: median
 sampler: tpe
 save_freq: -1
 save_replay_buffer: false
-seed: 2
+seed: 0
 storage: null
 study_name: null
 tensorboard_log: ''
