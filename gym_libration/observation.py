@@ -83,9 +83,9 @@ def layout_phase(recorded: dict) -> str | None:
     """The phase form (a key of :data:`PHASE_FORMS`) of a recorded layout (``config.yml``'s
     ``observation``), names of earlier releases (:data:`RENAMED`) read as today's; None when
     it is not one of today's layouts."""
-    got = [RENAMED.get(n, n) for n in recorded.get("names", [])]
     if recorded.get("dim") != OBS_DIM:
         return None
+    got = [RENAMED.get(n, n) for n in recorded.get("names", [])]
     return next((phase for phase in PHASE_FORMS if got == list(names(phase))), None)
 
 
@@ -109,6 +109,8 @@ def convert(obs: np.ndarray, phase: str) -> np.ndarray:
     out = np.array(obs, dtype=np.float32)
     scale_phase(out)
     return out
+
+
 #: Bound of the observed rates and rate deviations [rad/rad] (a faster satellite tumbles).
 RATE_BOUND = 20.0
 #: Angle-type and rate-type entries (clipped to ±π and ±RATE_BOUND; roll to ±π/2).

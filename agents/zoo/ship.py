@@ -97,9 +97,10 @@ def zoo_run(run: Path) -> dict[str, Any]:
                          f"best model are not an optimality score; train with --eval-env-kwargs "
                          f"score_suite:\"'validation'\"")
     phase = recorded_phase(cfg, str(run))
-    if eval_kwargs.get("phase_observation", "angle") != phase:
+    seen = eval_kwargs.get("phase_observation", "angle")
+    if seen != phase:
         raise ValueError(f"{run}: it trained with phase_observation={phase!r} but its eval env "
-                         f"observed {eval_kwargs.get('phase_observation', 'angle')!r}, so its "
+                         f"observed {seen!r}, so its "
                          f"curve and the zoo's best model scored another observation; add "
                          f"phase_observation:\"'{phase}'\" to --eval-env-kwargs")
     steps = int(args.get("n_timesteps") or -1)
