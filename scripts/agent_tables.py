@@ -62,6 +62,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "ppo-probes": lambda: ship.probes_table(_json(SCRATCH / "ppo_probes.json")),
     "sac-probes-entry": lambda: ship.probes_table(_json(SCRATCH / "sac_probes_entry.json")),
     "ppo-phase": lambda: ship.seeds_table([_json(SCRATCH / "ppo_phase.json")]),
+    "ppo-band": lambda: ship.probes_table(_json(SCRATCH / "ppo_band.json")),
+    "sac-settle": lambda: ship.probes_table(_json(SCRATCH / "sac_settle.json")),
 }
 
 

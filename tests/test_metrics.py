@@ -4,7 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from gym_libration.defaults import TOL
 from gym_libration.dynamics import equilibrium_pitch_array
 from gym_libration.metrics import (
     control_effort,
@@ -128,3 +131,35 @@ def test_bad_tolerance_and_torque_shape_raise():
         damping_time(th, np.zeros((th.size, 4)), ELLIPTIC, tol=0.0)
     with pytest.raises(ValueError, match="torques"):
         control_effort(th, np.zeros((th.size, 2)))
+
+
+@settings(deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), entered=st.integers(0, 4 * N),
+       tol=st.floats(1e-3, 0.1), rate_tol=st.floats(1e-3, 0.1), e=st.sampled_from([0.0, 0.05]))
+def test_motion_held_within_half_the_band_of_its_reference_is_settled_by_then(
+        seed, entered, tol, rate_tol, e):
+    """The reward's band at half the metric's (``band_tol`` = tol/2, the 0.5.3 probes'):
+    a motion that stays within tol/2 of a 2π-periodic reference from sample ``entered`` on,
+    however it moves inside (any sequence, here random), differs by at most tol from itself
+    an orbit later, and for e = 0 from the equilibrium, so the metric settles it by then."""
+    rng = np.random.default_rng(seed)
+    p = LibrationParams(K=0.9, e=e, B_fp=0.1)
+    th = _theta(6)
+    ref = np.column_stack([0.1 * np.sin(th), 0.1 * np.cos(th), 0 * th, 0 * th]) * (e > 0)
+    half = np.array([tol, rate_tol, tol, rate_tol]) / 2
+    dev = ref + rng.uniform(-1.0, 1.0, (th.size, 4)) * half
+    dev[:entered] = ref[:entered] + 0.5  # outside the band before
+    t = damping_time(th, _states(th, p, dev), p, tol=tol, rate_tol=rate_tol)
+    assert t <= entered / N + 1e-12
+
+
+def test_a_chatter_inside_the_band_but_wider_than_it_peak_to_peak_is_not_settled():
+    """Why the reward's band is half the metric's: a roll that chatters at ±0.75 tol about
+    the circular equilibrium, never 2π-periodic, is inside the band at every sample, yet an
+    orbit apart it differs by up to 1.5 tol, so the metric never calls it settled."""
+    th = _theta(10)
+    chatter = 0.75 * TOL * np.sign(np.sin(math.sqrt(41.0) * th))
+    dev = np.column_stack([0 * th, 0 * th, chatter, 0 * th])
+    assert np.all(np.abs(dev) <= TOL)
+    assert damping_time(th, _states(th, CIRCULAR, dev), CIRCULAR) == math.inf
+    assert damping_time(th, _states(th, CIRCULAR, dev / 2), CIRCULAR) < math.inf  # p2p 0.75 tol

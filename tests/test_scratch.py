@@ -350,3 +350,35 @@ def test_ppo_phase_record_holds_the_eccentric_seeds_and_the_entry_keeps_the_angl
     assert new["mean"] <= old["mean"] + max(old["std"], new["std"])
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
     assert "phase_observation" not in entry["env_kwargs"]
+
+
+def test_sac_settle_probes_score_below_the_shipped_seed_and_the_entry_holds_none():
+    """0.5.3's SAC probes against the entry's seed 0 (the shipped scratch-sac): the reward's
+    band at half the metric's, that with the shaping discounted as the learner, a smaller
+    actor, more entropy, a larger action cost. Each best model scores below the shipped seed's
+    on validation and settles no circular orbit, so sac.yml holds none of them."""
+    rec = _probe_record("sac_settle.json")
+    shipped = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    assert rec["base_run"] == shipped["run"]
+    for r in rec["runs"]:
+        assert r["seed"] == 0 and r["change"] != "none"
+        assert r["validation"]["optimality_score"] < shipped["validation"]["optimality_score"]
+        assert r["validation"]["by_class"]["circular"]["settled"] == 0, r["change"]
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    assert set(entry["env_kwargs"]) == {"randomize", "shaping_weight", "action_cost"}
+    assert entry["env_kwargs"]["action_cost"] == 2.0 and entry["target_entropy"] == -4.0
+    assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
+
+
+def test_ppo_band_probe_is_below_the_entry_at_its_budget():
+    """0.5.3's PPO probe, the reward's band at half the metric's, 1.2e7 steps: below the entry's
+    own seed 0 at that budget, and ppo.yml keeps the default band."""
+    rec = _probe_record("ppo_band.json")
+    base = next(r for r in json.loads(RECORDS["ppo"].read_text())["runs"] if r["seed"] == 0)
+    (probe,) = rec["runs"]
+    assert probe["change"] == "env band_rate_tol 0.01, env band_tol 0.01"
+    at_budget = max(s for t, s in zip(base["curve"]["timesteps"], base["curve"]["score"])
+                    if t <= probe["timesteps"])
+    assert probe["validation"]["optimality_score"] < at_budget
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    assert "band_tol" not in entry["env_kwargs"] and "band_rate_tol" not in entry["env_kwargs"]
