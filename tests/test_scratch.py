@@ -142,10 +142,12 @@ def _probe_record(name):
     return rec
 
 
-def test_ppo_plateau_probes_are_below_the_entry_at_their_budget_and_none_is_kept():
-    """The PPO probes of 0.5.1 (seed 0, 1.2e7 steps): each best model scores below the entry's
-    own seed 0 at the same budget (its curve in ppo.json), so the entry holds none of them."""
-    rec = _probe_record("ppo_probes.json")
+@pytest.mark.parametrize("record", ["ppo_probes.json", "ppo_band.json"])
+def test_ppo_plateau_probes_are_below_the_entry_at_their_budget_and_none_is_kept(record):
+    """The PPO probes of 0.5.1 and 0.5.3's band at half the metric's (seed 0, 1.2e7 steps):
+    each best model scores below the entry's own seed 0 at the same budget (its curve in
+    ppo.json), so the entry holds none of them (no band keywords either)."""
+    rec = _probe_record(record)
     seeds = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo.json").read_text())["runs"]
     base = next(r for r in seeds if r["seed"] == 0)["curve"]
     for r in rec["runs"]:
@@ -369,16 +371,3 @@ def test_sac_settle_probes_score_below_the_shipped_seed_and_the_entry_holds_none
     assert entry["env_kwargs"]["action_cost"] == 2.0 and entry["target_entropy"] == -4.0
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
-
-def test_ppo_band_probe_is_below_the_entry_at_its_budget():
-    """0.5.3's PPO probe, the reward's band at half the metric's, 1.2e7 steps: below the entry's
-    own seed 0 at that budget, and ppo.yml keeps the default band."""
-    rec = _probe_record("ppo_band.json")
-    base = next(r for r in json.loads(RECORDS["ppo"].read_text())["runs"] if r["seed"] == 0)
-    (probe,) = rec["runs"]
-    assert probe["change"] == "env band_rate_tol 0.01, env band_tol 0.01"
-    at_budget = max(s for t, s in zip(base["curve"]["timesteps"], base["curve"]["score"])
-                    if t <= probe["timesteps"])
-    assert probe["validation"]["optimality_score"] < at_budget
-    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
-    assert "band_tol" not in entry["env_kwargs"] and "band_rate_tol" not in entry["env_kwargs"]
