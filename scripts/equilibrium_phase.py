@@ -25,6 +25,19 @@ circular scenarios run by the evaluation (its horizon), and over its last orbit 
 deflection of each flap and its standard deviation (the chatter), the mean offset of pitch from
 ψ_e and of roll from 0 [rad] and their peak-to-peak; medians over the scenarios. The damping
 band is 0.02 rad: an offset past it is a motion the metric does not count as settled.
+
+With ``--loop``, why the closed loop cannot rest there: the one-interval map of the closed
+loop, ``x_{k+1} = F(x_k, π(x_k))`` (the propagator over one control interval h, the policy's
+deterministic deflection held over it), linearized at the exact equilibrium by central
+differences, at each of the orbit's control intervals from θ0. Zero control gives the free
+libration, eigenvalues on the unit circle; a rate feedback of gain k (torque per rad/rad)
+moves the rate's eigenvalue to about 1 − h·k, so past k = 2/h (38.2 at 3°) it is below −1 and
+the equilibrium is unstable: the deflection flips sign every interval and the motion ends in
+the saturated chatter the metric never counts as settled. Per scenario: the spectral radius
+at θ0, the most negative real eigenvalue at θ0 and over the orbit's intervals, and the
+orbit's spectral radius per interval
+(the product of the orbit's maps, to the power 1/n); medians over the scenarios. Below 1 the
+equilibrium is an attractor of the sampled loop.
 """
 
 from __future__ import annotations
@@ -44,6 +57,7 @@ from agents.zoo.ship import equilibrium_actions  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.evaluation import as_policy, evaluate, rollout  # noqa: E402
 from gym_libration.dynamics import equilibrium_pitch  # noqa: E402
+from gym_libration.envs.vector import LibrationVectorEnv  # noqa: E402
 from gym_libration.suites.scenarios import load_scenarios  # noqa: E402
 
 
@@ -113,6 +127,60 @@ def limit_cycle_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
                                                  if per else None) for k in CYCLE_KEYS}}
 
 
+#: The state entries of the observation: at e = 0 they are the state less the equilibrium.
+STATE = (ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI)
+#: Central-difference step of the loop's linearization [rad, rad/rad]: small beside the
+#: chatter (0.02 rad/rad), large beside float32 rounding (a shipped model folds its
+#: observation normalization into the first layer; at 1e-5 its differences are rounding).
+EPS = 1e-3
+#: The quantities of --loop (per scenario, then medians).
+LOOP_KEYS = ("radius_theta0", "min_real_theta0", "min_real_orbit", "radius_orbit")
+
+
+def loop_maps(policy: Any, scenario: Any, eps: float = EPS) -> np.ndarray:
+    """The closed loop's one-interval maps ``(n, 4, 4)`` (``J[k][i, j] = ∂x_{k+1,i}/∂x_{k,j}``)
+    at the exact equilibrium of the circular ``scenario``, at each of the orbit's n control
+    intervals from its θ0: the propagator over one interval with the policy's deterministic
+    deflection at the perturbed state held over it, by central differences of step ``eps``."""
+    if scenario.e != 0:
+        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
+                         "a fixed state only in a circular orbit (e = 0)")
+    p = scenario.params()
+    x_eq = np.array([equilibrium_pitch(0.0, p.as_array()), 0.0, 0.0, 0.0])
+    dirs = np.vstack([eps * np.eye(4), -eps * np.eye(4)])  # +e_j then -e_j
+    n = LibrationVectorEnv(1, params=[p]).config.steps_per_orbit
+    h = 2.0 * np.pi / n
+    states = np.tile(x_eq + dirs, (n, 1))
+    theta0 = np.repeat(scenario.theta0 + h * np.arange(n), len(dirs))
+    env = LibrationVectorEnv(len(states), params=[p] * len(states))
+    obs, _ = env.reset(seed=0, options={"theta0": theta0, "state": states})
+    action = np.clip(np.asarray(policy.predict(obs, deterministic=True)[0], dtype=float), -1, 1)
+    nxt, *_ = env.step(action)
+    x1 = nxt[:, STATE].astype(float).reshape(n, 2, 4, 4)  # interval, sign, direction j, entry i
+    return np.transpose(x1[:, 0] - x1[:, 1], (0, 2, 1)) / (2.0 * eps)
+
+
+def loop_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
+    """Per circular scenario, from :func:`loop_maps`: the spectral radius of the map at θ0,
+    its most negative real eigenvalue part, that over the orbit's maps, and the orbit's
+    spectral radius per interval (of the product of the n maps, to the power 1/n); medians
+    over the scenarios."""
+    per = []
+    for sc in scenarios:
+        maps = loop_maps(policy, sc)
+        eigs = np.linalg.eigvals(maps)
+        eig0 = eigs[0]
+        orbit = np.eye(4)
+        for m in maps:
+            orbit = m @ orbit
+        radius = float(np.max(np.abs(np.linalg.eigvals(orbit)))) ** (1.0 / len(maps))
+        per.append({"scenario": sc.name, "radius_theta0": float(np.max(np.abs(eig0))),
+                    "min_real_theta0": float(np.min(eig0.real)),
+                    "min_real_orbit": float(np.min(eigs.real)), "radius_orbit": radius})
+    return {"scenarios": per, **{f"median_{k}": float(np.median([r[k] for r in per]))
+                                 for k in LOOP_KEYS}}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -125,6 +193,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--limit-cycle", action="store_true",
                    help="also show where the closed loop ends over the last orbit of the first "
                         "N circular scenarios")
+    p.add_argument("--loop", action="store_true",
+                   help="also linearize the closed loop's one-interval map at the equilibrium of "
+                        "the first N circular scenarios (its eigenvalues)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
     if args.scenarios < 1:
@@ -142,11 +213,13 @@ def main(argv: list[str] | None = None) -> int:
               if args.settle else {})
     cycle = ({spec: limit_cycle_row(pol, circular) for spec, pol in policies.items()}
              if args.limit_cycle else {})
+    loop = {spec: loop_row(pol, circular) for spec, pol in policies.items()} if args.loop else {}
     if args.json:
         print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows,
                           **({"settle": {"n_scenarios": len(every), "policies": settle}}
                              if settle else {}),
-                          **({"limit_cycle": cycle} if cycle else {})}, allow_nan=False))
+                          **({"limit_cycle": cycle} if cycle else {}),
+                          **({"loop": loop} if loop else {})}, allow_nan=False))
         return 0
     print(f"deflection at the circular equilibrium, medians over {len(circular)} scenarios "
           f"of {args.suite}")
@@ -173,6 +246,14 @@ def main(argv: list[str] | None = None) -> int:
             print(f"| {spec} | " + " | ".join(
                 "—" if r[f"median_{k}"] is None else f"{r[f'median_{k}']:.3f}"
                 for k in CYCLE_KEYS) + " |")
+    if loop:
+        print(f"\nthe closed loop's one-interval map at the equilibrium, medians over "
+              f"{len(circular)} circular scenarios (below 1: the equilibrium attracts)")
+        print("| policy | spectral radius at θ0 | most negative real eigenvalue at θ0 | "
+              "over the orbit | orbit's spectral radius per interval |")
+        print("|---|---|---|---|---|")
+        for spec, r in loop.items():
+            print(f"| {spec} | " + " | ".join(f"{r[f'median_{k}']:.3f}" for k in LOOP_KEYS) + " |")
     return 0
 
 

@@ -295,6 +295,35 @@ def test_equilibrium_phase_limit_cycle_finds_a_held_roll_offset():
     assert abs(held["median_pitch_offset"]) < 0.005
 
 
+def test_equilibrium_phase_loop_finds_the_sampled_loops_rate_gain_limit(capsys):
+    """Zero control leaves the free libration (every eigenvalue of the one-interval map on
+    the unit circle); a PD's rate gain k moves the rate's eigenvalue to about 1 − h·k, so the
+    sampled loop's stability limit is k = 2/h (38.2 at 3°): below it the PD settles every
+    circular scenario, past it the equilibrium is unstable and the PD ends in a full-deflection
+    chatter that the metric never counts as settled."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import equilibrium_phase
+
+    from gym_libration.benchmark.evaluation import as_policy, evaluate
+    from gym_libration.suites.scenarios import load_scenarios
+
+    circular = [s for s in load_scenarios("validation") if s.e == 0][:2]
+    free = np.linalg.eigvals(equilibrium_phase.loop_maps(as_policy("none"), circular[0]))
+    assert np.allclose(np.abs(free), 1.0, atol=1e-6)
+    h = 2 * np.pi / 120
+    for kd, stable in ((30.0, True), (45.0, False)):
+        pd = as_policy(f"pd:kp1=20,kd1={kd},kp2=20,kd2={kd}")
+        loop = equilibrium_phase.loop_row(pd, circular)
+        assert loop["median_min_real_orbit"] == pytest.approx(1 - h * kd, abs=0.02)
+        assert (loop["median_radius_orbit"] < 1) == stable
+        settled = evaluate(pd, circular)["summary"]["settled_fraction"]
+        chatter = equilibrium_phase.limit_cycle_row(pd, circular)["median_pitch_flap_std"]
+        assert (settled, chatter < 0.01) == ((1.0, True) if stable else (0.0, False))
+    assert equilibrium_phase.main(["tuned-pd", "--scenarios", "1", "--loop", "--json"]) == 0
+    loop = json.loads(capsys.readouterr().out)["loop"]["tuned-pd"]
+    assert 0 < loop["median_radius_orbit"] < 1
+
+
 @pytest.mark.slow
 def test_a_short_run_from_scratch_learns():
     """About a minute of PPO from scratch with the zoo entry's env keywords and algorithm
