@@ -64,6 +64,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "ppo-phase": lambda: ship.seeds_table([_json(SCRATCH / "ppo_phase.json")]),
     "ppo-band": lambda: ship.probes_table(_json(SCRATCH / "ppo_band.json")),
     "sac-settle": lambda: ship.probes_table(_json(SCRATCH / "sac_settle.json")),
+    "sac-gain": lambda: ship.probes_table(_json(SCRATCH / "sac_gain.json")),
 }
 
 

@@ -53,11 +53,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from agents.zoo.ship import equilibrium_actions  # noqa: E402
+from agents.zoo.ship import equilibrium_actions, loop_maps, loop_radius  # noqa: E402
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.evaluation import as_policy, evaluate, rollout  # noqa: E402
 from gym_libration.dynamics import equilibrium_pitch  # noqa: E402
-from gym_libration.envs.vector import LibrationVectorEnv  # noqa: E402
 from gym_libration.suites.scenarios import load_scenarios  # noqa: E402
 
 
@@ -127,37 +126,8 @@ def limit_cycle_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
                                                  if per else None) for k in CYCLE_KEYS}}
 
 
-#: The state entries of the observation: at e = 0 they are the state less the equilibrium.
-STATE = (ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI)
-#: Central-difference step of the loop's linearization [rad, rad/rad]: small beside the
-#: chatter (0.02 rad/rad), large beside float32 rounding (a shipped model folds its
-#: observation normalization into the first layer; at 1e-5 its differences are rounding).
-EPS = 1e-3
 #: The quantities of --loop (per scenario, then medians).
 LOOP_KEYS = ("radius_theta0", "min_real_theta0", "min_real_orbit", "radius_orbit")
-
-
-def loop_maps(policy: Any, scenario: Any, eps: float = EPS) -> np.ndarray:
-    """The closed loop's one-interval maps ``(n, 4, 4)`` (``J[k][i, j] = ∂x_{k+1,i}/∂x_{k,j}``)
-    at the exact equilibrium of the circular ``scenario``, at each of the orbit's n control
-    intervals from its θ0: the propagator over one interval with the policy's deterministic
-    deflection at the perturbed state held over it, by central differences of step ``eps``."""
-    if scenario.e != 0:
-        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
-                         "a fixed state only in a circular orbit (e = 0)")
-    p = scenario.params()
-    x_eq = np.array([equilibrium_pitch(0.0, p.as_array()), 0.0, 0.0, 0.0])
-    dirs = np.vstack([eps * np.eye(4), -eps * np.eye(4)])  # +e_j then -e_j
-    n = LibrationVectorEnv(1, params=[p]).config.steps_per_orbit
-    h = 2.0 * np.pi / n
-    states = np.tile(x_eq + dirs, (n, 1))
-    theta0 = np.repeat(scenario.theta0 + h * np.arange(n), len(dirs))
-    env = LibrationVectorEnv(len(states), params=[p] * len(states))
-    obs, _ = env.reset(seed=0, options={"theta0": theta0, "state": states})
-    action = np.clip(np.asarray(policy.predict(obs, deterministic=True)[0], dtype=float), -1, 1)
-    nxt, *_ = env.step(action)
-    x1 = nxt[:, STATE].astype(float).reshape(n, 2, 4, 4)  # interval, sign, direction j, entry i
-    return np.transpose(x1[:, 0] - x1[:, 1], (0, 2, 1)) / (2.0 * eps)
 
 
 def loop_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
@@ -170,10 +140,7 @@ def loop_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
         maps = loop_maps(policy, sc)
         eigs = np.linalg.eigvals(maps)
         eig0 = eigs[0]
-        orbit = np.eye(4)
-        for m in maps:
-            orbit = m @ orbit
-        radius = float(np.max(np.abs(np.linalg.eigvals(orbit)))) ** (1.0 / len(maps))
+        radius = loop_radius(maps)
         per.append({"scenario": sc.name, "radius_theta0": float(np.max(np.abs(eig0))),
                     "min_real_theta0": float(np.min(eig0.real)),
                     "min_real_orbit": float(np.min(eigs.real)), "radius_orbit": radius})

@@ -367,6 +367,25 @@ def test_equilibrium_action_is_zero_for_a_pd_law_and_sees_a_bias():
     assert scratch.equilibrium_action(Biased()) == pytest.approx(0.3 + 0.2, abs=2e-3)
 
 
+def test_shipped_scratch_sac_loop_is_unstable_at_the_circular_equilibrium_ppos_attracts():
+    """What 0.5.4 found holds SAC off every circular orbit: linearized at the equilibrium, the
+    shipped scratch-sac's sampled loop has an eigenvalue below −1 on part of the orbit (a rate
+    gain past 2/h) and an orbit radius above 1, so the equilibrium repels and the flaps chatter;
+    scratch-ppo's loop attracts (every circular orbit settles), as the tuned PD's does."""
+    from gym_libration.benchmark.evaluation import as_policy
+    from gym_libration.suites.scenarios import load_scenarios
+
+    sc = next(s for s in load_scenarios("validation") if s.e == 0)
+    radius = {}
+    for name in ("scratch-sac", "scratch-ppo"):
+        maps = scratch.loop_maps(as_policy(f"sb3:agents/trained/{name}"), sc)
+        radius[name] = scratch.loop_radius(maps)
+        if name == "scratch-sac":
+            assert np.linalg.eigvals(maps).real.min() < -1
+    assert radius["scratch-sac"] > 1 > radius["scratch-ppo"]
+    assert scratch.equilibrium_loop_radius(as_policy("tuned-pd")) < radius["scratch-ppo"]
+
+
 def test_ppo_phase_record_holds_the_eccentric_seeds_and_the_entry_keeps_the_angle_form():
     """0.5.2: the eccentric phase observation over 3 PPO seeds (docs/agents/scratch/
     ppo_phase.json) scores no better on validation than the entry's seeds (ppo.json), so the
@@ -400,3 +419,26 @@ def test_sac_settle_probes_score_below_the_shipped_seed_and_the_entry_holds_none
     assert entry["env_kwargs"]["action_cost"] == 2.0 and entry["target_entropy"] == -4.0
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
+
+
+def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias():
+    """0.5.4's SAC probes (docs/agents/scratch/sac_gain.json: 8 updates, the pseudo-Huber
+    potential, target entropy −8, tanh units, action cost 8; seed 0, 4e5 steps): none settles a
+    circular orbit, each best model scores below the shipped seed on validation, and each
+    fails the circular orbits one of two ways: its sampled loop is unstable there (radius per
+    interval above 1), or the loop attracts and the policy holds a bias (above 0.5 deflection
+    at the equilibrium), as RESULTS 0.5.4 says of the pseudo-Huber potential (its best model at
+    1e5 steps) and the action cost 8. sac.yml holds none of the changes."""
+    rec = _probe_record("sac_gain.json")
+    shipped = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    assert rec["base_run"] == shipped["run"] and len(rec["runs"]) == 5
+    for r in rec["runs"]:
+        assert r["seed"] == 0 and r["validation"]["by_class"]["circular"]["settled"] == 0
+        assert r["validation"]["optimality_score"] < shipped["validation"]["optimality_score"]
+        assert r["circular_loop_radius"] > 1 or r["circular_equilibrium_action_max"] > 0.5
+    stable = {r["change"] for r in rec["runs"] if r["circular_loop_radius"] < 1}
+    assert stable == {"env shaping_knee 0.1", "env action_cost 8.0"}
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    assert entry["gradient_steps"] == 4 and entry["target_entropy"] == -4.0
+    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 2.0}
+    assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"

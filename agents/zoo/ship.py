@@ -36,6 +36,8 @@ from gym_libration import observation as ob
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.sb3_models import SB3Policy, read_run_yaml, recorded_phase
+from gym_libration.dynamics import equilibrium_pitch
+from gym_libration.envs.vector import LibrationVectorEnv
 from gym_libration.envs.version import ENV_VERSION
 
 #: The zoo's file names inside a run directory.
@@ -130,8 +132,6 @@ def equilibrium_actions(policy: Any, scenario: Any) -> np.ndarray:
     deflection there is a forcing that keeps the satellite from settling."""
     import gymnasium as gym
 
-    from gym_libration.dynamics import equilibrium_pitch
-
     if scenario.e != 0:
         raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
                          "a fixed state only in a circular orbit (e = 0)")
@@ -155,14 +155,65 @@ def equilibrium_action(policy: Any, suite: str = "validation") -> float:
     return float(np.max(np.abs(equilibrium_actions(policy, sc))))
 
 
+#: The state entries of the observation: at e = 0 they are the state less the equilibrium.
+_STATE = (ob.DEV_PSI, ob.DPSI, ob.PHI, ob.DPHI)
+#: Central-difference step of the loop's linearization [rad, rad/rad]: small beside the
+#: chatter (0.02 rad/rad), large beside float32 rounding (a shipped model folds its
+#: observation normalization into the first layer; at 1e-5 its differences are rounding).
+LOOP_EPS = 1e-3
+
+
+def loop_maps(policy: Any, scenario: Any, eps: float = LOOP_EPS) -> np.ndarray:
+    """The closed loop's one-interval maps ``(n, 4, 4)`` (``J[k][i, j] = ∂x_{k+1,i}/∂x_{k,j}``)
+    at the exact equilibrium of the circular ``scenario``, at each of the orbit's n control
+    intervals from its θ0: the propagator over one interval with the policy's deterministic
+    deflection at the perturbed state held over it, by central differences of step ``eps``."""
+    if scenario.e != 0:
+        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
+                         "a fixed state only in a circular orbit (e = 0)")
+    p = scenario.params()
+    x_eq = np.array([equilibrium_pitch(0.0, p.as_array()), 0.0, 0.0, 0.0])
+    dirs = np.vstack([eps * np.eye(4), -eps * np.eye(4)])  # +e_j then -e_j
+    n = LibrationVectorEnv(1, params=[p]).config.steps_per_orbit
+    h = 2.0 * np.pi / n
+    states = np.tile(x_eq + dirs, (n, 1))
+    theta0 = np.repeat(scenario.theta0 + h * np.arange(n), len(dirs))
+    env = LibrationVectorEnv(len(states), params=[p] * len(states))
+    obs, _ = env.reset(seed=0, options={"theta0": theta0, "state": states})
+    action = np.clip(np.asarray(policy.predict(obs, deterministic=True)[0], dtype=float), -1, 1)
+    nxt, *_ = env.step(action)
+    x1 = nxt[:, _STATE].astype(float).reshape(n, 2, 4, 4)  # interval, sign, direction j, entry i
+    return np.transpose(x1[:, 0] - x1[:, 1], (0, 2, 1)) / (2.0 * eps)
+
+
+def loop_radius(maps: np.ndarray) -> float:
+    """The spectral radius per interval of an orbit's one-interval maps ``(n, 4, 4)``
+    (:func:`loop_maps`): that of their product, to the power 1/n. Below 1 the equilibrium
+    attracts the sampled closed loop."""
+    orbit = np.eye(4)
+    for m in maps:
+        orbit = m @ orbit
+    return float(np.max(np.abs(np.linalg.eigvals(orbit)))) ** (1.0 / len(maps))
+
+
+def equilibrium_loop_radius(policy: Any, suite: str = "validation") -> float:
+    """:func:`loop_radius` at the equilibrium of the suite's first circular scenario."""
+    from gym_libration.suites.scenarios import load_scenarios
+
+    sc = next(s for s in load_scenarios(suite) if s.e == 0)
+    return loop_radius(loop_maps(policy, sc))
+
+
 def seed_row(run: Path, suites: tuple[str, ...] = ("validation", "standard")) -> dict[str, Any]:
     """:func:`zoo_run` and the best model's results on ``suites`` (by default the validation
-    and standard suites), with its deflection at the circular equilibrium."""
+    and standard suites), with its deflection at the circular equilibrium and the spectral
+    radius of its sampled loop there (:func:`equilibrium_loop_radius`)."""
     row = zoo_run(run)
     agent = SB3Policy(Path(run) / BEST_MODEL)
     for suite in suites:
         row[suite] = _suite_row(evaluate(agent, suite))
     row["circular_equilibrium_action_max"] = equilibrium_action(agent)
+    row["circular_loop_radius"] = equilibrium_loop_radius(agent)
     return row
 
 
@@ -340,14 +391,16 @@ def probe_row(run: Path, base: dict[str, Any]) -> dict[str, Any]:
 def probes_table(record: dict[str, Any]) -> str:
     """The probes of a ``--probes`` record: what changed, the seed, the validation curve, the best
     model's validation score / median / tumbles, circular scenarios settled, the deflection
-    at the circular equilibrium."""
+    at the circular equilibrium, and (records from 0.5.4 on) the spectral radius of the
+    sampled loop there (:func:`equilibrium_loop_radius`)."""
     every = sorted({f"{np.diff(r['curve']['timesteps']).min():.0e}".replace("e+0", "e")
                     for r in record["runs"]
                     if len(r["curve"]["timesteps"]) > 1})
+    loop = all("circular_loop_radius" in r for r in record["runs"])
     lines = [f"| change | seed | steps | validation curve (every {' or '.join(every) or '—'} "
              "steps) | best: score / median / tumbles @ steps | circular settled | action at the "
-             "circular equilibrium |",
-             "|---|---|---|---|---|---|---|"]
+             "circular equilibrium |" + (" loop's spectral radius there |" if loop else ""),
+             "|---|---|---|---|---|---|---|" + ("---|" if loop else "")]
     for r in record["runs"]:
         v = r["validation"]
         med = v["median_damping_time_orbits"]
@@ -358,7 +411,8 @@ def probes_table(record: dict[str, Any]) -> str:
             f"{v['optimality_score']:.3f} / {'—' if med is None else f'{med:.2f}'} / "
             f"{v['tumbles']} @ {r['selected_at_timesteps']:.2g} | "
             f"{circ.get('settled', '—')} of {circ.get('n_scenarios', '—')} | "
-            f"{r['circular_equilibrium_action_max']:.2f} |")
+            f"{r['circular_equilibrium_action_max']:.2f} |"
+            + (f" {r['circular_loop_radius']:.3f} |" if loop else ""))
     return "\n".join(lines)
 
 
