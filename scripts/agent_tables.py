@@ -65,6 +65,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "ppo-band": lambda: ship.probes_table(_json(SCRATCH / "ppo_band.json")),
     "sac-settle": lambda: ship.probes_table(_json(SCRATCH / "sac_settle.json")),
     "sac-gain": lambda: ship.probes_table(_json(SCRATCH / "sac_gain.json")),
+    "sac-ac8": lambda: ship.probes_table(_json(SCRATCH / "sac_ac8.json")),
 }
 
 

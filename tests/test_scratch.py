@@ -442,3 +442,20 @@ def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias(
     assert entry["gradient_steps"] == 4 and entry["target_entropy"] == -4.0
     assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 2.0}
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
+
+
+def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection():
+    """0.5.4: the action cost of 8 run on to 8e5 steps (docs/agents/scratch/sac_ac8.json,
+    seed 0) is the first SAC from scratch whose best model settles circular orbits, commanding
+    at most 0.3 at the circular equilibrium where the shipped seed commands more than 0.5, and
+    it scores above the shipped seed on validation; sac.yml keeps the action cost 2 (one seed)."""
+    rec = _probe_record("sac_ac8.json")
+    shipped = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    (run,) = rec["runs"]
+    assert rec["base_run"] == shipped["run"] and run["change"] == "env action_cost 8.0"
+    assert run["validation"]["by_class"]["circular"]["settled"] > 0
+    assert shipped["validation"]["by_class"]["circular"]["settled"] == 0
+    assert run["circular_equilibrium_action_max"] < 0.3 < 0.5 < shipped["circular_equilibrium_action_max"]
+    assert run["validation"]["optimality_score"] > shipped["validation"]["optimality_score"]
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    assert entry["env_kwargs"]["action_cost"] == 2.0
