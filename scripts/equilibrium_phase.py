@@ -35,9 +35,8 @@ moves the rate's eigenvalue to about 1 − h·k, so past k = 2/h (38.2 at 3°) i
 the equilibrium is unstable: the deflection flips sign every interval and the motion ends in
 the saturated chatter the metric never counts as settled. Per scenario: the spectral radius
 at θ0, the most negative real eigenvalue at θ0 and over the orbit's intervals, and the
-orbit's spectral radius per interval
-(the product of the orbit's maps, to the power 1/n); medians over the scenarios. Below 1 the
-equilibrium is an attractor of the sampled loop.
+orbit's spectral radius per interval (the product of the orbit's maps, to the power 1/n);
+medians over the scenarios. Below 1 the equilibrium is an attractor of the sampled loop.
 """
 
 from __future__ import annotations

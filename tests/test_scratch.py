@@ -420,7 +420,6 @@ def test_sac_settle_probes_score_below_the_shipped_seed_and_the_entry_holds_none
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
 
-
 def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias():
     """0.5.4's SAC probes (docs/agents/scratch/sac_gain.json: 8 updates, the pseudo-Huber
     potential, target entropy −8, tanh units, action cost 8; seed 0, 4e5 steps): none settles a
@@ -455,7 +454,8 @@ def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection()
     assert rec["base_run"] == shipped["run"] and run["change"] == "env action_cost 8.0"
     assert run["validation"]["by_class"]["circular"]["settled"] > 0
     assert shipped["validation"]["by_class"]["circular"]["settled"] == 0
-    assert run["circular_equilibrium_action_max"] < 0.3 < 0.5 < shipped["circular_equilibrium_action_max"]
+    assert run["circular_equilibrium_action_max"] < 0.3
+    assert shipped["circular_equilibrium_action_max"] > 0.5
     assert run["validation"]["optimality_score"] > shipped["validation"]["optimality_score"]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert entry["env_kwargs"]["action_cost"] == 2.0

@@ -36,9 +36,11 @@ from gym_libration import observation as ob
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.sb3_models import SB3Policy, read_run_yaml, recorded_phase
+from gym_libration.defaults import STEP_DEG
 from gym_libration.dynamics import equilibrium_pitch
 from gym_libration.envs.vector import LibrationVectorEnv
 from gym_libration.envs.version import ENV_VERSION
+from gym_libration.reference import samples_per_orbit
 
 #: The zoo's file names inside a run directory.
 BEST_MODEL = "best_model.zip"
@@ -123,6 +125,15 @@ def _suite_row(res: dict[str, Any]) -> dict[str, Any]:
             "by_class": res["summary"]["by_class"]}
 
 
+def circular_equilibrium(scenario: Any) -> np.ndarray:
+    """The equilibrium state ``[ψ_e, 0, 0, 0]`` of the circular ``scenario`` (e = 0), a fixed
+    state only there: ValueError naming the scenario for e > 0."""
+    if scenario.e != 0:
+        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
+                         "a fixed state only in a circular orbit (e = 0)")
+    return np.array([equilibrium_pitch(0.0, scenario.params().as_array()), 0.0, 0.0, 0.0])
+
+
 def equilibrium_actions(policy: Any, scenario: Any) -> np.ndarray:
     """The deflections ``(steps_per_orbit, 2)`` the policy commands over one orbit while the
     satellite of the circular ``scenario`` (e = 0) sits exactly at its equilibrium, from the
@@ -132,13 +143,10 @@ def equilibrium_actions(policy: Any, scenario: Any) -> np.ndarray:
     deflection there is a forcing that keeps the satellite from settling."""
     import gymnasium as gym
 
-    if scenario.e != 0:
-        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
-                         "a fixed state only in a circular orbit (e = 0)")
+    x_eq = circular_equilibrium(scenario)
     env = gym.make(ENV_ID, K=scenario.K, e=0.0, B_fp=scenario.B_fp, n=scenario.n,
                    perigee_alt_km=scenario.perigee_alt_km, tau_max=scenario.tau_max).unwrapped
-    psi_e = equilibrium_pitch(0.0, scenario.params().as_array())
-    o, _ = env.reset(seed=0, options={"state": [psi_e, 0.0, 0.0, 0.0], "theta0": scenario.theta0})
+    o, _ = env.reset(seed=0, options={"state": x_eq, "theta0": scenario.theta0})
     out = np.zeros((env.config.steps_per_orbit, 2))
     for k in range(len(out)):
         out[k] = np.clip(np.asarray(policy.predict(o[None], deterministic=True)[0][0]), -1, 1)
@@ -168,13 +176,10 @@ def loop_maps(policy: Any, scenario: Any, eps: float = LOOP_EPS) -> np.ndarray:
     at the exact equilibrium of the circular ``scenario``, at each of the orbit's n control
     intervals from its θ0: the propagator over one interval with the policy's deterministic
     deflection at the perturbed state held over it, by central differences of step ``eps``."""
-    if scenario.e != 0:
-        raise ValueError(f"scenario {scenario.name!r} has e = {scenario.e}: the equilibrium is "
-                         "a fixed state only in a circular orbit (e = 0)")
+    x_eq = circular_equilibrium(scenario)
     p = scenario.params()
-    x_eq = np.array([equilibrium_pitch(0.0, p.as_array()), 0.0, 0.0, 0.0])
     dirs = np.vstack([eps * np.eye(4), -eps * np.eye(4)])  # +e_j then -e_j
-    n = LibrationVectorEnv(1, params=[p]).config.steps_per_orbit
+    n = samples_per_orbit(STEP_DEG)
     h = 2.0 * np.pi / n
     states = np.tile(x_eq + dirs, (n, 1))
     theta0 = np.repeat(scenario.theta0 + h * np.arange(n), len(dirs))
