@@ -153,3 +153,36 @@ def test_evaluate_help_lists_every_registered_policy(capsys):
     for prefix in policy_prefixes():
         assert f"| {prefix}" in text or f"{prefix} |" in text, prefix
     assert "4 to 8 minutes" in text  # --policy optimal solves what is not cached
+
+
+def _value_options():
+    """(command, option, a value it parses) for every value-taking option of every command."""
+    import argparse
+
+    from gym_libration.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in sub.choices.items():
+        for a in p._actions:
+            if (a.option_strings and a.nargs is None and not isinstance(a, argparse._AppendAction)
+                    and (a.choices or a.default not in (None, argparse.SUPPRESS))):
+                yield name, a.option_strings[-1], str(a.choices[0] if a.choices else a.default)
+
+
+@pytest.mark.parametrize("command,option,value", list(_value_options()))
+def test_an_option_given_twice_is_refused_by_name(command, option, value, capsys):
+    """argparse keeps the last of a repeated option and drops the first without a word; every
+    command refuses it instead, naming the option, before any work."""
+    with pytest.raises(SystemExit) as exc:
+        main([command, option, value, option, value])
+    assert exc.value.code == 2
+    assert f"{option} is given twice" in capsys.readouterr().err
+
+
+def test_repeatable_options_and_repeated_flags_still_parse():
+    from gym_libration.cli import build_parser
+
+    args = build_parser().parse_args(["demo", "--out", "x", "--policy", "tuned-pd", "--policy",
+                                      "none", "--no-agents", "--no-agents"])
+    assert args.policy == ["tuned-pd", "none"] and args.no_agents is True
+    assert len(list(_value_options())) > 20  # the refusal above covers the commands' options

@@ -28,6 +28,12 @@ LEARNABILITY = ROOT / "docs" / "agents" / "scratch" / "learnability.json"
 SAC_PROBES = ROOT / "docs" / "agents" / "scratch" / "sac_probes.json"
 #: The SAC study's best trial trained to 8e5 steps, 3 seeds (a --probes record).
 SAC_STUDY_BEST = ROOT / "docs" / "agents" / "scratch" / "sac_study_best.json"
+#: The SAC entry of 0.5.2-0.5.4 (action cost 2), 3 seeds: the base of the 0.5.3 and 0.5.4 probes.
+SAC_054 = ROOT / "docs" / "agents" / "scratch" / "sac_054.json"
+
+
+def _sac_054_seed0() -> dict:
+    return next(r for r in json.loads(SAC_054.read_text())["runs"] if r["seed"] == 0)
 
 
 def _block(text: str, name: str) -> str:
@@ -123,12 +129,14 @@ def test_agents_scratch_refuses_what_is_not_a_zoo_run(tmp_path, capsys):
 
 
 def test_sac_probes_record_names_each_change_and_the_entry_holds_the_kept_one():
-    rec = _probe_record(SAC_PROBES.name)
-    changes = [r["change"] for r in rec["runs"]]
+    """The entry's env keywords are probed changes: the shaping weight 20 by 0.5.0's probes
+    (with the action cost 2 it then kept), the action cost 8 by 0.5.4's (sac_gain.json)."""
+    changes = [r["change"] for r in _probe_record(SAC_PROBES.name)["runs"]]
+    gain = [r["change"] for r in _probe_record("sac_gain.json")["runs"]]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())
     kept = entry["Libration-v0"]["env_kwargs"]
-    assert f"env action_cost {kept['action_cost']}, env shaping_weight {kept['shaping_weight']}" \
-        in changes
+    assert f"env action_cost 2.0, env shaping_weight {kept['shaping_weight']}" in changes
+    assert f"env action_cost {kept['action_cost']}" in gain
 
 
 def _probe_record(name):
@@ -367,11 +375,13 @@ def test_equilibrium_action_is_zero_for_a_pd_law_and_sees_a_bias():
     assert scratch.equilibrium_action(Biased()) == pytest.approx(0.3 + 0.2, abs=2e-3)
 
 
-def test_shipped_scratch_sac_loop_is_unstable_at_the_circular_equilibrium_ppos_attracts():
-    """What 0.5.4 found holds SAC off every circular orbit: linearized at the equilibrium, the
-    shipped scratch-sac's sampled loop has an eigenvalue below −1 on part of the orbit (a rate
-    gain past 2/h) and an orbit radius above 1, so the equilibrium repels and the flaps chatter;
-    scratch-ppo's loop attracts (every circular orbit settles), as the tuned PD's does."""
+def test_shipped_scratch_agents_loops_attract_at_the_circular_equilibrium():
+    """0.5.4 found what held SAC off every circular orbit: linearized at the equilibrium, the
+    0.5.4 entry's sampled loop had an eigenvalue below −1 (a rate gain past 2/h) and repelled.
+    0.5.5's entry (action cost 8) ships a scratch-sac whose loop attracts, as scratch-ppo's and
+    the tuned PD's do: every eigenvalue of the one-interval maps inside the unit circle at θ0,
+    and an orbit radius per interval below 1 (the record's value, measured on the zoo's run
+    before its normalization was folded into the shipped weights, within float32 rounding)."""
     from gym_libration.benchmark.evaluation import as_policy
     from gym_libration.suites.scenarios import load_scenarios
 
@@ -380,10 +390,38 @@ def test_shipped_scratch_sac_loop_is_unstable_at_the_circular_equilibrium_ppos_a
     for name in ("scratch-sac", "scratch-ppo"):
         maps = scratch.loop_maps(as_policy(f"sb3:agents/trained/{name}"), sc)
         radius[name] = scratch.loop_radius(maps)
-        if name == "scratch-sac":
-            assert np.linalg.eigvals(maps).real.min() < -1
-    assert radius["scratch-sac"] > 1 > radius["scratch-ppo"]
-    assert scratch.equilibrium_loop_radius(as_policy("tuned-pd")) < radius["scratch-ppo"]
+        assert np.abs(np.linalg.eigvals(maps[0])).max() < 1, name
+        assert radius[name] < 1, name
+    rec = json.loads(RECORDS["sac"].read_text())
+    shipped = next(r for r in rec["runs"] if r["seed"] == rec["shipped_seed"])
+    assert shipped["circular_loop_radius"] == pytest.approx(radius["scratch-sac"], rel=2e-3)
+    assert scratch.equilibrium_loop_radius(as_policy("tuned-pd")) < min(radius.values())
+
+
+def test_sac_entry_action_cost_8_over_three_seeds_beats_the_054_entry_on_validation():
+    """0.5.5 keeps the action cost 8 (sac.yml): over the same 3 seeds and 8e5 steps it beats
+    the 0.5.4 entry (action cost 2, docs/agents/scratch/sac_054.json) on the validation suite,
+    where the project chooses, on the mean score and the mean median damping time, and its
+    seeds settle circular orbits where none of the 0.5.4 seeds settled one. The shipped seed
+    beats the paper's law on score, median and tumbles on validation."""
+    new, old = (json.loads(f.read_text()) for f in (RECORDS["sac"], SAC_054))
+    for rec in (new, old):
+        assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
+        assert all(r["timesteps"] == 800000 for r in rec["runs"])
+    assert all(r["env_kwargs"]["action_cost"] == 8.0 for r in new["runs"])
+    assert all(r["env_kwargs"]["action_cost"] == 2.0 for r in old["runs"])
+    v_new, v_old = new["over_seeds"]["validation"], old["over_seeds"]["validation"]
+    assert v_new["optimality_score"]["mean"] > v_old["optimality_score"]["mean"]
+    assert (v_new["median_damping_time_orbits"]["mean"]
+            < v_old["median_damping_time_orbits"]["mean"])
+    settled = [r["validation"]["by_class"]["circular"]["settled"] for r in new["runs"]]
+    assert sum(settled) > 0 and all(
+        r["validation"]["by_class"]["circular"]["settled"] == 0 for r in old["runs"])
+    paper = next(r for r in new["references_validation"] if r["policy"] == "paper-proportional")
+    best = next(r for r in new["runs"] if r["seed"] == new["shipped_seed"])["validation"]
+    assert best["optimality_score"] > paper["optimality_score"]
+    assert best["median_damping_time_orbits"] < paper["median_damping_time_orbits"]
+    assert best["tumbles"] < paper["tumbles"]
 
 
 def test_ppo_phase_record_holds_the_eccentric_seeds_and_the_entry_keeps_the_angle_form():
@@ -402,13 +440,14 @@ def test_ppo_phase_record_holds_the_eccentric_seeds_and_the_entry_keeps_the_angl
     assert "phase_observation" not in entry["env_kwargs"]
 
 
-def test_sac_settle_probes_score_below_the_shipped_seed_and_the_entry_holds_none():
-    """0.5.3's SAC probes against the entry's seed 0 (the shipped scratch-sac): the reward's
-    band at half the metric's, that with the shaping discounted as the learner, a smaller
-    actor, more entropy, a larger action cost. Each best model scores below the shipped seed's
-    on validation and settles no circular orbit, so sac.yml holds none of them."""
+def test_sac_settle_probes_score_below_their_base_seed_and_the_entry_holds_none():
+    """0.5.3's SAC probes against the 0.5.4 entry's seed 0 (then the shipped scratch-sac): the
+    reward's band at half the metric's, that with the shaping discounted as the learner, a
+    smaller actor, more entropy, an action cost of 4. Each best model scores below its base
+    seed's on validation and settles no circular orbit, so sac.yml holds none of them (0.5.5
+    holds an action cost of 8, not 4)."""
     rec = _probe_record("sac_settle.json")
-    shipped = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    shipped = _sac_054_seed0()
     assert rec["base_run"] == shipped["run"]
     for r in rec["runs"]:
         assert r["seed"] == 0 and r["change"] != "none"
@@ -416,20 +455,21 @@ def test_sac_settle_probes_score_below_the_shipped_seed_and_the_entry_holds_none
         assert r["validation"]["by_class"]["circular"]["settled"] == 0, r["change"]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert set(entry["env_kwargs"]) == {"randomize", "shaping_weight", "action_cost"}
-    assert entry["env_kwargs"]["action_cost"] == 2.0 and entry["target_entropy"] == -4.0
+    assert entry["env_kwargs"]["action_cost"] == 8.0 and entry["target_entropy"] == -4.0
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
 
 def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias():
     """0.5.4's SAC probes (docs/agents/scratch/sac_gain.json: 8 updates, the pseudo-Huber
-    potential, target entropy −8, tanh units, action cost 8; seed 0, 4e5 steps): none settles a
-    circular orbit, each best model scores below the shipped seed on validation, and each
-    fails the circular orbits one of two ways: its sampled loop is unstable there (radius per
-    interval above 1), or the loop attracts and the policy holds a bias (above 0.5 deflection
-    at the equilibrium), as RESULTS 0.5.4 says of the pseudo-Huber potential (its best model at
-    1e5 steps) and the action cost 8. sac.yml holds none of the changes."""
+    potential, target entropy −8, tanh units, action cost 8; seed 0, 4e5 steps, against the
+    0.5.4 entry's seed 0): none settles a circular orbit, each best model scores below the
+    base seed on validation, and each fails the circular orbits one of two ways: its sampled
+    loop is unstable there (radius per interval above 1), or the loop attracts and the policy
+    holds a bias (above 0.5 deflection at the equilibrium), as RESULTS 0.5.4 says of the
+    pseudo-Huber potential (its best model at 1e5 steps) and the action cost 8. sac.yml holds
+    only the action cost 8, kept by 0.5.5 over 3 seeds at 8e5 steps."""
     rec = _probe_record("sac_gain.json")
-    shipped = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    shipped = _sac_054_seed0()
     assert rec["base_run"] == shipped["run"] and len(rec["runs"]) == 5
     for r in rec["runs"]:
         assert r["seed"] == 0 and r["validation"]["by_class"]["circular"]["settled"] == 0
@@ -439,17 +479,17 @@ def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias(
     assert stable == {"env shaping_knee 0.1", "env action_cost 8.0"}
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert entry["gradient_steps"] == 4 and entry["target_entropy"] == -4.0
-    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 2.0}
+    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 8.0}
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
 
 def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection():
     """0.5.4: the action cost of 8 run on to 8e5 steps (docs/agents/scratch/sac_ac8.json,
     seed 0) is the first SAC from scratch whose best model settles circular orbits, commanding
-    at most 0.3 at the circular equilibrium where the shipped seed commands more than 0.5, and
-    it scores above the shipped seed on validation; sac.yml keeps the action cost 2 (one seed)."""
+    at most 0.3 at the circular equilibrium where the 0.5.4 entry's seed commands more than 0.5,
+    and it scores above that seed on validation. It is the 0.5.5 entry's seed 0, the same run."""
     rec = _probe_record("sac_ac8.json")
-    shipped = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    shipped = _sac_054_seed0()
     (run,) = rec["runs"]
     assert rec["base_run"] == shipped["run"] and run["change"] == "env action_cost 8.0"
     assert run["validation"]["by_class"]["circular"]["settled"] > 0
@@ -458,4 +498,6 @@ def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection()
     assert shipped["circular_equilibrium_action_max"] > 0.5
     assert run["validation"]["optimality_score"] > shipped["validation"]["optimality_score"]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
-    assert entry["env_kwargs"]["action_cost"] == 2.0
+    assert entry["env_kwargs"]["action_cost"] == 8.0
+    seed0 = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    assert seed0["run"] == run["run"] and seed0["validation"] == run["validation"]

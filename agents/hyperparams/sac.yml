@@ -21,11 +21,18 @@
 # (about 0.03 of exploration noise per flap, where PPO's own noise fell when it learned to
 # settle in the 0.02 rad band; "auto" is -2).
 # The env keywords differ from PPO's: SAC learns a bang-bang law (|deflection| 0.8-1.0 along
-# a whole circular-orbit response, 0.88-1.0 at the exact equilibrium), so action_cost 2.0
-# (a full deflection of both flaps costs four times the time term) and a 4x stronger shaping
-# (shaping_weight 20.0) were kept from the probes of 0.5.0 (docs/agents/scratch/sac_probes.json:
-# 0.175 on validation at 4e5 steps against 0.137 for the 0.5.0 entry, one lever at a time;
-# gSDE on the 0.5.0 entry, a lin_ learning rate and n-step returns (5, 20) did not help).
+# a whole circular-orbit response, 0.88-1.0 at the exact equilibrium), so an action cost and a
+# 4x stronger shaping (shaping_weight 20.0) were kept from the probes of 0.5.0
+# (docs/agents/scratch/sac_probes.json: action cost 2 and shaping 20, 0.175 on validation at
+# 4e5 steps against 0.137 for the 0.5.0 entry, one lever at a time; gSDE on the 0.5.0 entry, a
+# lin_ learning rate and n-step returns (5, 20) did not help). action_cost 8.0 (0.5.5; a full
+# deflection of both flaps costs 16 times the time term): with 2, SAC's rate gain at the
+# circular equilibrium grew past 2/h, the sampled loop's stability limit, and no circular
+# orbit settled (0.5.4, docs/agents/scratch/sac_gain.json); with 8 the loop attracts, and over
+# the same 3 seeds at 8e5 steps the validation score is 0.216 +- 0.014 against 0.202 +- 0.014,
+# the median 2.88 against 3.22 orbits, 23 of 150 circular orbits settled against 0
+# (docs/agents/scratch/sac.json against sac_054.json). Its curves peak at 7e5, 5e5 and 8e5
+# steps (seed 2 still rising at 8e5, by 0.021 over its last 1e5); 39-41 min a seed.
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (see ppo.yml for its keys), over the entry above: 64 members,
@@ -35,7 +42,7 @@ Libration-v0:
   n_timesteps: !!float 8e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 2.0}
+  env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 8.0}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   learning_rate: !!float 3e-4
   buffer_size: 1000000

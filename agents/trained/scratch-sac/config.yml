@@ -5,15 +5,15 @@ from_scratch: true
 pure: true
 residual: null
 trainer: rl_zoo3 (python -m rl_zoo3.train, the README's command)
-seed: 0
+seed: 2
 timesteps: 800000
-train_wall_s: 2554.5
-selected_at_timesteps: 600000
+train_wall_s: 2343.7
+selected_at_timesteps: 800000
 selection: 'the zoo''s EvalCallback: highest validation optimality score (score_suite
   eval env) within the run; the shipped seed: highest validation score of the project''s
   evaluation over the seeds'
 env_kwargs:
-  action_cost: 2.0
+  action_cost: 8.0
   randomize: suite
   shaping_weight: 20.0
 hyperparams:
@@ -21,14 +21,14 @@ hyperparams:
   buffer_size: '1000000'
   callback: '[''agents.common.callbacks.BestVecNormalize'', ''agents.common.callbacks.SameObservation'']'
   ent_coef: auto
-  env_kwargs: '{''action_cost'': 2.0, ''randomize'': ''suite'', ''shaping_weight'':
+  env_kwargs: '{''action_cost'': 8.0, ''randomize'': ''suite'', ''shaping_weight'':
     20.0}'
   gamma: '0.995'
   gradient_steps: '4'
   learning_rate: '0.0003'
   learning_starts: '10000'
   n_envs: '32'
-  n_timesteps: '400000.0'
+  n_timesteps: '800000.0'
   normalize: '{''norm_obs'': True, ''norm_reward'': False}'
   policy: MlpPolicy
   policy_kwargs: dict(net_arch=[256, 256])
@@ -44,43 +44,43 @@ normalization_folded:
   min_std: 1.0e-06
   guarded: []
   obs_low:
-  - -2.0102151560750943
-  - -2.6789669773229003
-  - -1.5351643469516825
-  - -2.290701844414866
-  - -7.070821615056571
-  - -7.064460068922418
-  - -3.940877611615408
-  - 1.9989591688018913
-  - 1.9989591688018913
-  - -0.7277354563343742
-  - -0.2840352694116969
-  - -1.0915817228707128
-  - -1.9262806454208348
-  - -2.502200248099665
-  - -2.149810198040533
-  - -2.9393525313229154
-  - -2.1255084345373287
-  - -3.2073075921569174
+  - -1.9582065229964596
+  - -2.680214096103188
+  - -1.4807657669181844
+  - -2.199638483961706
+  - -7.070108481243873
+  - -7.065704723783317
+  - -3.9445210066902994
+  - 1.9989692245562385
+  - 1.9989692245562385
+  - -0.7158223043240192
+  - -0.2852718847002195
+  - -1.1163803353702773
+  - -1.8640718986098093
+  - -2.4931134580847507
+  - -2.05697978690779
+  - -2.8738423548838377
+  - -2.0705264034473547
+  - -3.104258005461725
   obs_high:
-  - 2.0240450830149777
-  - 2.6847455055822063
-  - 1.5331193455132124
-  - 2.2903062812288524
-  - 7.074922015802065
-  - 7.073705173091952
-  - 4.730709566055803
-  - 2.0010408305314726
-  - 2.0010408305314726
-  - 2.210486989834759
-  - 0.36812469856374885
-  - 1.531019532461721
-  - 1.9388123141923397
-  - 2.506655229307332
-  - 2.1554718629416048
-  - 2.941212308456391
-  - 2.12447827644814
-  - 3.2073606651247335
+  - 1.9694449088716874
+  - 2.685722027053413
+  - 1.481203229449474
+  - 2.199706500953124
+  - 7.073931690436199
+  - 7.074218379719755
+  - 4.7368861062432455
+  - 2.001030774943773
+  - 2.001030774943773
+  - 2.197256528634794
+  - 0.36946701893541095
+  - 1.562716861097309
+  - 1.874065905002611
+  - 2.497402106509716
+  - 2.0616711316826124
+  - 2.876851399693761
+  - 2.070274882931164
+  - 3.1045635445434208
 observation:
   dim: 18
   names:
