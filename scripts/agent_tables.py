@@ -66,6 +66,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "sac-settle": lambda: ship.probes_table(_json(SCRATCH / "sac_settle.json")),
     "sac-gain": lambda: ship.probes_table(_json(SCRATCH / "sac_gain.json")),
     "sac-ac8": lambda: ship.probes_table(_json(SCRATCH / "sac_ac8.json")),
+    "sac-ac8-levers": lambda: ship.probes_table(_json(SCRATCH / "sac_ac8_levers.json")),
 }
 
 

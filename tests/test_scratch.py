@@ -501,3 +501,21 @@ def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection()
     assert entry["env_kwargs"]["action_cost"] == 8.0
     seed0 = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
     assert seed0["run"] == run["run"] and seed0["validation"] == run["validation"]
+
+
+def test_sac_ac8_lever_probes_are_against_the_entrys_seed_0_and_none_is_kept():
+    """0.5.5's two levers on the new entry (docs/agents/scratch/sac_ac8_levers.json: the
+    reward's band at 0.01, the action cost 16; seed 0, 8e5 steps): the base is the entry's
+    seed 0, neither best model scores above it on validation, every loop attracts at the
+    circular equilibrium, and sac.yml holds neither (one seed each)."""
+    rec = _probe_record("sac_ac8_levers.json")
+    seed0 = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    assert rec["base_run"] == seed0["run"]
+    assert {r["change"] for r in rec["runs"]} == {"env band_rate_tol 0.01, env band_tol 0.01",
+                                                  "env action_cost 16.0"}
+    for r in rec["runs"]:
+        assert r["seed"] == 0 and r["timesteps"] == seed0["timesteps"]
+        assert r["validation"]["optimality_score"] < seed0["validation"]["optimality_score"]
+        assert r["circular_loop_radius"] < 1
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 8.0}
