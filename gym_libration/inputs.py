@@ -20,13 +20,17 @@ keeps the step's action check).
 
 :func:`load_json` reads every JSON file of the package (scenario and bounds files): a key
 given twice in one object is refused (``json`` would keep the last silently); NaN and
-Infinity are refused by the models, naming the field. The resource limits
+Infinity are refused by the models, naming the field. :func:`parse_once` parses every command
+line of the project the same way: an option given twice is refused (argparse would keep the
+last silently). The resource limits
 (:data:`MIN_STEP_DEG`, :data:`MAX_NUM_ENVS`, :data:`MAX_SAMPLES`) bound what one call may
 allocate, with the limit in the message.
 """
 
 from __future__ import annotations
 
+import argparse
+import functools
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -208,6 +212,52 @@ def load_json(text: str, source: str) -> Any:
     except InputError as exc:
         msg = str(exc)
         raise InputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+
+# -- command lines --------------------------------------------------------------------------------
+#: The namespace attribute that holds the settings given so far in one parse (removed after it).
+_GIVEN = "_given_options"
+#: The actions that set one value: given twice, the first would be dropped without a word.
+_SINGLE_VALUE = (argparse._StoreAction, argparse._StoreConstAction, argparse.BooleanOptionalAction)
+
+
+@functools.cache
+def _once(cls: type) -> type:
+    """``cls`` (an argparse action) refusing a second value for its setting in one command
+    line (the same option twice, or two options of one setting), instead of argparse's silent
+    last-one-wins; a flag repeated is left alone, it sets the same value."""
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = namespace.__dict__.setdefault(_GIVEN, {})
+        first = given.get(self.dest)
+        if first == option_string and self.nargs != 0:  # a flag repeated changes nothing
+            parser.error(f"{option_string} is given twice; it takes one value, give it once")
+        if first is not None and first != option_string:
+            parser.error(f"{first} and {option_string} set the same setting; give one of them")
+        given[self.dest] = option_string
+        cls.__call__(self, parser, namespace, values, option_string)
+    return type(f"Once{cls.__name__}", (cls,), {"__call__": __call__, "_refuses_repeats": True})
+
+
+def refuse_repeated_options(parser: argparse.ArgumentParser) -> None:
+    """Make every single-value option of ``parser`` and of its subcommands an error when given
+    twice (appending options such as ``demo --policy`` keep their repeats)."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                refuse_repeated_options(sub)
+        elif (action.option_strings and isinstance(action, _SINGLE_VALUE)
+                and not getattr(type(action), "_refuses_repeats", False)):
+            action.__class__ = _once(type(action))
+
+
+def parse_once(parser: argparse.ArgumentParser, argv: list[str] | None = None
+               ) -> argparse.Namespace:
+    """``parser.parse_args(argv)`` with an option given twice refused by name
+    (:func:`refuse_repeated_options`): how every command line of the project parses."""
+    refuse_repeated_options(parser)
+    args = parser.parse_args(argv)
+    vars(args).pop(_GIVEN, None)
+    return args
 
 
 # -- resource limits ------------------------------------------------------------------------------

@@ -24,6 +24,7 @@ sys.path.insert(0, str(ROOT))  # the repository's agents/ (not installed)
 
 from agents.distillation import distill, finetune  # noqa: E402
 from agents.zoo import ship  # noqa: E402
+from gym_libration.inputs import parse_once  # noqa: E402
 
 RESULTS = ROOT / "docs" / "RESULTS.md"
 TRAINED = ROOT / "agents" / "trained"
@@ -92,7 +93,7 @@ def render(text: str) -> tuple[str, list[str]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write", action="store_true", help="replace the blocks that differ")
-    args = ap.parse_args(argv)
+    args = parse_once(ap, argv)
     text, changed = render(RESULTS.read_text())
     if args.write and changed:
         RESULTS.write_text(text)

@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from gym_libration.inputs import parse_once
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # agents/
 
@@ -457,7 +459,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--list", action="store_true", help="print every case and its answer")
     ap.add_argument("--json", metavar="FILE", help="write the cases and verdicts as JSON")
-    args = ap.parse_args(argv)
+    args = parse_once(ap, argv)
     from gym_libration.envs.vector import passive_openmp_wait
 
     passive_openmp_wait()

@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import gym_libration  # noqa: F401 (registers Libration-v0)
+from gym_libration.inputs import parse_once
 
 
 def single_steps_per_s(env_id: str, steps: int, repeats: int) -> float:
@@ -62,7 +63,7 @@ def main() -> None:
     ap.add_argument("--sync-steps", type=int, default=20, help="SyncVectorEnv steps per run")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", action="store_true")
-    a = ap.parse_args()
+    a = parse_once(ap)
     lib = single_steps_per_s("Libration-v0", a.steps, a.repeats)
     pend = single_steps_per_s("Pendulum-v1", a.steps, a.repeats)
     n = a.num_envs

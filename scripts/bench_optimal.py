@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from gym_libration.benchmark.optimal import minimum_time, solve_scenario
+from gym_libration.inputs import parse_once
 from gym_libration.suites.scenarios import Scenario, load_scenarios
 
 #: Two circular and two eccentric standard scenarios (solve times 5–50 s with solver v2).
@@ -52,7 +53,7 @@ def main() -> None:
     ap.add_argument("--names", default=",".join(SUBSET))
     ap.add_argument("--out", help="write the result as JSON")
     ap.add_argument("--against", help="a JSON of an earlier run: ratio new / old")
-    args = ap.parse_args()
+    args = parse_once(ap)
     res = run([n.strip() for n in args.names.split(",") if n.strip()])
     print(f"median circular {res['median_circular_s']:.1f} s, eccentric "
           f"{res['median_eccentric_s']:.1f} s")

@@ -28,6 +28,8 @@ import subprocess
 import sys
 import time
 
+from gym_libration.inputs import parse_once
+
 #: Batch sizes measured: small (one chunk, the threads' worst case) and large.
 NS = (8, 256, 1024)
 SETTINGS = ("default", "PASSIVE", "0.3.0")
@@ -131,7 +133,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=2, help="runs per setting, best kept")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
-    a = ap.parse_args()
+    a = parse_once(ap)
     if a.child:
         print(json.dumps(child(NS, a.seconds)))
         return

@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from gym_libration.analysis.stability import BACKENDS, fig3_param_sets, sweep
+from gym_libration.inputs import parse_once
 
 
 def main() -> None:
@@ -26,7 +27,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--orbits", type=float, default=20.0)
     ap.add_argument("--npz", metavar="FILE", help="save the maps' masks and boundaries")
-    args = ap.parse_args()
+    args = parse_once(ap)
     sets = fig3_param_sets()
     # Warm the compiled propagator (numba cache) so that the timing measures the maps.
     sweep(sets[:1], backend="serial", orbits=0.1, grid=(5, 3), n_rays=8)

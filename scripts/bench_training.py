@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gym_libration.inputs import parse_once
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the repository's agents/ (not installed)
 
@@ -199,7 +201,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print the rows as JSON")
     ap.add_argument("--quick", action="store_true", help="fewer updates (noisier)")
-    a = ap.parse_args()
+    a = parse_once(ap)
     r = rows(a.quick)
     if a.json:
         print(json.dumps(r, allow_nan=False, default=lambda v: None if isinstance(v, float)

@@ -21,6 +21,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from gym_libration.inputs import parse_once
+
 ROOT = Path(__file__).resolve().parents[1]
 #: The 0.1.0 release (stop 8's final commit).
 DEFAULT_REF = "f187b64"
@@ -52,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=3, help="alternating runs of each tree")
     ap.add_argument("--steps", type=int, default=20000, help="single-env steps per run")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
-    a = ap.parse_args(argv)
+    a = parse_once(ap, argv)
     if a.rounds < 1 or a.steps < 1:
         print("bench_vs_ref: error: --rounds and --steps must be >= 1", file=sys.stderr)
         return 2

@@ -44,6 +44,7 @@ import gymnasium as gym
 
 from gym_libration import LibrationParams, simulate
 from gym_libration.dynamics import derivatives
+from gym_libration.inputs import parse_once
 
 PARAMS = LibrationParams(K=0.9, e=0.05, B_fp=0.1)
 
@@ -151,7 +152,7 @@ def main() -> None:
                     help="also the training throughput (PPO's and SAC's whole learn loop, the "
                          "shipped configurations against 16 members) and the reference motion's "
                          "cost per reset (bench_training.py, ~2 min)")
-    a = ap.parse_args()
+    a = parse_once(ap)
     from gym_libration.envs.vector import passive_openmp_wait
 
     passive_openmp_wait()  # as the CLI and training do (before the first parallel region)

@@ -56,6 +56,7 @@ from agents.zoo.ship import equilibrium_actions, loop_maps, loop_radius  # noqa:
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.evaluation import as_policy, evaluate, rollout  # noqa: E402
 from gym_libration.dynamics import equilibrium_pitch  # noqa: E402
+from gym_libration.inputs import parse_once  # noqa: E402
 from gym_libration.suites.scenarios import load_scenarios  # noqa: E402
 
 
@@ -163,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="also linearize the closed loop's one-interval map at the equilibrium of "
                         "the first N circular scenarios (its eigenvalues)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     if args.scenarios < 1:
         p.error(f"--scenarios must be >= 1, got {args.scenarios}")
     try:

@@ -16,6 +16,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from gym_libration.inputs import parse_once
+
 
 def _num(v: Any) -> Any:
     """JSON-safe: a non-finite float becomes None (a trial stopped before any evaluation)."""
@@ -54,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("storage", help="the study's storage URL, e.g. sqlite:///runs/optuna/ppo.db")
     p.add_argument("study", help="the study name")
     p.add_argument("--out", type=Path, required=True)
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     try:
         rec = study_record(args.storage, args.study)
     except Exception as exc:  # noqa: BLE001 (optuna's KeyError / storage errors: one line)

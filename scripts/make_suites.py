@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gym_libration.inputs import parse_once
 from gym_libration.suites.scenarios import Scenario, draw_scenario, dump_scenarios
 
 #: Recorded seeds of the two suites.
@@ -64,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = parse_once(build_parser(), argv)
     if args.out is not None and args.out.exists() and not args.out.is_dir():
         print(f"make_suites: error: --out {str(args.out)!r} is an existing file; a directory "
               f"is wanted", file=sys.stderr)

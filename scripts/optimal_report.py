@@ -22,6 +22,7 @@ from pathlib import Path
 
 from gym_libration.benchmark.evaluation import rollout, summarize
 from gym_libration.benchmark.optimal import cached_result, solve_scenario
+from gym_libration.inputs import parse_once
 from gym_libration.suites.scenarios import load_scenarios
 
 BEGIN, END = "<!-- {} -->", "<!-- /{} -->"
@@ -95,7 +96,7 @@ def main() -> None:
                          "docs/OPTIMAL.md); without it the table is only printed")
     ap.add_argument("--marker", default="optimal-table",
                     help="the table lies between <!-- MARKER --> and <!-- /MARKER -->")
-    args = ap.parse_args()
+    args = parse_once(ap)
     if args.out is None:
         print(table(args.scenarios, args.solve))
         return

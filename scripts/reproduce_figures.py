@@ -27,6 +27,7 @@ from gym_libration import LibrationParams, Proportional, simulate
 from gym_libration.analysis import butenin, claims, figures, linear, periodic
 from gym_libration.analysis.stability import fig3_param_sets, sweep
 from gym_libration.dynamics import equilibrium_pitch_array
+from gym_libration.inputs import parse_once
 from gym_libration.orbit import b_fe_array
 
 K_SET = (1.0, 0.75, 0.5, 0.25)
@@ -297,7 +298,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True, help="output folder")
     ap.add_argument("--quick", action="store_true", help="small grids, short horizons")
-    args = ap.parse_args()
+    args = parse_once(ap)
     os.makedirs(args.out, exist_ok=True)
     res: dict[str, Any] = {"quick": args.quick}
     steps = ["fig2", "periodic", "fig3", "fig7", "fig4", "fig5", "fig6", "fig9_10", "linear"]

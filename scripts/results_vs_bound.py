@@ -25,6 +25,7 @@ from pathlib import Path
 from gym_libration.benchmark.comparison import TARGET_VS_PD, compare, reachability
 from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.cli.demo import policies
+from gym_libration.inputs import parse_once
 from gym_libration.suites.bounds import bounds_for, read_bounds
 from gym_libration.suites.scenarios import load_scenarios
 
@@ -117,7 +118,7 @@ def main() -> None:
     ap.add_argument("--marker", default="bound-table",
                     help="the table replaced in --out lies between <!-- MARKER --> and "
                          "<!-- /MARKER --> (appended when missing)")
-    args = ap.parse_args()
+    args = parse_once(ap)
     text = render(args.scenarios, args.bounds, Path(args.agents), not args.no_agents)
     print(text)
     if not args.out:

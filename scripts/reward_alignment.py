@@ -24,6 +24,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from gym_libration.benchmark.evaluation import evaluate
+from gym_libration.inputs import parse_once
 from gym_libration.suites.scenarios import load_scenarios
 
 POLICIES = ("none", "paper-proportional", "tuned-proportional", "tuned-pd", "tuned-tracking-pd")
@@ -86,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="also report the legacy reward (reward='legacy') for comparison")
     ap.add_argument("--json", type=Path, default=None, help="write the figures as JSON here")
     ap.add_argument("--md", type=Path, default=None, help="write the Markdown page here")
-    a = ap.parse_args(argv)
+    a = parse_once(ap, argv)
     policies = POLICIES + (() if a.no_optimal else ("optimal",))
     results = [alignment(a.scenarios, policies)]
     if a.legacy:

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from gym_libration.inputs import parse_once
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -91,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="an agents.zoo.ship JSON whose reference lines to draw (default: the "
                         "first JSON source's)")
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "agents" / "scratch_curves.png")
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     try:
         missing = [str(s) for s in args.sources if not s.exists()]
         if missing:

@@ -30,6 +30,7 @@ import numpy as np
 from gym_libration import defaults as D
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.policies import make_policy
+from gym_libration.inputs import parse_once
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -99,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
         training_scenarios,
     )
 
-    args = build_parser().parse_args(argv)
+    args = parse_once(build_parser(), argv)
     if args.scenarios < 1 or any(not 0 <= b <= 1 for b in args.in_band):
         print("error: --scenarios must be >= 1 and every --in-band in [0, 1]", file=sys.stderr)
         return 2

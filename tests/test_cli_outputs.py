@@ -186,3 +186,27 @@ def test_repeatable_options_and_repeated_flags_still_parse():
                                       "none", "--no-agents", "--no-agents"])
     assert args.policy == ["tuned-pd", "none"] and args.no_agents is True
     assert len(list(_value_options())) > 20  # the refusal above covers the commands' options
+
+
+def test_every_command_line_of_the_project_parses_through_parse_once():
+    """One rule for repeated options everywhere: the scripts and the agents' commands parse
+    with :func:`gym_libration.inputs.parse_once`, never argparse's ``parse_args`` directly."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    direct = [str(f.relative_to(root)) for d in ("scripts", "agents", "gym_libration")
+              for f in sorted((root / d).rglob("*.py"))
+              if ".parse_args(" in f.read_text() and f != root / "gym_libration" / "inputs.py"]
+    assert direct == []
+
+
+@pytest.mark.parametrize("module,argv,option", [
+    ("agents.zoo.ship", ["--json", "a.json", "--json", "b.json", "run"], "--json"),
+    ("agents.common.fold", ["run", "--out", "a", "--out", "b"], "--out"),
+])
+def test_the_agents_commands_refuse_an_option_given_twice(module, argv, option, capsys):
+    import importlib
+
+    with pytest.raises(SystemExit) as exc:
+        importlib.import_module(module).main(argv)
+    assert exc.value.code == 2 and f"{option} is given twice" in capsys.readouterr().err

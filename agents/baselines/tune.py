@@ -55,6 +55,7 @@ from scipy.optimize import minimize
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.tuned import TUNED_LAWS, TunedLaw
+from gym_libration.inputs import parse_once
 from gym_libration.suites.bounds import bounds_for, read_bounds
 from gym_libration.suites.scenarios import Scenario, load_scenarios, refuse_test_suite
 
@@ -288,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point: tune the laws, write the gains file, print a summary."""
-    args = build_parser().parse_args(argv)
+    args = parse_once(build_parser(), argv)
     try:
         scenarios = resolve_scenarios(args.scenarios)
         bounds = tuning_bounds(scenarios, args.bounds)

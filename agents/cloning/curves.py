@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from gym_libration.inputs import parse_once
+
 
 def monitor_curve(run: Path, window: int = 50) -> tuple[np.ndarray, np.ndarray]:
     """(cumulative env steps, running mean of the episode return over ``window`` episodes)."""
@@ -91,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--reference", type=float, default=None,
                    help="a horizontal reference line on the validation panels (a classical "
                         "law's validation score)")
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     try:
         plot(args.runs, args.out, args.reference)
     except (FileNotFoundError, KeyError, ValueError) as exc:

@@ -31,6 +31,7 @@ from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.sb3_models import load_sb3_policy
 from gym_libration.checks import none_as_inf
+from gym_libration.inputs import parse_once
 
 #: Files copied into a shipped model directory.
 SHIPPED_FILES = ("model.zip", "config.yml", "args.yml", "versions.yml", "vecnormalize.pkl",
@@ -97,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", type=Path, default=None, help="write the summary here")
     p.add_argument("--ship", type=Path, default=None,
                    help="copy the run with the best validation result into this directory")
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     try:
         out = seeds_summary(args.runs, args.suite)
     except (FileNotFoundError, ValueError) as exc:

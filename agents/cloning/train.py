@@ -32,6 +32,7 @@ from pathlib import Path
 from agents.cloning.experiment import ENV_IDS, check_env_id, train
 from agents.common.hyperparams import ALGOS, check_algo, load_hyperparams
 from agents.common.records import portable_args
+from gym_libration.inputs import parse_once
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -55,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m agents.cloning.train``."""
-    args = build_parser().parse_args(argv)
+    args = parse_once(build_parser(), argv)
     try:
         algo = check_algo(args.algo)
         check_env_id(args.env)

@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from gym_libration.inputs import parse_once
+
 #: Below this standard deviation an observation entry is only centred (the distillation's rule).
 MIN_STD = 1e-6
 
@@ -166,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m agents.common.fold", description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path, help="run directory with model.zip and vecnormalize.pkl")
     ap.add_argument("--out", type=Path, required=True, help="directory for the folded model")
-    args = ap.parse_args(argv)
+    args = parse_once(ap, argv)
     try:
         print(fold_run(args.run, args.out))
     except (ValueError, FileNotFoundError) as exc:

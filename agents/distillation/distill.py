@@ -61,6 +61,7 @@ from agents.distillation.teacher import (
 from gym_libration import defaults as D
 from gym_libration import observation as ob
 from gym_libration.envs.version import ENV_VERSION
+from gym_libration.inputs import parse_once
 from gym_libration.suites.scenarios import Scenario
 
 # --------------------------------------------------------------------------------------------
@@ -452,7 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = parse_once(build_parser(), argv)
     try:
         cfg = DistillConfig.from_yaml(args.config, args.env, rounds=args.rounds,
                                       n_scenarios=args.n_scenarios, seed=args.seed,

@@ -52,6 +52,7 @@ from agents.distillation.teacher import (
     training_scenarios,
 )
 from gym_libration import defaults as D
+from gym_libration.inputs import parse_once
 
 DEFAULT_CONFIG = HYPERPARAMS_DIR / "finetune.yml"
 
@@ -342,7 +343,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = parse_once(build_parser(), argv)
     try:
         cfg = FinetuneConfig.from_yaml(args.config, args.env, iterations=args.iterations,
                                        batch=args.batch, seed=args.seed,

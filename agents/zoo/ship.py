@@ -40,6 +40,7 @@ from gym_libration.defaults import STEP_DEG
 from gym_libration.dynamics import equilibrium_pitch
 from gym_libration.envs.vector import LibrationVectorEnv
 from gym_libration.envs.version import ENV_VERSION
+from gym_libration.inputs import parse_once
 from gym_libration.reference import samples_per_orbit
 
 #: The zoo's file names inside a run directory.
@@ -438,7 +439,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--probes", type=Path, default=None, metavar="BASE_RUN",
                    help="record the runs as probes against the zoo run BASE_RUN (what each "
                         "changed in its config.yml, its validation results; nothing shipped)")
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     if args.probes is not None and args.ship:
         p.error("--probes records throwaway runs; it ships nothing (drop --ship)")
     try:

@@ -7,10 +7,11 @@ Each subcommand lives in its own module of this package with two functions,
 from __future__ import annotations
 
 import argparse
-import functools
 import importlib
 import os
 import sys
+
+from ..inputs import parse_once
 
 #: Subcommand modules, in the order ``--help`` shows them.
 COMMANDS = ["simulate", "stability_map", "periodic", "evaluate", "demo", "optimal", "bounds"]
@@ -140,37 +141,6 @@ def report_written(paths, to_stderr: bool = False) -> None:
         print(f"wrote {p}", file=sys.stderr if to_stderr else sys.stdout)
 
 
-#: The namespace attribute that holds the settings given so far in one parse (removed after it).
-_GIVEN = "_given_options"
-#: The actions that set one value: given twice, the first would be dropped without a word.
-_SINGLE_VALUE = (argparse._StoreAction, argparse._StoreConstAction, argparse.BooleanOptionalAction)
-
-
-@functools.cache
-def _once(cls: type) -> type:
-    """``cls`` (an argparse action) refusing a second value for its setting in one command
-    line (the same option twice, or two options of one setting), instead of argparse's silent
-    last-one-wins; a flag repeated is left alone, it sets the same value."""
-    def __call__(self, parser, namespace, values, option_string=None):
-        given = namespace.__dict__.setdefault(_GIVEN, {})
-        first = given.get(self.dest)
-        if first == option_string and self.nargs != 0:  # a flag repeated changes nothing
-            parser.error(f"{option_string} is given twice; it takes one value, give it once")
-        if first is not None and first != option_string:
-            parser.error(f"{first} and {option_string} set the same setting; give one of them")
-        given[self.dest] = option_string
-        cls.__call__(self, parser, namespace, values, option_string)
-    return type(f"Once{cls.__name__}", (cls,), {"__call__": __call__})
-
-
-def refuse_repeated_options(parser: argparse.ArgumentParser) -> None:
-    """Make every single-value option of ``parser`` an error when given twice (appending
-    options such as ``demo --policy`` keep their repeats)."""
-    for action in parser._actions:
-        if action.option_strings and isinstance(action, _SINGLE_VALUE):
-            action.__class__ = _once(type(action))
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The ``libration`` argument parser with every registered subcommand."""
     parser = argparse.ArgumentParser(
@@ -188,7 +158,6 @@ def build_parser() -> argparse.ArgumentParser:
             if (not action.help and action.option_strings and action.default is not None
                     and not isinstance(action.default, bool)):
                 action.help = "(default: %(default)s)"
-        refuse_repeated_options(p)
         p.set_defaults(_run=mod.run)
     return parser
 
@@ -206,8 +175,7 @@ def main(argv: list[str] | None = None) -> int:
 
     passive_openmp_wait()  # before numba's first parallel region (the vector env's)
     parser = build_parser()
-    args = parser.parse_args(argv)
-    vars(args).pop(_GIVEN, None)
+    args = parse_once(parser, argv)
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
