@@ -229,7 +229,7 @@ def _once(cls: type) -> type:
     def __call__(self, parser, namespace, values, option_string=None):
         given = namespace.__dict__.setdefault(_GIVEN, {})
         first = given.get(self.dest)
-        if first == option_string and self.nargs != 0:  # a flag repeated changes nothing
+        if first == option_string and self.nargs != 0:  # a value twice (a flag twice: no harm)
             parser.error(f"{option_string} is given twice; it takes one value, give it once")
         if first is not None and first != option_string:
             parser.error(f"{first} and {option_string} set the same setting; give one of them")
