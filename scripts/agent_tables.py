@@ -32,6 +32,9 @@ SCRATCH = ROOT / "docs" / "agents" / "scratch"
 ALGOS = ("ppo", "sac")
 #: The from-scratch records (docs/agents/scratch/): 3 seeds of PPO and SAC, one of TQC, CrossQ.
 SCRATCH_ALGOS = ("ppo", "sac", "tqc", "crossq")
+#: SAC's entries by action cost, 3 seeds at 8e5 steps each: 2 (0.5.4), 8 (the entry, 0.5.5),
+#: 16 (0.5.6).
+SAC_COST_RECORDS = ("sac_054", "sac", "sac_ac16")
 
 
 def _json(path: Path) -> dict:
@@ -68,6 +71,9 @@ TABLES: dict[str, Callable[[], str]] = {
     "sac-gain": lambda: ship.probes_table(_json(SCRATCH / "sac_gain.json")),
     "sac-ac8": lambda: ship.probes_table(_json(SCRATCH / "sac_ac8.json")),
     "sac-ac8-levers": lambda: ship.probes_table(_json(SCRATCH / "sac_ac8_levers.json")),
+    "sac-cost": lambda: ship.entries_table(
+        [_json(SCRATCH / f"{name}.json") for name in SAC_COST_RECORDS]),
+    "sac-gs2": lambda: ship.probes_table(_json(SCRATCH / "sac_gs2.json")),
 }
 
 

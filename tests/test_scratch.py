@@ -519,3 +519,57 @@ def test_sac_ac8_lever_probes_are_against_the_entrys_seed_0_and_none_is_kept():
         assert r["circular_loop_radius"] < 1
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 8.0}
+
+
+def test_entries_table_labels_each_entry_by_its_change_and_gives_its_seed_spread():
+    """``entries_table`` (the RESULTS table of SAC's entries by action cost): a record whose
+    runs differ from the base record's only by an env keyword is labelled by that keyword, its
+    cells are the mean ± std over its own seeds, and its per-seed columns follow the seeds in
+    order, whatever order the record lists them in."""
+    import copy
+
+    base = json.loads(RECORDS["sac"].read_text())
+    other = copy.deepcopy(base)
+    other["runs"] = other["runs"][::-1]
+    for k, r in enumerate(other["runs"]):
+        r["env_kwargs"] = {**r["env_kwargs"], "action_cost": 99.0}
+        r["validation"]["optimality_score"] = 0.1 * (k + 1)        # seeds 2, 1, 0: 0.1, 0.2, 0.3
+        r["validation"]["by_class"]["circular"]["settled"] = 7 * r["seed"]
+    rows = scratch.entries_table([base, other]).splitlines()
+    assert len(rows) == 4 and rows[2].startswith("| env action_cost 8.0 | 0, 1, 2 |")
+    cells = [c.strip() for c in rows[3].split("|")[1:-1]]
+    assert cells[0] == "env action_cost 99.0" and cells[1] == "0, 1, 2"
+    assert cells[3] == f"0.200 ± {np.std([0.1, 0.2, 0.3]):.3f}"
+    assert cells[6] == "0, 7, 14 (of 50)"
+
+
+def test_sac_entry_keeps_the_action_cost_no_other_cost_beats_by_more_than_the_seed_spread():
+    """0.5.6: SAC's entries by action cost, 3 seeds at 8e5 steps each (sac_054.json: 2;
+    sac.json: 8, the entry; sac_ac16.json: 16; sac_ac32.json: 32), selected and compared on
+    validation. sac.yml holds the entry's cost, and no other cost beats its mean validation
+    score by more than the larger standard deviation over seeds of the two; where one is
+    level within that spread, it tumbles more (the tie goes to the Must's tumbles). The
+    table of RESULTS 0.5.6 is these records."""
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    kept = json.loads(RECORDS["sac"].read_text())
+    assert {r["env_kwargs"]["action_cost"] for r in kept["runs"]} == {
+        entry["env_kwargs"]["action_cost"]}
+    v = kept["over_seeds"]["validation"]
+    costs = {entry["env_kwargs"]["action_cost"]}
+    for name in ("sac_054", "sac_ac16"):
+        rec = json.loads((ROOT / "docs" / "agents" / "scratch" / f"{name}.json").read_text())
+        json.dumps(rec, allow_nan=False)
+        assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
+        assert all(r["timesteps"] == 800000 and r["eval_suite"] == "validation"
+                   for r in rec["runs"])
+        (cost,) = {r["env_kwargs"]["action_cost"] for r in rec["runs"]}
+        assert all(r["env_kwargs"] == {**entry["env_kwargs"], "action_cost": cost}
+                   for r in rec["runs"])
+        costs.add(cost)
+        o = rec["over_seeds"]["validation"]
+        spread = max(o["optimality_score"]["std"], v["optimality_score"]["std"])
+        gain = o["optimality_score"]["mean"] - v["optimality_score"]["mean"]
+        assert gain <= spread, name
+        if gain > 0:
+            assert o["tumbles"]["mean"] > v["tumbles"]["mean"], name
+    assert costs == {2.0, 8.0, 16.0}

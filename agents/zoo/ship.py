@@ -339,6 +339,45 @@ def seeds_table(records: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _run_config(run: dict[str, Any]) -> dict[str, Any]:
+    """A recorded run's ``config.yml`` as :func:`changes` reads it (its hyperparameters, the
+    env keywords as a mapping)."""
+    return {**{k: v for k, v in run["hyperparams"].items() if k != "env_kwargs"},
+            "env_kwargs": run["env_kwargs"] or {}}
+
+
+def entries_table(records: list[dict[str, Any]]) -> str:
+    """Seeded entries of one algorithm side by side. Each row is labelled by what its lowest
+    seed's config changed against the first record's (:func:`changes`), and the first row by
+    its own values of what the second record changed. The cells give the mean ± std over the
+    row's seeds of score, median and tumbles on both suites, and per seed the circular
+    validation scenarios settled and the spectral radius of the sampled loop at the circular
+    equilibrium (:func:`equilibrium_loop_radius`)."""
+    first = [_run_config(min(rec["runs"], key=lambda r: r["seed"])) for rec in records]
+    labels = ([changes(first[0], first[1]) if len(first) > 1 else "base"]
+              + [changes(cfg, first[0]) for cfg in first[1:]])
+    lines = ["| entry | seeds | steps | validation score | validation median [orbits] | "
+             "validation tumbles | circular settled per seed (validation) | standard score | "
+             "standard median [orbits] | standard tumbles | loop radius per seed |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for rec, label in zip(records, labels):
+        runs = sorted(rec["runs"], key=lambda r: r["seed"])
+        o = over_seeds(runs)
+        circ = [r["validation"]["by_class"].get("circular", {}) for r in runs]
+        cells = [_pm(o[s][k], d) for s in ("validation", "standard")
+                 for k, d in (("optimality_score", 3), ("median_damping_time_orbits", 2),
+                              ("tumbles", 1))]
+        settled = ", ".join(str(c.get("settled", "—")) for c in circ)
+        of = {c.get("n_scenarios") for c in circ}
+        radius = ", ".join("—" if r.get("circular_loop_radius") is None
+                           else f"{r['circular_loop_radius']:.3f}" for r in runs)
+        lines.append(f"| {label} | {', '.join(str(r['seed']) for r in runs)} | "
+                     f"{o['timesteps']['mean']:.3g} | {' | '.join(cells[:3])} | {settled} "
+                     f"(of {of.pop() if len(of) == 1 else '—'}) | {' | '.join(cells[3:])} | "
+                     f"{radius} |")
+    return "\n".join(lines)
+
+
 def standing_rows(records: list[dict[str, Any]]) -> list[str]:
     """The README standing table's from-scratch rows (standard suite, mean ± std over seeds):
     ``| label | score | median | capped mean | tumbles |``."""
