@@ -32,9 +32,9 @@ SCRATCH = ROOT / "docs" / "agents" / "scratch"
 ALGOS = ("ppo", "sac")
 #: The from-scratch records (docs/agents/scratch/): 3 seeds of PPO and SAC, one of TQC, CrossQ.
 SCRATCH_ALGOS = ("ppo", "sac", "tqc", "crossq")
-#: SAC's entries by action cost, 3 seeds at 8e5 steps each: 2 (0.5.4), 8 (the entry, 0.5.5),
-#: 16 (0.5.6).
-SAC_COST_RECORDS = ("sac_054", "sac", "sac_ac16")
+#: SAC's entries by action cost, 3 seeds at 8e5 steps each: 2 (0.5.4), 8 (0.5.5), 16, and 32
+#: (the entry, 0.5.6).
+SAC_COST_RECORDS = ("sac_054", "sac_055", "sac_ac16", "sac")
 
 
 def _json(path: Path) -> dict:

@@ -30,6 +30,10 @@ SAC_PROBES = ROOT / "docs" / "agents" / "scratch" / "sac_probes.json"
 SAC_STUDY_BEST = ROOT / "docs" / "agents" / "scratch" / "sac_study_best.json"
 #: The SAC entry of 0.5.2-0.5.4 (action cost 2), 3 seeds: the base of the 0.5.3 and 0.5.4 probes.
 SAC_054 = ROOT / "docs" / "agents" / "scratch" / "sac_054.json"
+#: The SAC entry of 0.5.5 (action cost 8), 3 seeds: the base of 0.5.5's and 0.5.6's probes.
+SAC_055 = ROOT / "docs" / "agents" / "scratch" / "sac_055.json"
+#: The SAC entry's action cost (0.5.6), read by the tests of the older probes.
+SAC_ENTRY_KWARGS = {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 32.0}
 
 
 def _sac_054_seed0() -> dict:
@@ -129,14 +133,18 @@ def test_agents_scratch_refuses_what_is_not_a_zoo_run(tmp_path, capsys):
 
 
 def test_sac_probes_record_names_each_change_and_the_entry_holds_the_kept_one():
-    """The entry's env keywords are probed changes: the shaping weight 20 by 0.5.0's probes
-    (with the action cost 2 it then kept), the action cost 8 by 0.5.4's (sac_gain.json)."""
+    """The entry's env keywords are measured changes: the shaping weight 20 by 0.5.0's probes
+    (with the action cost 2 it then kept), the action cost 8 by 0.5.4's (sac_gain.json), and
+    the cost 32 over 3 seeds against the cost 8 entry (sac.json against sac_055.json, 0.5.6)."""
     changes = [r["change"] for r in _probe_record(SAC_PROBES.name)["runs"]]
     gain = [r["change"] for r in _probe_record("sac_gain.json")["runs"]]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())
     kept = entry["Libration-v0"]["env_kwargs"]
     assert f"env action_cost 2.0, env shaping_weight {kept['shaping_weight']}" in changes
-    assert f"env action_cost {kept['action_cost']}" in gain
+    assert "env action_cost 8.0" in gain
+    rows = scratch.entries_table([json.loads(SAC_055.read_text()),
+                                  json.loads(RECORDS["sac"].read_text())]).splitlines()
+    assert rows[3].startswith(f"| env action_cost {kept['action_cost']} | 0, 1, 2 |")
 
 
 def _probe_record(name):
@@ -398,13 +406,13 @@ def test_shipped_scratch_agents_loops_attract_at_the_circular_equilibrium():
     assert scratch.equilibrium_loop_radius(as_policy("tuned-pd")) < min(radius.values())
 
 
-def test_sac_entry_action_cost_8_over_three_seeds_beats_the_054_entry_on_validation():
-    """0.5.5 keeps the action cost 8 (sac.yml): over the same 3 seeds and 8e5 steps it beats
-    the 0.5.4 entry (action cost 2, docs/agents/scratch/sac_054.json) on the validation suite,
-    where the project chooses, on the mean score and the mean median damping time, and its
-    seeds settle circular orbits where none of the 0.5.4 seeds settled one. The shipped seed
-    beats the paper's law on score, median and tumbles on validation."""
-    new, old = (json.loads(f.read_text()) for f in (RECORDS["sac"], SAC_054))
+def test_sac_action_cost_8_over_three_seeds_beats_the_054_entry_on_validation():
+    """0.5.5 kept the action cost 8 (docs/agents/scratch/sac_055.json): over the same 3 seeds
+    and 8e5 steps it beats the 0.5.4 entry (action cost 2, docs/agents/scratch/sac_054.json)
+    on the validation suite, where the project chooses, on the mean score and the mean median
+    damping time, and its seeds settle circular orbits where none of the 0.5.4 seeds settled
+    one. The shipped seed beats the paper's law on score, median and tumbles on validation."""
+    new, old = (json.loads(f.read_text()) for f in (SAC_055, SAC_054))
     for rec in (new, old):
         assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
         assert all(r["timesteps"] == 800000 for r in rec["runs"])
@@ -444,8 +452,8 @@ def test_sac_settle_probes_score_below_their_base_seed_and_the_entry_holds_none(
     """0.5.3's SAC probes against the 0.5.4 entry's seed 0 (then the shipped scratch-sac): the
     reward's band at half the metric's, that with the shaping discounted as the learner, a
     smaller actor, more entropy, an action cost of 4. Each best model scores below its base
-    seed's on validation and settles no circular orbit, so sac.yml holds none of them (0.5.5
-    holds an action cost of 8, not 4)."""
+    seed's on validation and settles no circular orbit, so sac.yml holds none of them (0.5.6
+    holds an action cost of 32, not 4)."""
     rec = _probe_record("sac_settle.json")
     shipped = _sac_054_seed0()
     assert rec["base_run"] == shipped["run"]
@@ -455,7 +463,7 @@ def test_sac_settle_probes_score_below_their_base_seed_and_the_entry_holds_none(
         assert r["validation"]["by_class"]["circular"]["settled"] == 0, r["change"]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert set(entry["env_kwargs"]) == {"randomize", "shaping_weight", "action_cost"}
-    assert entry["env_kwargs"]["action_cost"] == 8.0 and entry["target_entropy"] == -4.0
+    assert entry["env_kwargs"] == SAC_ENTRY_KWARGS and entry["target_entropy"] == -4.0
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
 
@@ -467,7 +475,7 @@ def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias(
     loop is unstable there (radius per interval above 1), or the loop attracts and the policy
     holds a bias (above 0.5 deflection at the equilibrium), as RESULTS 0.5.4 says of the
     pseudo-Huber potential (its best model at 1e5 steps) and the action cost 8. sac.yml holds
-    only the action cost 8, kept by 0.5.5 over 3 seeds at 8e5 steps."""
+    none of them but an action cost (8 kept by 0.5.5, 32 by 0.5.6, each over 3 seeds)."""
     rec = _probe_record("sac_gain.json")
     shipped = _sac_054_seed0()
     assert rec["base_run"] == shipped["run"] and len(rec["runs"]) == 5
@@ -479,7 +487,7 @@ def test_sac_gain_probes_fail_the_circular_orbits_by_an_unstable_loop_or_a_bias(
     assert stable == {"env shaping_knee 0.1", "env action_cost 8.0"}
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert entry["gradient_steps"] == 4 and entry["target_entropy"] == -4.0
-    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 8.0}
+    assert entry["env_kwargs"] == SAC_ENTRY_KWARGS
     assert entry["policy_kwargs"] == "dict(net_arch=[256, 256])"
 
 
@@ -487,7 +495,8 @@ def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection()
     """0.5.4: the action cost of 8 run on to 8e5 steps (docs/agents/scratch/sac_ac8.json,
     seed 0) is the first SAC from scratch whose best model settles circular orbits, commanding
     at most 0.3 at the circular equilibrium where the 0.5.4 entry's seed commands more than 0.5,
-    and it scores above that seed on validation. It is the 0.5.5 entry's seed 0, the same run."""
+    and it scores above that seed on validation. It is the 0.5.5 entry's seed 0, the same run
+    (sac_055.json)."""
     rec = _probe_record("sac_ac8.json")
     shipped = _sac_054_seed0()
     (run,) = rec["runs"]
@@ -498,8 +507,8 @@ def test_sac_action_cost_8_run_settles_circular_orbits_with_a_quiet_deflection()
     assert shipped["circular_equilibrium_action_max"] > 0.5
     assert run["validation"]["optimality_score"] > shipped["validation"]["optimality_score"]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
-    assert entry["env_kwargs"]["action_cost"] == 8.0
-    seed0 = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    assert entry["env_kwargs"] == SAC_ENTRY_KWARGS
+    seed0 = next(r for r in json.loads(SAC_055.read_text())["runs"] if r["seed"] == 0)
     assert seed0["run"] == run["run"] and seed0["validation"] == run["validation"]
 
 
@@ -509,7 +518,7 @@ def test_sac_ac8_lever_probes_are_against_the_entrys_seed_0_and_none_is_kept():
     seed 0, neither best model scores above it on validation, every loop attracts at the
     circular equilibrium, and sac.yml holds neither (one seed each)."""
     rec = _probe_record("sac_ac8_levers.json")
-    seed0 = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    seed0 = next(r for r in json.loads(SAC_055.read_text())["runs"] if r["seed"] == 0)
     assert rec["base_run"] == seed0["run"]
     assert {r["change"] for r in rec["runs"]} == {"env band_rate_tol 0.01, env band_tol 0.01",
                                                   "env action_cost 16.0"}
@@ -518,7 +527,7 @@ def test_sac_ac8_lever_probes_are_against_the_entrys_seed_0_and_none_is_kept():
         assert r["validation"]["optimality_score"] < seed0["validation"]["optimality_score"]
         assert r["circular_loop_radius"] < 1
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
-    assert entry["env_kwargs"] == {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 8.0}
+    assert entry["env_kwargs"] == SAC_ENTRY_KWARGS
 
 
 def test_entries_table_labels_each_entry_by_its_change_and_gives_its_seed_spread():
@@ -528,7 +537,7 @@ def test_entries_table_labels_each_entry_by_its_change_and_gives_its_seed_spread
     order, whatever order the record lists them in."""
     import copy
 
-    base = json.loads(RECORDS["sac"].read_text())
+    base = json.loads(SAC_055.read_text())
     other = copy.deepcopy(base)
     other["runs"] = other["runs"][::-1]
     for k, r in enumerate(other["runs"]):
@@ -543,33 +552,46 @@ def test_entries_table_labels_each_entry_by_its_change_and_gives_its_seed_spread
     assert cells[6] == "0, 7, 14 (of 50)"
 
 
-def test_sac_entry_keeps_the_action_cost_no_other_cost_beats_by_more_than_the_seed_spread():
+def test_sac_entry_cost_is_the_only_one_whose_every_seed_beats_the_paper_on_validation():
     """0.5.6: SAC's entries by action cost, 3 seeds at 8e5 steps each (sac_054.json: 2;
-    sac.json: 8, the entry; sac_ac16.json: 16; sac_ac32.json: 32), selected and compared on
-    validation. sac.yml holds the entry's cost, and no other cost beats its mean validation
-    score by more than the larger standard deviation over seeds of the two; where one is
-    level within that spread, it tumbles more (the tie goes to the Must's tumbles). The
-    table of RESULTS 0.5.6 is these records."""
+    sac_055.json: 8; sac_ac16.json: 16; sac.json: 32, the entry), compared on validation,
+    where the project chooses. sac.yml holds the entry's cost, and it is the only cost whose
+    every seed beats the paper's law on score, median damping time and tumbles on
+    validation (issue 30's Must, read on the suite the project chooses on); on standard,
+    never chosen on, every seed of it beats the paper's law too. Its mean validation score
+    stays above the 0.5.4 entry's, the cost it gives up to the costs 8 and 16 is RESULTS
+    0.5.6's to report."""
+    from gym_libration.benchmark.evaluation import evaluate
+
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     kept = json.loads(RECORDS["sac"].read_text())
-    assert {r["env_kwargs"]["action_cost"] for r in kept["runs"]} == {
-        entry["env_kwargs"]["action_cost"]}
-    v = kept["over_seeds"]["validation"]
-    costs = {entry["env_kwargs"]["action_cost"]}
-    for name in ("sac_054", "sac_ac16"):
+    paper = {"validation": next(r for r in kept["references_validation"]
+                                if r["policy"] == "paper-proportional"),
+             "standard": evaluate("paper-proportional", "standard")["summary"]}
+
+    def cost(rec):
+        (c,) = {r["env_kwargs"]["action_cost"] for r in rec["runs"]}
+        assert all(r["env_kwargs"] == {**entry["env_kwargs"], "action_cost": c}
+                   for r in rec["runs"])
+        return c
+
+    def beats_paper(rec, suite):
+        p = paper[suite]
+        return all(r[suite]["optimality_score"] > p["optimality_score"]
+                   and r[suite]["median_damping_time_orbits"] < p["median_damping_time_orbits"]
+                   and r[suite]["tumbles"] < p["tumbles"] for r in rec["runs"])
+
+    assert cost(kept) == entry["env_kwargs"]["action_cost"]
+    assert beats_paper(kept, "validation") and beats_paper(kept, "standard")
+    costs = {cost(kept)}
+    for name in ("sac_054", "sac_055", "sac_ac16"):
         rec = json.loads((ROOT / "docs" / "agents" / "scratch" / f"{name}.json").read_text())
         json.dumps(rec, allow_nan=False)
+        for r in (*rec["runs"], *kept["runs"]):
+            assert r["timesteps"] == 800000 and r["eval_suite"] == "validation"
         assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
-        assert all(r["timesteps"] == 800000 and r["eval_suite"] == "validation"
-                   for r in rec["runs"])
-        (cost,) = {r["env_kwargs"]["action_cost"] for r in rec["runs"]}
-        assert all(r["env_kwargs"] == {**entry["env_kwargs"], "action_cost": cost}
-                   for r in rec["runs"])
-        costs.add(cost)
-        o = rec["over_seeds"]["validation"]
-        spread = max(o["optimality_score"]["std"], v["optimality_score"]["std"])
-        gain = o["optimality_score"]["mean"] - v["optimality_score"]["mean"]
-        assert gain <= spread, name
-        if gain > 0:
-            assert o["tumbles"]["mean"] > v["tumbles"]["mean"], name
-    assert costs == {2.0, 8.0, 16.0}
+        costs.add(cost(rec))
+        assert not beats_paper(rec, "validation"), name
+    assert costs == {2.0, 8.0, 16.0, 32.0}
+    old = json.loads(SAC_054.read_text())["over_seeds"]["validation"]["optimality_score"]
+    assert kept["over_seeds"]["validation"]["optimality_score"]["mean"] > old["mean"]

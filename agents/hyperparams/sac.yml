@@ -31,8 +31,15 @@
 # orbit settled (0.5.4, docs/agents/scratch/sac_gain.json); with 8 the loop attracts, and over
 # the same 3 seeds at 8e5 steps the validation score is 0.216 +- 0.014 against 0.202 +- 0.014,
 # the median 2.88 against 3.22 orbits, 23 of 150 circular orbits settled against 0
-# (docs/agents/scratch/sac.json against sac_054.json). Its curves peak at 7e5, 5e5 and 8e5
-# steps (seed 2 still rising at 8e5, by 0.021 over its last 1e5); 39-41 min a seed.
+# (docs/agents/scratch/sac_055.json against sac_054.json). action_cost 32.0 (0.5.6; 64 times
+# the time term at full deflection): over the same 3 seeds and budget, the only cost of 2, 8,
+# 16 and 32 whose every seed beats the paper's law on score, median and tumbles on validation
+# (and on standard), docs/agents/scratch/sac.json, RESULTS 0.5.6; median 2.67 against 2.88
+# orbits for the cost 8, 53 of 150 circular orbits settled against 23; it gives up validation
+# score (0.212 +- 0.008 against 0.216 +- 0.014 for 8 and 0.221 +- 0.003 for 16,
+# sac_ac16.json) and tumbles more (21.3 against 12.7; the paper's law 29). Its curves are
+# still rising at 8e5 steps. 39-41 min a seed at one job a core (0.5.5; 80 min with three
+# seeds and the CI on the 2 cores).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (see ppo.yml for its keys), over the entry above: 64 members,
@@ -42,7 +49,7 @@ Libration-v0:
   n_timesteps: !!float 8e5
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 8.0}
+  env_kwargs: {randomize: suite, shaping_weight: 20.0, action_cost: 32.0}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   learning_rate: !!float 3e-4
   buffer_size: 1000000

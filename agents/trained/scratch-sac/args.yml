@@ -7,9 +7,9 @@ eval_env_kwargs: '{''score_suite'': ''validation''}'
 eval_episodes: 187
 eval_freq: 100000
 gym_packages: '[''gym_libration'']'
-hyperparams: '{''env_kwargs'': {''action_cost'': 8.0, ''randomize'': ''suite'', ''shaping_weight'':
+hyperparams: '{''env_kwargs'': {''action_cost'': 32.0, ''randomize'': ''suite'', ''shaping_weight'':
   20.0}}'
-log_folder: logs/sac_ac8_s2_8e5
+log_folder: logs/sac_ac32_s0
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187
@@ -27,7 +27,7 @@ pruner: median
 sampler: tpe
 save_freq: -1
 save_replay_buffer: false
-seed: 2
+seed: 0
 storage: null
 study_name: null
 tensorboard_log: ''
