@@ -58,16 +58,22 @@ STRICT = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=Tru
 
 
 # -- field types ---------------------------------------------------------------------------------
-def _no_bool(v: Any) -> Any:
-    """``bool`` and ``np.bool_`` are no numbers (strict mode takes ``True`` for 1 elsewhere)."""
-    if isinstance(v, (bool, np.bool_)):
-        raise InputError("a bool is not a number")
+#: The inner message of a value that is not a number at all (the field's own message is given).
+_NOT_A_NUMBER = "not a real number"
+
+
+def _real(v: Any) -> Any:
+    """Only an ``int``, a ``float`` or a numpy real scalar passes: not ``bool`` or ``np.bool_``
+    (strict mode takes ``True`` for 1 elsewhere), and not a 0-d array or any other object with
+    ``__float__`` (strict mode's float takes ``np.array('3')`` as 3.0)."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise InputError(_NOT_A_NUMBER)
     return v
 
 
 def _integer(v: Any) -> Any:
     """A numpy integer as ``int`` (strict mode accepts only ``int``)."""
-    _no_bool(v)
+    _real(v)
     return int(v) if isinstance(v, np.integer) else v
 
 
@@ -89,7 +95,7 @@ def Real(lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False,  # 
     if math.isfinite(hi):
         bounds["lt" if hi_open else "le"] = hi
     allowed = interval(lo, hi, lo_open or math.isinf(lo), hi_open or math.isinf(hi))
-    return Annotated[float, BeforeValidator(_no_bool),
+    return Annotated[float, BeforeValidator(_real),
                      Field(description=f"a real number in {allowed}",
                            json_schema_extra={"allowed": allowed}, **bounds)]
 
@@ -165,7 +171,7 @@ def error_message(model: type[BaseModel], exc: ValidationError, label: str = "{}
         inner = str(err["ctx"]["error"])
         if not key:  # a rule of the whole record (a model validator)
             return f"{where}{inner}"
-        if not inner.startswith("a bool"):
+        if inner != _NOT_A_NUMBER:
             return f"{where}{name}: {inner}"
     return f"{where}{name} must be {form}, got {shown(v)}"
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_number
+from .checks import InputError, check_number, interval, shown
 
 #: Mean equatorial Earth radius [km] (``R`` in Eq. 16).
 EARTH_RADIUS_KM = 6378.137
@@ -186,7 +186,7 @@ class LibrationParams:
         I: float,
         perigee_alt_km: float = PAPER_PERIGEE_ALT_KM,
         flap_area: float | None = None,
-        n_flaps: int = 2,
+        n_flaps: int | None = None,
         C_L_max: float | None = None,
         arm: float | None = None,
         units: str = "si",
@@ -196,18 +196,31 @@ class LibrationParams:
 
         Lengths in m, density in kg/m³, inertia in kg·m² for ``units="si"``; ft, slug/ft³
         and slug·ft² for ``units="imperial"``. ``C1`` is taken from the geometry
-        ``π D0/(4 L0)`` (Eq. 20). Without flap data the torque bounds keep their defaults.
+        ``π D0/(4 L0)`` (Eq. 20). The flap data (``flap_area`` and ``arm``, with ``n_flaps``
+        2 and ``C_L_max`` 0.2, the paper's, unless given) set both torque bounds by Eq. 26;
+        without them the bounds keep their defaults or ``tau1_max``/``tau2_max``. Flap data
+        without ``flap_area`` or ``arm``, or beside ``tau1_max``/``tau2_max``, is refused: it
+        would be dropped or overridden silently.
         """
         B_fp = b_fp_from_physical(rho_p, C_D, eps, D0, L0, I, perigee_alt_km, units)
         c1 = math.pi * check_number("D0", D0, 0.0, math.inf, True, True) / (
             4.0 * check_number("L0", L0, 0.0, math.inf, True, True)
         )
-        if flap_area is not None:
-            tau = tau_max_from_physical(rho_p, perigee_alt_km, flap_area, n_flaps,
-                                        C_L_max if C_L_max is not None else 0.2,
-                                        arm if arm is not None else 1.0, I, units)
-            kwargs.setdefault("tau1_max", tau)
-            kwargs.setdefault("tau2_max", tau)
+        flaps = {k: v for k, v in (("flap_area", flap_area), ("n_flaps", n_flaps),
+                                   ("C_L_max", C_L_max), ("arm", arm)) if v is not None}
+        if flaps:
+            missing = [k for k in ("flap_area", "arm") if k not in flaps]
+            if missing:
+                raise InputError(f"the flap data {sorted(flaps)} set the torque bounds (Eq. 26) "
+                                 f"only with {missing} too; give flap_area and arm, or no flap data")
+            given = sorted(k for k in ("tau1_max", "tau2_max") if k in kwargs)
+            if given:
+                raise InputError(f"{given} and the flap data {sorted(flaps)} both set the torque "
+                                 f"bounds; give one or the other")
+            tau = tau_max_from_physical(rho_p, perigee_alt_km, flap_area, 2 if n_flaps is None
+                                        else n_flaps, 0.2 if C_L_max is None else C_L_max, arm,
+                                        I, units)
+            kwargs.update(tau1_max=tau, tau2_max=tau)
         return cls(K=K, e=e, B_fp=B_fp, perigee_alt_km=perigee_alt_km, C1=c1, **kwargs)
 
 
@@ -270,6 +283,8 @@ def tau_max_from_physical(rho_p: float, perigee_alt_km: float, flap_area: float,
     check_number("rho_p", rho_p, 0.0, math.inf, False, True)
     check_number("flap_area", flap_area, 0.0, math.inf, False, True)
     check_number("n_flaps", n_flaps, 1, 1e6, False, False)
+    if float(n_flaps) != int(n_flaps):
+        raise InputError(f"n_flaps={shown(n_flaps)} must be a whole number in {interval(1, 1e6)}")
     check_number("C_L_max", C_L_max, 0.0, math.inf, False, True)
     check_number("arm", arm, 0.0, math.inf, False, True)
     check_number("I", I, 0.0, math.inf, True, True)

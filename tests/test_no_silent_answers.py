@@ -5,6 +5,7 @@ import json
 import pathlib
 import re
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -52,17 +53,33 @@ def test_an_unknown_keyword_is_refused():
 def test_physics_and_metric_keywords_are_applied_and_reported():
     """0.3.0 ran lift_curve="sine" and band_tol=0.5 exactly as without them."""
     base = evaluate("tuned-pd", TWO)
-    sine = evaluate("tuned-pd", TWO, lift_curve="sine")
+    # A law inverts the run's own lift curve (the same torque under either curve), so the
+    # flaps' physics shows through a policy of fixed deflections.
+    flaps = lambda o: -0.5 * np.sign(o[:, [1, 3]])  # noqa: E731
+    sine = evaluate(flaps, TWO, lift_curve="sine")
     wide = evaluate("tuned-pd", TWO, band_tol=0.5, band_rate_tol=0.5)
     assert base["settings"] == {"step_deg": 3.0, "lift_curve": "linear", "band_tol": 0.02,
                                 "band_rate_tol": 0.02, "horizon_orbits": None}
     assert sine["settings"]["lift_curve"] == "sine" and wide["settings"]["band_tol"] == 0.5
     t = lambda r: [s["damping_time_orbits"] for s in r["scenarios"]]  # noqa: E731
-    assert t(sine) != t(base)  # the flaps' physics changed
+    assert t(sine) != t(evaluate(flaps, TWO))  # the flaps' physics changed
     assert all(w < b for w, b in zip(t(wide), t(base)))  # a wider band is entered sooner
     reward = evaluate("tuned-pd", TWO, tumble_penalty=5.0, shaping_weight=0.0)
     assert reward["settings"]["shaping_weight"] == 0.0
     assert [s["return"] for s in reward["scenarios"]] != [s["return"] for s in base["scenarios"]]
+
+
+def test_the_band_sets_the_metric_under_either_reward_form():
+    """The band is the damping metric's as well as the min_time reward's: under the legacy
+    reward, which does not read it (the env refuses it there), it still sets the metric."""
+    t = lambda r: [s["damping_time_orbits"] for s in r["scenarios"]]  # noqa: E731
+    legacy = evaluate("tuned-pd", TWO, reward="legacy")
+    wide = evaluate("tuned-pd", TWO, reward="legacy", band_tol=0.5, band_rate_tol=0.5)
+    assert wide["settings"]["band_tol"] == 0.5
+    assert all(w < b for w, b in zip(t(wide), t(legacy)))
+    assert t(legacy) == t(evaluate("tuned-pd", TWO))  # the reward form is not the physics
+    with pytest.raises(ValueError, match=r"reward='legacy' does not use \['band_tol'\]"):
+        gym.make("Libration-v0", reward="legacy", band_tol=0.5)
 
 
 @pytest.mark.parametrize("kw", [{"step_deg": 1.0}, {"lift_curve": "sine"}, {"band_tol": 0.05},

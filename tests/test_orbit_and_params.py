@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from gym_libration import LibrationParams
+from gym_libration.checks import InputError
 from gym_libration.dynamics import derivatives, equilibrium_pitch, equilibrium_pitch_printed
 from gym_libration.orbit import b_fe, tau_max
 from gym_libration.params import (
@@ -112,6 +113,28 @@ def test_b_fp_from_eq19_and_from_physical():
                                            C_L_max=0.2, arm=5.0, units="imperial")
     assert params.B_fp == pytest.approx(b) and params.C1 == pytest.approx(math.pi * 3 / 40)
     assert params.tau1_max == pytest.approx(2.17, abs=0.01)
+
+
+PHYSICAL = dict(K=0.8, e=0.05, rho_p=3.0e-13, C_D=2.0, eps=0.5, D0=3.0, L0=10.0, I=600.0,
+                units="imperial")
+
+
+@pytest.mark.parametrize(("flaps", "match"), [
+    ({"C_L_max": 0.3}, r"flap data \['C_L_max'\] .* only with \['flap_area', 'arm'\]"),
+    ({"arm": 5.0, "n_flaps": 3}, r"only with \['flap_area'\]"),
+    ({"flap_area": 9.0}, r"only with \['arm'\]"),
+    ({"flap_area": 9.0, "arm": 5.0, "tau1_max": 3.0}, r"\['tau1_max'\] and the flap data"),
+    ({"flap_area": 9.0, "arm": 5.0, "n_flaps": 2.5}, r"n_flaps=2.5 must be a whole number"),
+])
+def test_from_physical_refuses_flap_data_it_would_drop_or_override(flaps, match):
+    """Flap data without the area or the arm set no bound (0.5.6 dropped them silently, and
+    took an arm of 1 ft when only the area was given); a per-axis bound beside flap data was
+    kept on its axis only; a fractional flap count scaled Eq. 26."""
+    with pytest.raises(InputError, match=match):
+        LibrationParams.from_physical(**PHYSICAL, **flaps)
+    both = LibrationParams.from_physical(**PHYSICAL, flap_area=9.0, arm=5.0, n_flaps=3)
+    assert both.tau1_max == both.tau2_max == pytest.approx(1.5 * 2.174, rel=1e-3)
+    assert LibrationParams.from_physical(**PHYSICAL, tau1_max=3.0).tau1_max == 3.0
 
 
 def test_c1_from_K():

@@ -40,6 +40,21 @@ def test_map_is_symmetric_in_dphi() -> None:
     np.testing.assert_allclose(m.ray_radius[1:], m.ray_radius[1:][::-1])
 
 
+def test_area_of_a_one_sign_dphi_range_is_the_whole_region() -> None:
+    """``area`` is the whole stable region by the φ0' → −φ0' symmetry, also for a one-sign
+    ``dphi_range`` (the sweep of 0.5.6 found it reported as if of the range), while
+    ``area_grid`` covers the grid's range only."""
+    from gym_libration.analysis.stability import DPHI_RANGE
+
+    p = LibrationParams(K=1.0, e=0.1)
+    hi = max(abs(x) for x in DPHI_RANGE)
+    whole = stability_map(p, **{**SMALL, "grid": (21, 21)}, dphi_range=(-hi, hi))
+    upper = stability_map(p, **SMALL, dphi_range=(0.0, hi))
+    assert upper.area == pytest.approx(whole.area, rel=1e-3)
+    assert upper.area_grid == pytest.approx(0.5 * whole.area_grid, rel=0.25)
+    assert upper.area_grid < 0.8 * upper.area
+
+
 @pytest.mark.slow
 def test_area_shrinks_with_eccentricity_for_K1() -> None:
     maps = sweep([LibrationParams(K=1.0, e=e) for e in (0.0, 0.05, 0.1)], backend="serial",

@@ -73,7 +73,7 @@ def test_only_the_last_step_pays_and_the_episode_is_the_scenarios_horizon(suite_
 
 def test_score_suite_refuses_randomize_reset_options_and_suites_without_bounds(tmp_path,
                                                                                suite_file):
-    with pytest.raises(ValueError, match="score_suite .*randomize must be False"):
+    with pytest.raises(ValueError, match=r"score_suite=.*\['randomize'\] would be ignored"):
         gym.make("Libration-v0", score_suite="validation", randomize="suite")
     env = gym.make("Libration-v0", score_suite=str(suite_file))
     with pytest.raises(ValueError, match=r"reset options \['state'\] .*score_suite"):

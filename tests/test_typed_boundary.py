@@ -45,7 +45,7 @@ from gym_libration.checks import InputError
 from gym_libration.cli import main
 from gym_libration.inputs import MAX_NUM_ENVS, MAX_SAMPLES, MIN_STEP_DEG
 from gym_libration.suites.bounds import DEFAULT_SETTINGS, parse_bounds, read_bounds
-from gym_libration.suites.scenarios import Scenario, load_scenarios
+from gym_libration.suites.scenarios import Scenario, as_scenarios, load_scenarios
 
 TINY = [Scenario(name="tiny", e=0.0, dpsi0=1.0, dphi0=-1.0, orbits=2)]
 
@@ -59,6 +59,18 @@ JUNK = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10
                  HUGE, st.text(max_size=4), st.booleans(), NUMPY, st.none(), MASKED,
                  st.lists(st.floats(-1, 1), max_size=3),
                  st.dictionaries(st.text(max_size=2), st.integers(), max_size=2))
+
+
+class _Floaty:
+    """Not a number, though ``float()`` takes it."""
+
+    def __float__(self) -> float:
+        return 0.5
+
+
+#: Objects a float() takes that are no real numbers by the package's rule: 0-d arrays (of a
+#: number, a string, a bool) and an object with ``__float__`` (pydantic's strict float took each).
+ODD = st.sampled_from([np.array(0.5), np.array("3"), np.array(True), np.array(2), _Floaty()])
 #: What a JSON file can hold in a number's place.
 JSON_JUNK = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
                       HUGE, st.text(max_size=4), st.booleans(), st.none(),
@@ -102,7 +114,7 @@ KEPT = {"K": lambda env: env.config.params.K, "e": lambda env: env.config.params
         "action_cost": None, "w_angle": None, "w_rate": None, "huber_delta": None, "episode_orbits": None}
 
 
-@given(name=st.sampled_from(sorted(KEPT)), value=JUNK)
+@given(name=st.sampled_from(sorted(KEPT)), value=st.one_of(JUNK, ODD))
 def test_env_keywords(name, value):
     """A keyword is a real number in its range, applied as given, or refused naming it."""
     env = outcome(lambda: gym.make("Libration-v0", **{name: value}).unwrapped, name)
@@ -182,7 +194,7 @@ def test_vector_env_seeds(seed):
 
 
 @given(key=st.sampled_from(["theta0", "state", "params", "Theta0", "seed"]),
-       value=st.one_of(JUNK, st.lists(st.floats(-1.6, 1.6), min_size=4, max_size=4),
+       value=st.one_of(JUNK, ODD, st.lists(st.floats(-1.6, 1.6), min_size=4, max_size=4),
                        st.just(np.ma.array([0.1, 0.0, 0.0, 0.0], mask=[0, 1, 0, 0]))))
 def test_reset_options(key, value):
     """Each option by its rule, applied exactly; an unknown option refused by its name."""
@@ -246,6 +258,18 @@ def test_scenario_files(tmp_path_factory, key, value, twice):
     assert not twice
     got = getattr(scs[0], key)
     assert got == value and type(got) is not bool, (key, value)
+
+
+@given(key=st.sampled_from(FIELDS), value=st.one_of(JUNK, ODD))
+def test_scenario_entries(key, value):
+    """A scenario given as a mapping in Python (``as_scenarios``): a number field is applied
+    exactly as given when it is a real number by the package's rule, or refused naming it."""
+    scs = outcome(lambda: as_scenarios([{"name": "a", key: value}]), key)
+    if scs is None:
+        return
+    v = real(value)
+    assert v is not None, f"{key}={value!r} was accepted"
+    assert getattr(scs[0], key) == v
 
 
 @given(bound=JSON_JUNK, twice=st.booleans(), extra=st.sampled_from([None, "nope", "_settings"]))

@@ -59,8 +59,11 @@ class StabilityMap:
         ``+ψ0'`` axis, covering ``[0, 2π)``; the rays start at ``(center, 0)``.
     :ivar ray_radius: first unstable radius along each ray after bisection (R,) [rad/rad].
     :ivar boundary: closed polyline ``(R+1, 2)`` of ``(ψ0', φ0')`` on the refined boundary.
-    :ivar area: area enclosed by ``boundary`` [(rad/rad)²].
-    :ivar area_grid: stable grid cells times the cell area [(rad/rad)²] (counts islands too).
+    :ivar area: area enclosed by ``boundary`` [(rad/rad)²]: the whole stable region, both
+        signs of ``φ0'`` (the map is symmetric in ``φ0' → −φ0'``; the rays reach the largest
+        ``|φ0'|`` of ``dphi_range``), also when ``dphi_range`` holds one sign only.
+    :ivar area_grid: stable grid cells times the cell area [(rad/rad)²] (counts islands too;
+        the grid's ``φ0'`` range only).
     :ivar stable_fraction: fraction of the grid that is stable [-].
     :ivar max_dpsi_pos: largest stable ``ψ0'`` with ``φ0' = 0`` [rad/rad] (the positive end of
         the stable interval of the ``φ0' = 0`` axis that holds ``center``).

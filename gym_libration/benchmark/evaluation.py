@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import defaults as D
 from ..checks import InputError, check_number, finite_or_none
+from ..envs.reward import FORM_KEYWORDS
 from ..envs.vector import LibrationVectorEnv
 from ..inputs import check_samples
 from ..metrics import damping_metrics
@@ -32,7 +33,10 @@ from ..suites.inputs import bound_settings_of
 from ..suites.scenarios import CLASSES, Scenario, as_scenarios, scenario_class
 from .callables import CallablePolicy
 from .inputs import evaluate_args
+from .laws import LawPolicy
 from .policies import Policy, make_policy
+from .residual import ResidualPolicy
+from .sb3_models import SB3Policy
 
 #: Environment keywords that the scenarios set, with what sets them: a rollout refuses them
 #: (write a scenario file instead), rather than run without them.
@@ -105,12 +109,14 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
         (:data:`RUN_KEYWORDS`: ``step_deg``, ``lift_curve``, ``band_tol``, ``band_rate_tol``)
         or the reward (the ``return`` column): applied and recorded in ``settings``. The
         keywords that the scenarios set (:data:`SET_BY_SCENARIOS`: the parameters, the initial
-        state, the horizon) are a ValueError naming the scenario field.
+        state, the horizon) are a ValueError naming the scenario field. The policy is fitted
+        to them first (:func:`policy_for_run`: a law inverts the run's lift curve; settings
+        the policy cannot run at are an InputError).
     """
     args = evaluate_args(horizon_orbits=horizon_orbits, progress=progress)
     horizon_orbits, progress = args.horizon_orbits, args.progress
     settings = run_settings(horizon_orbits, env_kwargs)
-    pol = as_policy(policy)
+    pol, env_kwargs = policy_for_run(as_policy(policy), settings, env_kwargs)
     scs = as_scenarios(scenarios)
     n = len(scs)
     step_deg = settings["step_deg"]
@@ -122,7 +128,8 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
     total = int(horizons.max())
     check_samples("rollout: scenarios x control intervals", n, total)
     env = LibrationVectorEnv(n, max_episode_steps=total, params=[
-        s.params().replace(lift_curve=settings["lift_curve"]) for s in scs], **env_kwargs)
+        s.params().replace(lift_curve=settings["lift_curve"]) for s in scs],
+        **_env_keywords(env_kwargs))
     obs, _ = env.reset(seed=0, options={"theta0": [s.theta0 for s in scs],
                                         "state": [s.initial_state() for s in scs]})
     theta = np.full((n, total + 1), np.nan)
@@ -156,6 +163,68 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
             break
     return Rollout(scenarios=scs, theta=theta, states=states, torques=torques, rewards=rewards,
                    steps=steps, tumbled=tumbled, step_deg=step_deg, settings=settings)
+
+
+def _env_keywords(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The run's keywords its env takes: ``lift_curve`` is in the members' params, and the
+    band (:data:`RUN_KEYWORDS`: the damping metric's) goes to the env only for a reward form
+    that reads it (:data:`~gym_libration.envs.reward.FORM_KEYWORDS`; the env refuses it
+    otherwise)."""
+    form = env_kwargs.get("reward", D.ENV_KWARGS["reward"])
+    unread = {k for other, keys in FORM_KEYWORDS.items() if other != form for k in keys}
+    return {k: v for k, v in env_kwargs.items() if k != "lift_curve"
+            and not (k in ("band_tol", "band_rate_tol") and k in unread)}
+
+
+def trained_phase(pol: Any) -> str | None:
+    """The phase form (:data:`gym_libration.observation.PHASE_FORMS`) a saved SB3 model was
+    trained on, alone or as a residual's correction (it converts the default observation to
+    it itself, :meth:`SB3Policy.predict`); ``None`` for any other policy."""
+    learned = pol.learned if isinstance(pol, ResidualPolicy) else pol
+    return learned.phase if isinstance(learned, SB3Policy) else None
+
+
+def policy_for_run(pol: Policy, settings: Mapping[str, Any], env_kwargs: Mapping[str, Any]
+                   ) -> tuple[Policy, dict[str, Any]]:
+    """``pol`` fitted to a run's ``settings`` (:func:`run_settings`) and the keywords of the
+    run's env, or InputError for settings the policy cannot run at, naming the setting:
+
+    * a law (:class:`~gym_libration.benchmark.laws.LawPolicy`, a law SPEC) built without a
+      lift curve inverts the run's ``lift_curve``, so that it commands the torque it means;
+      one built for another lift curve is refused;
+    * a policy with ``required_settings`` (a mapping setting → value: the ``optimal`` replay's
+      sequences were solved at the default control interval, lift curve and band) is refused
+      at any other value, naming the value it requires;
+    * a saved SB3 model (:func:`trained_phase`) is evaluated in the phase form it was trained
+      on, converting the default observation itself: its env gives the default form, and a
+      ``phase_observation`` other than its own is refused, naming both.
+    """
+    kw = dict(env_kwargs)
+    lift = settings["lift_curve"]
+    if isinstance(pol, LawPolicy):
+        if pol.lift_curve not in (None, lift):
+            raise InputError(f"rollout: policy {pol!r} was built for lift_curve="
+                             f"{pol.lift_curve!r} but the run's lift_curve is {lift!r}: it would "
+                             f"command other torques than it means; build it with "
+                             f"lift_curve={lift!r} or without one (it then inverts the run's)")
+        pol = pol.for_lift(lift)
+    required = getattr(pol, "required_settings", None) or {}
+    wrong = [(k, v) for k, v in required.items() if settings.get(k, D.ENV_KWARGS.get(k)) != v]
+    if wrong:
+        raise InputError("; ".join(f"rollout: policy {pol!r} runs only at {k}={v!r} (the "
+                                   f"setting its actions were computed for), got {k}="
+                                   f"{settings.get(k, D.ENV_KWARGS.get(k))!r}; drop {k} or pass "
+                                   f"{k}={v!r}" for k, v in wrong))
+    phase = trained_phase(pol)
+    if phase is not None:
+        given = kw.pop("phase_observation", None)
+        if given is not None and given != phase:
+            raise InputError(f"rollout: phase_observation={given!r} is not the phase form policy "
+                             f"{pol!r} was trained on ({phase!r}, recorded in its config): it "
+                             f"is evaluated in its own form (it converts the default "
+                             f"observation itself), so leave phase_observation out or pass "
+                             f"{phase!r}")
+    return pol, kw
 
 
 def _actions(action: Any, n: int, pol: Any) -> np.ndarray:

@@ -5,6 +5,7 @@ pydantic model each, one rule per field (a bounds file's records and settings:
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping
 from typing import Annotated, Any
 
@@ -56,15 +57,38 @@ class SB3Options(BaseModel):
     algo: Annotated[Name | None, Field(description="ppo or sac")] = None
 
 
-def sb3_options(items: list[tuple[str, str]], spec: str) -> dict[str, str]:
-    """The options ``[(key, value), ...]`` of the SPEC ``sb3:spec``: InputError for a key given
-    twice (naming both values), an unknown key or an empty value."""
+def options_once(items: list[tuple[str, str]], where: str) -> dict[str, str]:
+    """The options ``[(key, value), ...]`` of a SPEC as a mapping; InputError for a key given
+    twice, naming both values (``where`` starts the message: ``"sb3:ARG: "``)."""
     seen: dict[str, str] = {}
     for key, value in items:
         if key in seen:
-            raise InputError(f"sb3:{spec}: option {key}= is given twice ({key}={seen[key]} and "
+            raise InputError(f"{where}option {key}= is given twice ({key}={seen[key]} and "
                              f"{key}={value}); give each option once")
         seen[key] = value
+    return seen
+
+
+def sb3_options(items: list[tuple[str, str]], spec: str) -> dict[str, str]:
+    """The options ``[(key, value), ...]`` of the SPEC ``sb3:spec``: InputError for a key given
+    twice (naming both values, :func:`options_once`), an unknown key or an empty value."""
+    seen = options_once(items, f"sb3:{spec}: ")
     opts = validate(SB3Options, seen, label="option {}=", where=f"sb3:{spec}: ")
     return {k: v for k, v in opts.model_dump().items() if v is not None}
 
+
+
+#: A number of a SPEC as JSON writes one (ASCII digits, an optional sign, fraction and
+#: exponent): what Python's ``float`` reads besides (``1_0``, padding, ``inf``, ``nan``,
+#: other scripts' digits) is refused.
+SPEC_NUMBER = re.compile(r"-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?")
+
+
+def spec_number(text: str, name: str) -> float:
+    """The number ``text`` of a SPEC written as JSON writes one (:data:`SPEC_NUMBER`: ``2``,
+    ``0.5``, ``1e-3``), as a float; InputError naming ``name`` otherwise (its range is the
+    caller's, :func:`~gym_libration.checks.check_number`)."""
+    if not SPEC_NUMBER.fullmatch(text):
+        raise InputError(f"{name} must be a finite number written as in JSON (e.g. 2, 0.5, 1e-3; no "
+                         f"'_', spaces, inf or nan), got {text!r}")
+    return float(text)

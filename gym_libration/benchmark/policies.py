@@ -42,6 +42,7 @@ import numpy as np
 
 from ..checks import check_number
 from . import sb3_models
+from .inputs import spec_number
 from .laws import PDController, ProportionalController, TrackingPDController, ZeroController
 from .residual import BASES, ResidualPolicy, base_controller, check_scale, compose, gate
 from .sb3_models import SB3_ALGOS, SB3_OPTIONS, SB3Policy, sb3_run_files
@@ -97,7 +98,9 @@ def make_policy(spec: str) -> Policy:
 
 def _gains(arg: str, names: Sequence[str], what: str) -> dict[str, float]:
     """Parse ``k1=v1,k2=v2`` into floats: every key of ``names`` exactly once (a repeated key
-    or a missing gain is a ValueError: no gain is filled in unseen, none silently replaced)."""
+    or a missing gain is a ValueError: no gain is filled in unseen, none silently replaced),
+    each value a number as JSON writes one (:func:`~.inputs.spec_number`: ``1_0`` is refused,
+    not read as 10)."""
     out: dict[str, float] = {}
     form = ",".join(f"{n}=.." for n in names)
     for item in filter(None, (s.strip() for s in arg.split(","))):
@@ -108,12 +111,8 @@ def _gains(arg: str, names: Sequence[str], what: str) -> dict[str, float]:
         if key in out:
             raise ValueError(f"{what}: {key} is given twice in {what}:{arg}; give each gain "
                              f"once ({what}:{form})")
-        try:
-            x = float(val)
-        except ValueError:
-            raise ValueError(f"{what}: {key} must be a number, got {val!r}") from None
-        # one rule for every gain (CLI, SPEC, the tuned files, the laws)
-        out[key] = check_number(f"{what}: {key}", x, 0.0)
+        # one rule for every gain (CLI, SPEC, the tuned files, the laws), written as in JSON
+        out[key] = check_number(f"{what}: {key}", spec_number(val, f"{what}: {key}"), 0.0)
     missing = [n for n in names if n not in out]
     if missing:
         raise ValueError(f"{what}: missing gain(s) {', '.join(missing)} in {what}:{arg}; "

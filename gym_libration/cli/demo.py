@@ -42,7 +42,7 @@ from gym_libration.benchmark.comparison import (
 from gym_libration.benchmark.policies import make_policy
 from gym_libration.benchmark.video import record_episode
 from gym_libration.cli import CliError, dumps_json, output_dir
-from gym_libration.suites.scenarios import SUITES, load_scenarios
+from gym_libration.suites.scenarios import SUITES, Scenario, load_scenarios
 
 #: Environment variable naming the folder of the shipped agents (``ppo/``, ``sac/``).
 AGENTS_ENV = "GYM_LIBRATION_AGENTS"
@@ -134,6 +134,13 @@ def _relative(path: Path) -> Path:
         return path
 
 
+def horizons(scenarios: Sequence[Scenario]) -> str:
+    """The scenarios' horizons as the header says them: ``"10-orbit horizon"`` when they share
+    one, else their range, ``"2-4-orbit horizons"``."""
+    lo, hi = min(s.orbits for s in scenarios), max(s.orbits for s in scenarios)
+    return f"{lo:g}-orbit horizon" if lo == hi else f"{lo:g}-{hi:g}-orbit horizons"
+
+
 def best_row(result: dict) -> str:
     """The row with the highest optimality score (the first row on ties); without any score
     (no scenario has a bound), the row with the lowest capped mean damping time (an
@@ -173,8 +180,7 @@ def run(args: argparse.Namespace) -> int:
     except DependencyNotInstalled as exc:
         video_note = f"no video: {exc} (pip install -e \".[video]\")"
     (out_dir / "demo.json").write_text(dumps_json(result, indent=1) + "\n")
-    print(f"{args.scenarios} suite, {len(scenarios)} scenarios, "
-          f"{scenarios[0].orbits}-orbit horizon")
+    print(f"{args.scenarios} suite, {len(scenarios)} scenarios, {horizons(scenarios)}")
     print(table(result))
     nb = next(iter(result["policies"].values()))["aggregate"]["n_bounds"]
     print(f"optimality: fraction of the best known time, capped at 1: mean of min(1, bound / "

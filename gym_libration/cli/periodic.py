@@ -6,7 +6,9 @@ from __future__ import annotations
 import argparse
 
 from gym_libration.analysis.periodic import STEP_DEG, continue_in_e
+from gym_libration.checks import check_number
 from gym_libration.cli import dumps_json
+from gym_libration.inputs import MIN_STEP_DEG
 from gym_libration.params import VACUUM, LibrationParams
 
 
@@ -23,7 +25,21 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     return p
 
 
+#: The largest continuation step ``--de`` may be (:func:`continue_in_e`'s ``de_max``).
+DE_MAX = 0.1
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    """``--e``, ``--de`` and ``--step-deg`` checked before any work, by the rules of
+    :func:`continue_in_e` and the integrator, InputError naming the flag as typed."""
+    for e in args.e:
+        check_number("--e", e, 0.0, 1.0, hi_open=True)
+    check_number("--de", args.de, 0.0, DE_MAX, lo_open=True)
+    check_number("--step-deg", args.step_deg, MIN_STEP_DEG, 90.0)
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_flags(args)
     params = LibrationParams(K=args.K, B_fp=args.Bfp)
     es = sorted(args.e)
     sols = continue_in_e(params, es, de_max=args.de, step_deg=args.step_deg)

@@ -94,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(f"{' and '.join(given)} {verb} to a sweep of several maps (several "
                            f"values of --K, --e or --Bfp); a single map runs in this process, "
                            f"so drop {' and '.join(g.split()[0] for g in given)}")
+    elif args.backend == "serial" and args.workers is not None:  # one map after another, here
+        raise CliError(f"--workers {args.workers} applies to the process and ray backends; "
+                       f"--backend serial runs the maps one after another in this process, so "
+                       f"drop --workers (or choose --backend process or ray)")
     kw = {"orbits": args.orbits, "grid": grid, "dpsi_range": args.dpsi_range,
               "dphi_range": args.dphi_range, "n_rays": args.rays, "tol": args.tol, "theta0": args.theta0,
               "step_deg": args.step_deg, "method": args.method}

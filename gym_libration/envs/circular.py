@@ -14,7 +14,7 @@ from typing import Any
 from .. import defaults as D
 from ..checks import InputError
 from .libration import LibrationEnv
-from .vector import LibrationVectorEnv
+from .vector import LibrationVectorEnv, per_member
 
 ENV_ID = "LibrationCircular-v0"
 
@@ -35,20 +35,24 @@ def circular_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
     elif isinstance(r, Mapping) and "e" in r:
         raise InputError(f"{ENV_ID} is the circular orbit: randomize may not draw 'e' (use "
                          f"Libration-v0 to randomize the eccentricity)")
-    for q in kw.get("params") or ():
+    params = kw.get("params")
+    for q in () if params is None else params:
         if getattr(q, "e", 0.0) != 0.0:
             raise InputError(f"{ENV_ID} is the circular orbit: params[...].e must be 0, got "
                              f"e={q.e!r} (use Libration-v0 for an elliptic orbit)")
-    kw["e"] = 0.0
+    if params is None:  # else the members' sets (checked above) hold e = 0
+        kw["e"] = 0.0
     return kw
 
 
 def check_reset_params(options: Any) -> None:
-    """ValueError when ``reset(options={"params": ...})`` would make the orbit elliptic."""
+    """ValueError when ``reset(options={"params": ...})`` would make the orbit elliptic: one
+    set, or one per member in every form the vector env splits
+    (:func:`~gym_libration.envs.vector.per_member`: a list, a tuple, an array)."""
     if not isinstance(options, Mapping) or options.get("params") is None:
         return
     qs = options["params"]
-    for q in (qs if isinstance(qs, (list, tuple)) else [qs]):
+    for q in (qs if per_member("params", qs) else [qs]):
         e = q.get("e", 0.0) if isinstance(q, Mapping) else getattr(q, "e", 0.0)
         if e != 0.0:
             raise InputError(f"{ENV_ID} is the circular orbit: reset option params e must be "

@@ -151,7 +151,10 @@ class EnvConfig:
         ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
         ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.reward`);
         ``phase_observation`` the form of the observation's phase entries
-        (:data:`gym_libration.observation.PHASE_FORMS`).
+        (:data:`gym_libration.observation.PHASE_FORMS`). A keyword of the other reward form,
+        or ``tau_max`` beside both ``tau1_max`` and ``tau2_max``, is refused by the envs
+        (:func:`~gym_libration.envs.inputs.check_combinations`, which knows the keywords given
+        explicitly; here a default cannot be told from a given value).
         """
         kw = env_keywords_checked(locals())  # the typed boundary (envs.inputs.EnvKeywords)
         params = LibrationParams(  # the physical keywords: LibrationParams' rules

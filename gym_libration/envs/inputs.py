@@ -15,10 +15,10 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, InstanceOf, create_model
 
-from ..checks import InputError
+from ..checks import InputError, shown
 from ..inputs import MAX_NUM_ENVS, STRICT, Count, OneOf, Real, validate
 from ..observation import PHASE_FORMS
-from .reward import REWARD_KEYWORDS, REWARDS
+from .reward import FORM_KEYWORDS, REWARD_KEYWORDS, REWARDS
 
 
 class _EnvFields(BaseModel):
@@ -71,21 +71,56 @@ class VectorArgs(BaseModel):
 #: the policy sees (an agent trained on the eccentric form is scored on it).
 SCORE_SUITE_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol",
                         "phase_observation")
+#: The physical keywords: :class:`~gym_libration.params.LibrationParams`' fields (``tau_max``
+#: sets both flap bounds, ``tau1_max`` and ``tau2_max`` one each), which the vector env's
+#: ``params`` sets instead.
+PHYSICAL_KEYWORDS = ("K", "e", "B_fp", "n", "perigee_alt_km", "tau_max", "tau1_max", "tau2_max",
+                     "lift_curve")
 
 
-def check_combinations(given: Collection[str], score_suite: Any, randomize: Any) -> None:
+def check_combinations(given: Collection[str], values: Mapping[str, Any]) -> None:
     """InputError, naming both settings, for keywords that another setting would make
-    ignored: any keyword but :data:`SCORE_SUITE_KEYWORDS` with ``score_suite``, and
-    ``disturbance`` with ``randomize="suite"`` (the suite's scenarios set the start)."""
+    ignored: any keyword but :data:`SCORE_SUITE_KEYWORDS` with ``score_suite``,
+    ``disturbance`` with ``randomize="suite"`` (the suite's scenarios set the start), a reward
+    keyword of the other reward form (:data:`~gym_libration.envs.reward.FORM_KEYWORDS`),
+    ``tau_max`` with both ``tau1_max`` and ``tau2_max``, and a physical keyword
+    (:data:`PHYSICAL_KEYWORDS`) with the vector env's ``params``.
+
+    :param given: the keywords the env was given explicitly (a default is never refused).
+    :param values: the env's arguments (its ``locals()``; ``score_suite`` and ``params`` where
+        the env has them).
+    """
+    score_suite, randomize = values.get("score_suite"), values["randomize"]
     if score_suite is not None:
         dropped = sorted(set(given) - set(SCORE_SUITE_KEYWORDS) - {"render_mode", "score_suite"})
         if dropped:
             raise InputError(
                 f"score_suite={score_suite!r} replays the suite's scenarios (their parameters, "
                 f"start and horizon) and returns their scores, so {dropped} would be ignored; "
-                f"score_suite takes only {list(SCORE_SUITE_KEYWORDS)} (checked against the "
-                f"bounds' settings); randomize must be False with it")
+                f"with score_suite give only {list(SCORE_SUITE_KEYWORDS)} (checked against the "
+                f"bounds' settings) and leave every other keyword out, its default value "
+                f"included")
     if isinstance(randomize, str) and randomize == "suite" and "disturbance" in given:
         raise InputError("randomize='suite' draws whole scenarios (their initial state "
                          "included), so disturbance would be ignored; give one of "
                          "randomize='suite' and disturbance")
+    reward = values["reward"]
+    if isinstance(reward, str) and reward in REWARDS:  # else EnvKeywords refuses it, naming it
+        for form, names in FORM_KEYWORDS.items():
+            unused = [k for k in names if k in given]
+            if form != reward and unused:
+                raise InputError(f"reward={reward!r} does not use {unused} (keyword(s) of "
+                                 f"reward={form!r}), so they would be ignored; give "
+                                 f"reward={form!r} with them, or leave them out")
+    tau1, tau2 = values["tau1_max"], values["tau2_max"]
+    if "tau_max" in given and tau1 is not None and tau2 is not None:
+        raise InputError(f"tau_max={shown(values['tau_max'])} sets both flap bounds, which "
+                         f"tau1_max={shown(tau1)} and tau2_max={shown(tau2)} set, so it would "
+                         f"be ignored; give tau_max, or tau1_max and tau2_max (tau_max with "
+                         f"one of them sets the other axis)")
+    if values.get("params") is not None:
+        fixed = [k for k in PHYSICAL_KEYWORDS if k in given]
+        if fixed:
+            raise InputError(f"params (one LibrationParams per member) sets every member's "
+                             f"physical parameters, so {fixed} would be ignored; set them in "
+                             f"params (LibrationParams.replace) or leave params out")

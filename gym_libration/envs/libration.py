@@ -193,9 +193,10 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     (:class:`gym_libration.envs.inputs.EnvKeywords`); unknown keywords ``TypeError``. With
     ``score_suite`` every keyword but ``step_deg``, ``lift_curve``, ``band_tol``,
     ``band_rate_tol`` and ``phase_observation`` is refused (it would be dropped), as is
-    ``disturbance`` with
-    ``randomize="suite"``. ``LibrationCircular-v0`` is the same with
-    ``e=0``.
+    ``disturbance`` with ``randomize="suite"``, a keyword of the other reward form (``w_*``
+    and ``huber_delta`` with ``reward="min_time"``, ``shaping_*`` and ``band_*`` with
+    ``"legacy"``) and ``tau_max`` with both ``tau1_max`` and ``tau2_max`` (with one of them,
+    ``tau_max`` sets the other axis). ``LibrationCircular-v0`` is the same with ``e=0``.
 
     ## Info
 
@@ -256,7 +257,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"render_mode must be one of {self.metadata['render_modes']} or "
                              f"None, got {render_mode!r}")
         self.render_mode = render_mode
-        check_combinations(self._given, score_suite, randomize)  # names both settings
+        check_combinations(self._given, locals())  # names both settings
         self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
         #: Truncation after this many control intervals: ``episode_orbits`` orbits.
         self.max_episode_steps = episode_steps(self.config.step_deg, episode_orbits)

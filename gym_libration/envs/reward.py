@@ -82,6 +82,14 @@ REWARD_KEYWORDS: dict[str, tuple[int, float, float, bool]] = {
 }
 #: ``action_cost`` when it is not given (``None``), per form.
 DEFAULT_ACTION_COST = {"min_time": 0.0, "legacy": 0.01}
+#: The reward keywords that only one form reads, per form (the others, ``action_cost`` and
+#: ``tumble_penalty``, weigh the terms both forms have): under the other form they would be
+#: ignored, so the envs refuse them (:func:`gym_libration.envs.inputs.check_combinations`).
+FORM_KEYWORDS: dict[str, tuple[str, ...]] = {
+    "min_time": ("shaping_weight", "shaping_gamma", "shaping_cap", "shaping_knee", "band_tol",
+                 "band_rate_tol"),
+    "legacy": ("w_angle", "w_rate", "huber_delta"),
+}
 
 #: Slots of the reward components at the head of the step output (the rest of the layout is
 #: :mod:`gym_libration.envs.step`'s), then the reward itself, their sum.

@@ -107,9 +107,11 @@ def member_info(info: dict[str, Any], i: int) -> dict[str, Any]:
     return out
 
 
-def _per_member(key: str, v: Any) -> bool:
-    """Whether reset option ``key`` holds one value per member (else one for all)."""
-    if not isinstance(v, (list, tuple, np.ndarray)):
+def per_member(key: str, v: Any) -> bool:
+    """Whether reset option ``key`` holds one value per member (else one for all): a list, a
+    tuple or an array of one or more dimensions (a 0-d array is one value, as the single env
+    reads it)."""
+    if not isinstance(v, (list, tuple, np.ndarray)) or getattr(v, "ndim", 1) == 0:
         return False
     if key != "state":
         return True
@@ -130,9 +132,11 @@ class LibrationVectorEnv(VectorEnv):
     :param episode_orbits: episode length [orbits] when ``max_episode_steps`` is not given
         (as in the single env: 5 orbits whatever ``step_deg``).
     :param params: optional per-member base parameter sets (N :class:`LibrationParams`);
-        otherwise every member uses the keywords. Randomization (``randomize``) redraws K, e,
-        B_fp of each member at each of its resets, except those given as keywords (as in the
-        single env: a given ``K``, ``e`` or ``B_fp`` stays fixed).
+        otherwise every member uses the keywords. A physical keyword (``K`` … ``lift_curve``,
+        :data:`~gym_libration.envs.inputs.PHYSICAL_KEYWORDS`) beside ``params`` is refused: it
+        would be ignored. Randomization (``randomize``) redraws K, e, B_fp of each member at
+        each of its resets, except those given as keywords (as in the single env: a given
+        ``K``, ``e`` or ``B_fp`` stays fixed).
     :param autoreset_mode: ``"NextStep"`` (default, Gymnasium 1.x: the step after a
         termination or truncation resets that member, ignores its action and returns
         reward 0 and no flags) or ``"SameStep"`` (the member is reset in the same step;
@@ -175,7 +179,7 @@ class LibrationVectorEnv(VectorEnv):
                  huber_delta: float = D.HUBER_DELTA,
                  phase_observation: str = D.PHASE_OBSERVATION) -> None:
         args = validate(VectorArgs, {"num_envs": num_envs, "max_episode_steps": max_episode_steps})
-        check_combinations(self._given, None, randomize)
+        check_combinations(self._given, locals())  # names both settings
         self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
         # each member holds its last orbit and its reference: the resource limit
         check_samples("num_envs x control intervals per orbit", args.num_envs,
@@ -293,7 +297,7 @@ class LibrationVectorEnv(VectorEnv):
         for key, v in options.items():
             if v is None:
                 continue
-            if _per_member(key, v):
+            if per_member(key, v):
                 vals = list(v)
             else:
                 vals = [v] * n

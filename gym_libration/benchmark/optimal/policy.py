@@ -9,14 +9,16 @@ import json
 import math
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ... import defaults as D
 from ...dynamics import equilibrium_pitch
+from ...metrics import RATE_TOL, TOL
 from ...params import LibrationParams
 from ...suites.scenarios import Scenario
+from ..inputs import options_once
 from .cache import (
     SCENARIO_HOLDS,
     cache_dir,
@@ -42,7 +44,16 @@ class OptimalPolicy:
     solution) the hold law acts: zero deflection, or the tuned PD for ``hold="pd"``. The
     returned ``state`` is the per-member step counter (pass it back, as ``rollout`` does).
     Actions are float64 so that the env replays exactly the optimizer's sequence.
+
+    The sequences are solved at the default control interval, lift curve and damping band
+    (:attr:`required_settings`): ``rollout`` refuses a run at other settings, where the replay
+    would be another, non-optimal sequence.
     """
+
+    #: The run settings the sequences are solved at (:func:`solve_scenario`'s defaults).
+    required_settings: ClassVar[dict[str, Any]] = {
+        "step_deg": D.STEP_DEG, "lift_curve": D.LIFT_CURVE, "band_tol": TOL,
+        "band_rate_tol": RATE_TOL}
 
     def __init__(self, scenarios: Iterable[Scenario] | None = None, hold: str = "best",
                  directory: str | Path | None = None, progress: bool = True) -> None:
@@ -172,16 +183,18 @@ def _scenario_from_observation(o: np.ndarray) -> Scenario:
 
 
 def policy_factory(arg: str) -> OptimalPolicy:
-    """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]`` (the ``optimal`` prefix of
-    :func:`gym_libration.benchmark.policies.make_policy`, which imports this module on first use)."""
+    """SPEC ``optimal[:hold=best|none|pd,scenarios=FILE|SUITE]``, each option once (the
+    ``optimal`` prefix of :func:`gym_libration.benchmark.policies.make_policy`, which imports
+    this module on first use)."""
     from ...suites.scenarios import load_scenarios
 
-    kw: dict[str, str] = {}
+    pairs: list[tuple[str, str]] = []
     for item in filter(None, (s.strip() for s in arg.split(","))):
         key, eq, val = item.partition("=")
         if not eq or key.strip() not in ("hold", "scenarios"):
             raise ValueError(f"optimal: expected hold=best|none|pd and/or scenarios=FILE, "
                              f"got {item!r}")
-        kw[key.strip()] = val.strip()
+        pairs.append((key.strip(), val.strip()))
+    kw = options_once(pairs, f"optimal:{arg}: ")
     scs = load_scenarios(kw["scenarios"]) if "scenarios" in kw else None
     return OptimalPolicy(scenarios=scs, hold=kw.get("hold", "best"))
