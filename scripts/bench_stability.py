@@ -28,6 +28,9 @@ def main() -> None:
     ap.add_argument("--orbits", type=float, default=20.0)
     ap.add_argument("--npz", metavar="FILE", help="save the maps' masks and boundaries")
     args = parse_once(ap)
+    if args.workers is not None and (args.backend == "serial" or args.workers < 1):
+        ap.error(f"--workers {args.workers}: an integer >= 1, for the process and ray backends "
+                 f"(--backend serial runs one map after another)")
     sets = fig3_param_sets()
     # Warm the compiled propagator (numba cache) so that the timing measures the maps.
     sweep(sets[:1], backend="serial", orbits=0.1, grid=(5, 3), n_rays=8)

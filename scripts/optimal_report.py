@@ -94,14 +94,18 @@ def main() -> None:
     ap.add_argument("--out", default=None, metavar="FILE",
                     help="a Markdown file whose --marker block the table replaces (e.g. "
                          "docs/OPTIMAL.md); without it the table is only printed")
-    ap.add_argument("--marker", default="optimal-table",
-                    help="the table lies between <!-- MARKER --> and <!-- /MARKER -->")
+    ap.add_argument("--marker", default=None,
+                    help="the table lies between <!-- MARKER --> and <!-- /MARKER --> "
+                         "(default optimal-table)")
     args = parse_once(ap)
+    if args.marker is not None and args.out is None:
+        ap.error("--marker names the table to replace in --out: give --out too")
     if args.out is None:
         print(table(args.scenarios, args.solve))
         return
     out = Path(args.out)
-    begin, end = BEGIN.format(args.marker), END.format(args.marker)
+    marker = args.marker or "optimal-table"
+    begin, end = BEGIN.format(marker), END.format(marker)
     text = out.read_text() if out.is_file() else f"{begin}\n{end}\n"
     if begin not in text or end not in text:
         raise SystemExit(f"{out} has no {begin} ... {end} markers")

@@ -113,17 +113,26 @@ def main() -> None:
     ap.add_argument("--out", default=None, metavar="FILE",
                     help="a Markdown file whose --marker block the table replaces (e.g. "
                          "docs/RESULTS.md); without it the table is only printed")
-    ap.add_argument("--agents", default="agents/trained")
+    ap.add_argument("--agents", default=None, help="shipped agents' directory (default "
+                                                     "agents/trained)")
     ap.add_argument("--no-agents", action="store_true", help="classical policies only")
-    ap.add_argument("--marker", default="bound-table",
+    ap.add_argument("--marker", default=None,
                     help="the table replaced in --out lies between <!-- MARKER --> and "
-                         "<!-- /MARKER --> (appended when missing)")
+                         "<!-- /MARKER --> (appended when missing; default bound-table)")
     args = parse_once(ap)
-    text = render(args.scenarios, args.bounds, Path(args.agents), not args.no_agents)
+    if args.no_agents and args.agents is not None:
+        ap.error("--agents names the agents that --no-agents leaves out: give one of them")
+    if args.marker is not None and not args.out:
+        ap.error("--marker names the table to replace in --out: give --out too")
+    if args.out and not Path(args.out).is_file():  # checked before the evaluation
+        ap.error(f"--out {args.out!r} is not a file (the Markdown file whose table is replaced)")
+    text = render(args.scenarios, args.bounds, Path(args.agents or "agents/trained"),
+                  not args.no_agents)
     print(text)
     if not args.out:
         return
-    begin, end = BEGIN.format(args.marker), END.format(args.marker)
+    marker = args.marker or "bound-table"
+    begin, end = BEGIN.format(marker), END.format(marker)
     out = Path(args.out)
     doc = out.read_text()
     if begin not in doc:

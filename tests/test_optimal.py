@@ -144,6 +144,29 @@ def test_horizon_too_short_is_a_status():
     assert res.replayed_damping_time_orbits is None
 
 
+def test_evaluate_optimal_on_a_file_solves_the_file_s_own_scenarios(tmp_path, monkeypatch,
+                                                                     capsys):
+    """``libration evaluate --policy optimal --scenarios FILE``: each member is identified as
+    the file's scenario, its horizon included, and solved under its name (0.5.6 rebuilt the
+    elliptic one from its observation with the default 10-orbit horizon, cached it as
+    ``observed-...`` and left it out of the score)."""
+    monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))
+    f = tmp_path / "two.json"
+    dump_scenarios([Scenario(name="c1", K=0.9, e=0.0, B_fp=0.1, dpsi0=0.3, dphi0=0.2, orbits=2),
+                    Scenario(name="e1", K=0.9, e=0.05, B_fp=0.1, dpsi0=0.3, dphi0=0.2,
+                             orbits=2)], f)
+    assert main(["evaluate", "--policy", "optimal", "--scenarios", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"]["optimality_score_reason"] is None
+    assert out["summary"]["optimality_score"] == 1.0
+    for row in out["scenarios"]:
+        assert row["bound_orbits"] == row["damping_time_orbits"] > 0, row
+    cached = [json.loads(p.read_text())["scenario"] for p in
+              (tmp_path / "cache" / "optimal").glob("*.json")]
+    assert {c["name"] for c in cached} == {"c1", "e1"}
+    assert {c["orbits"] for c in cached} == {2}
+
+
 @pytest.mark.slow
 def test_cli_optimal_json_contract(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("GYM_LIBRATION_CACHE", str(tmp_path / "cache"))

@@ -63,3 +63,20 @@ def test_agent_tables_check_finds_a_stale_block(tmp_path, monkeypatch):
     monkeypatch.setattr(agent_tables, "RESULTS", stale)
     assert agent_tables.main([]) == 1 and "x" in stale.read_text()
     assert agent_tables.main(["--write"]) == 0 and stale.read_text() == text
+
+
+@pytest.mark.parametrize(("script", "argv", "match"), [
+    ("results_vs_bound.py", ["--no-agents", "--agents", "agents/trained"], "--no-agents"),
+    ("results_vs_bound.py", ["--marker", "x"], "--marker names the table to replace in --out"),
+    ("results_vs_bound.py", ["--out", "no/such.md"], "--out 'no/such.md' is not a file"),
+    ("optimal_report.py", ["--marker", "x"], "--marker names the table to replace in --out"),
+    ("bench_stability.py", ["--backend", "serial", "--workers", "3"], "--workers 3"),
+])
+def test_flags_a_script_would_ignore_are_refused_before_any_work(script, argv, match):
+    """Each was accepted and dropped (or, for a missing --out, failed after the whole
+    evaluation); now refused at once, naming the flag."""
+    before = _mtimes()
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *argv],
+                       capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert r.returncode == 2 and match in r.stderr, r.stderr
+    assert _mtimes() == before

@@ -197,6 +197,8 @@ def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> Non
     (["--algo", "dqn"], "algo='dqn' is not supported"),
     (["--algo", "ppo", "--env", "CartPole-v1"], "env='CartPole-v1' is not supported"),
     (["--algo", "ppo", "--timesteps", "0"], "timesteps=0"),
+    (["--algo", "ppo", "--eval-freq", "0"], "eval_freq=0 must be a whole number in [1, inf)"),
+    (["--algo", "ppo", "--eval-freq", "-5"], "eval_freq=-5 must be a whole number in [1, inf)"),
     (["--algo", "ppo", "--resume", "/no/such/rl_model_1_steps.zip"], "not found"),
 ])
 def test_bad_training_inputs_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture,

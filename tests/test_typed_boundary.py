@@ -449,6 +449,21 @@ def test_cli_flags_that_would_be_ignored(tmp_path_factory, workers, backend):
     assert rc == 2 and "--no-agents" in err and "--agents" in err and not out.exists(), err
 
 
+def test_bounds_refuses_flags_it_would_ignore_and_an_output_over_its_input(tmp_path):
+    """``bounds --backend ray --workers 2`` dropped --workers, and ``bounds --scenarios F --out
+    F`` replaced the scenario list with a bounds object: each refused before any solve."""
+    sc = tmp_path / "s.json"
+    sc.write_text('[{"name": "a", "orbits": 2}]')
+    before = sc.read_text()
+    rc, _, err = _cli(["bounds", "--scenarios", str(sc), "--out", str(sc), "--no-progress"])
+    assert rc == 2 and "--out" in err and "--scenarios file the command reads" in err, err
+    assert sc.read_text() == before
+    rc, _, err = _cli(["bounds", "--scenarios", str(sc), "--out", str(tmp_path / "b.json"),
+                       "--backend", "ray", "--workers", "2", "--no-progress"])
+    assert rc == 2 and "--workers 2 applies to the process backend" in err, err
+    assert not (tmp_path / "b.json").exists()
+
+
 @given(key=st.sampled_from(["K", "e", "dpsi0", "orbits", "name"]), value=JSON_JUNK)
 def test_a_refused_file_writes_no_output(tmp_path_factory, key, value):
     """Nothing is lost: a scenario file that is refused (a key twice, or a bad value) leaves

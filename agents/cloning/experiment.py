@@ -90,6 +90,10 @@ class Experiment:
             raise ValueError(f"timesteps={timesteps!r} must be a whole number in [1, inf)")
         if threads < 1:
             raise ValueError(f"threads={threads!r} must be a whole number in [1, inf)")
+        for name, freq in (("eval_freq", eval_freq), ("checkpoint_freq", checkpoint_freq)):
+            if freq is not None and freq < 1:  # 0 fell back to the default silently
+                raise ValueError(f"{name}={freq!r} must be a whole number in [1, inf) (leave it "
+                                 f"out for the hyperparameters' value)")
         if resume is not None and not Path(resume).is_file():
             raise FileNotFoundError(f"resume checkpoint {str(resume)!r} not found")
         self.timesteps, self.seed, self.out = timesteps, seed, Path(out)
@@ -114,8 +118,10 @@ class Experiment:
         script, self.kwargs = split_hyperparams(hp_raw)
         self.script = script
         self.n_envs = int(script["n_envs"] or 1)
-        self.eval_freq = int(self.eval_freq or script["eval_freq"] or 50_000)
-        self.checkpoint_freq = int(self.checkpoint_freq or max(self.timesteps // 4, 1))
+        self.eval_freq = int(self.eval_freq if self.eval_freq is not None
+                             else script["eval_freq"] or 50_000)
+        self.checkpoint_freq = int(self.checkpoint_freq if self.checkpoint_freq is not None
+                                   else max(self.timesteps // 4, 1))
         self.norm = script["normalize"]
         residual = script["residual"]
         self.bc = BCConfig.from_script(script, float(self.kwargs.get("gamma", 0.99)))

@@ -118,6 +118,8 @@ def rollout(policy: Policy | str, scenarios: Sequence[Scenario] | str,
     settings = run_settings(horizon_orbits, env_kwargs)
     pol, env_kwargs = policy_for_run(as_policy(policy), settings, env_kwargs)
     scs = as_scenarios(scenarios)
+    if callable(getattr(pol, "knowing", None)):  # the optimal replay: the run's scenarios first
+        pol = pol.knowing(scs)
     n = len(scs)
     step_deg = settings["step_deg"]
     per_orbit = samples_per_orbit(step_deg)

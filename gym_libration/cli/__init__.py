@@ -72,13 +72,16 @@ def _nearest_dir(path) -> str:
     return parent
 
 
-def output_file(path, option: str, suffix: str | None = None, formats=None) -> str:
+def output_file(path, option: str, suffix: str | None = None, formats=None,
+                reads: dict[str, str] | None = None) -> str:
     """Check an output file path before any work starts; return the path that will be written.
 
     CliError, naming ``option``, when the path is empty, an existing directory, its directory is
-    missing, is a file, or is not writable, or the file exists and is not writable. ``suffix``
-    (e.g. ``".npz"``) is appended when the path has no suffix, as the writer would do (and the
-    returned path says so); ``formats`` limits the suffixes allowed (a figure's formats).
+    missing, is a file, or is not writable, or the file exists and is not writable, or it is a
+    file the command reads (``reads``: option → path, e.g. ``{"--scenarios": FILE}``; writing
+    it would replace the input). ``suffix`` (e.g. ``".npz"``) is appended when the path has no
+    suffix, as the writer would do (and the returned path says so); ``formats`` limits the
+    suffixes allowed (a figure's formats).
     """
     p = os.fspath(path)
     if not p.strip():  # "" would write nothing, or into the current directory
@@ -103,6 +106,10 @@ def output_file(path, option: str, suffix: str | None = None, formats=None) -> s
         raise CliError(f"{option} {p!r}: directory {parent!r} is not writable")
     if os.path.exists(p) and not os.access(p, os.W_OK):
         raise CliError(f"{option} {p!r}: the file exists and is not writable")
+    for other, q in (reads or {}).items():
+        if os.path.exists(q) and os.path.exists(p) and os.path.samefile(p, q):
+            raise CliError(f"{option} {p!r} is the {other} file the command reads; writing it "
+                           f"would replace that input: give another file name")
     return p
 
 

@@ -36,9 +36,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help=f"a scenario JSON file or a shipped suite {list(SUITES)} "
                         f"(default standard)")
     p.add_argument("--out", required=True, metavar="FILE", help="bounds file to write (JSON)")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="solver processes (default 1; the process backend), at most one per "
-                        "scenario and per CPU")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="solver processes (default 1; the process backend only), at most one "
+                        "per scenario and per CPU")
     p.add_argument("--backend", choices=BACKENDS, default="process",
                    help="process: --workers local processes; ray: one Ray task per scenario "
                         "(RAY_ADDRESS for a cluster)")
@@ -49,14 +49,18 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from gym_libration.cli import output_file
+    from gym_libration.cli import CliError, output_file
     from gym_libration.suites.bounds import best_known, bounds_json
 
     scenarios = load_scenarios(args.scenarios)
-    out = output_file(args.out, "--out")  # checked before any solve
+    out = output_file(args.out, "--out", reads={"--scenarios": args.scenarios})  # before any solve
+    if args.backend != "process" and args.workers is not None:
+        raise CliError(f"--workers {args.workers} applies to the process backend; --backend "
+                       f"{args.backend} runs one task per scenario: drop --workers")
     t0 = time.perf_counter()
     try:
-        recs = compute(scenarios, args.hold, args.workers, args.backend, not args.no_progress)
+        recs = compute(scenarios, args.hold, 1 if args.workers is None else args.workers,
+                       args.backend, not args.no_progress)
     except KeyboardInterrupt:
         print("libration bounds: interrupted; the scenarios solved so far are cached, run the "
               "same command again to resume", file=sys.stderr)

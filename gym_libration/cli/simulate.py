@@ -62,7 +62,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--step-deg", type=float, default=3.0, help="integration step [deg]")
     p.add_argument("--method", choices=list(METHODS), default="rk4", help="integrator")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--csv", metavar="FILE", help="write theta,psi,dpsi,phi,dphi,u1,u2")
+    p.add_argument("--csv", metavar="FILE",
+                   help="write theta,psi,dpsi,phi,dphi,u1,u2 (one row per sample; u1,u2 of the "
+                        "last row are nan: no torque acts after it)")
     return p
 
 

@@ -69,6 +69,13 @@ class OptimalPolicy:
         self._hold: dict[int, str] = {}
         self.results: dict[int, OptimalResult] = {}
 
+    def knowing(self, scenarios: Iterable[Scenario]) -> OptimalPolicy:
+        """This policy with ``scenarios`` as its first candidates (a fresh copy: no state), so
+        that a run's own scenarios are identified as themselves, their horizon and fields
+        included, before the suites' and the cache's (``rollout`` gives it the run's)."""
+        return OptimalPolicy([*scenarios, *self._explicit], self.hold, self.directory,
+                             self.progress)
+
     def _candidate_list(self) -> list[tuple[Scenario, np.ndarray]]:
         if self._candidates is None:
             from ...suites.scenarios import SUITES, load_scenarios, scenario_from_dict
