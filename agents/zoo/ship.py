@@ -15,8 +15,10 @@ is the validation suite's optimality score, :mod:`gym_libration.suites.score`),
 The best model is evaluated by the project's evaluation on the validation and the standard
 suites, exactly as ``libration evaluate --policy sb3:RUN/best_model.zip`` does. The shipped
 model is the run with the highest *validation* score (never chosen on standard), with its
-observation normalisation folded into the network (:mod:`agents.common.fold`), so that plain
-``PPO.load`` / ``SAC.load`` acts on raw observations as the evaluation does.
+observation normalisation folded into the network and VecNormalize's clip box inside the saved
+model (:mod:`agents.common.fold`), so that plain ``PPO.load`` / ``SAC.load`` (sb3-contrib's
+``TQC.load``, ``CrossQ.load``) acts on raw observations as the evaluation does, anywhere in
+the env's range (``tau_max``, disturbances outside the training data included).
 """
 
 from __future__ import annotations
@@ -256,21 +258,31 @@ def references() -> list[dict[str, Any]]:
 
 def ship(row: dict[str, Any], dest: Path) -> Path:
     """Write the run's best model into ``dest`` with its normalisation folded in
-    (:func:`agents.common.fold.fold_normalization`, guarded) and a ``config.yml`` recording
-    ``from_scratch: true``, ``pure: true``, the algorithm, steps, seed and wall time."""
-    from agents.common.fold import fold_normalization, folded_record, vecnormalize_scale
+    (:func:`agents.common.fold.fold_normalization`, the constant entries guarded) and
+    VecNormalize's clip box inside the saved model
+    (:func:`agents.common.fold.save_clipped`: plain ``PPO.load`` / ``SAC.load`` clip as the
+    evaluation does), and a ``config.yml`` recording ``from_scratch: true``, ``pure: true``,
+    the algorithm, steps, seed, wall time and the box (``normalization_folded``)."""
+    from agents.common.fold import (
+        fold_normalization,
+        folded_record,
+        save_clipped,
+        vecnormalize_scale,
+    )
 
     run = Path(row["run"])
     pol = SB3Policy(run / BEST_MODEL)
     norm = pol.normalizer
     model = pol.model
     folded = None
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
     if norm is not None:
         fold_normalization(model, *vecnormalize_scale(norm))
         folded = folded_record(norm)
-    dest = Path(dest)
-    dest.mkdir(parents=True, exist_ok=True)
-    model.save(dest / "model.zip")
+        save_clipped(model, dest / "model.zip", folded)
+    else:
+        model.save(dest / "model.zip")
     cfg = {"algo": row["algo"], "env_id": ENV_ID, "env_version": ENV_VERSION,
            "from_scratch": True, "pure": True, "residual": None,
            "trainer": "rl_zoo3 (python -m rl_zoo3.train, the README's command)",

@@ -312,7 +312,9 @@ class SB3Policy:
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
         box = self.config.get("normalization_folded") if isinstance(self.config, dict) else None
         if isinstance(box, dict) and "obs_low" in box:  # VecNormalize's clip (agents/common/fold.py)
-            obs = np.clip(obs, box["obs_low"], box["obs_high"]).astype(np.float32)
+            from ..sb3_layers import box_bounds  # null: no bound; the saved model clips alike
+
+            obs = np.clip(obs, *box_bounds(box["obs_low"], box["obs_high"])).astype(np.float32)
         action, state = self.model.predict(obs, state=state, episode_start=episode_start,
                                            deterministic=deterministic)
         return np.asarray(action, dtype=np.float32), state

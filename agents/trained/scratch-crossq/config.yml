@@ -39,7 +39,9 @@ normalization_folded:
   from: vecnormalize.pkl
   clip_obs: 10.0
   min_std: 1.0e-06
-  guarded: []
+  guarded:
+  - 7
+  - 8
   obs_low:
   - -2.30779890932472
   - -3.1994199556055922
@@ -48,8 +50,8 @@ normalization_folded:
   - -7.072426582561912
   - -7.056170359867766
   - -3.933941064325465
-  - 1.998939344041964
-  - 1.998939344041964
+  - null
+  - null
   - -0.6903601263118484
   - -0.2823380429217778
   - -1.0596728201548375
@@ -67,8 +69,8 @@ normalization_folded:
   - 7.082106388518097
   - 7.072304550276563
   - 4.743100535908086
-  - 2.0010606549581134
-  - 2.0010606549581134
+  - null
+  - null
   - 2.208962521741345
   - 0.36262229224466236
   - 1.4782967059160892
@@ -78,6 +80,10 @@ normalization_folded:
   - 3.64743887817292
   - 2.3560836311120044
   - 3.650961139404597
+  count: 400032.0001
+  vecnormalize_epsilon: 1.0e-08
+  refolded: entries [7, 8] re-scaled from the fold's std to 1 (python -m agents.common.fold
+    --refold)
 observation:
   dim: 18
   names:

@@ -40,7 +40,9 @@ normalization_folded:
   from: vecnormalize.pkl
   clip_obs: 10.0
   min_std: 1.0e-06
-  guarded: []
+  guarded:
+  - 7
+  - 8
   obs_low:
   - -1.880309371100726
   - -2.4429751166721347
@@ -49,8 +51,8 @@ normalization_folded:
   - -7.069166608142237
   - -7.068295757560347
   - -3.9096125810891915
-  - 1.9989982157812032
-  - 1.9989982157812032
+  - null
+  - null
   - -0.7093691378935449
   - -0.2825982905824373
   - -1.0990387643815747
@@ -68,8 +70,8 @@ normalization_folded:
   - 7.072019936884668
   - 7.07461900880219
   - 4.669581460712754
-  - 2.0010017841896626
-  - 2.0010017841896626
+  - null
+  - null
   - 2.1853518588938297
   - 0.36943077538965846
   - 1.5436703127392981
@@ -79,6 +81,10 @@ normalization_folded:
   - 2.6638358047246142
   - 1.8498517373049275
   - 2.762087524174922
+  count: 13999360.0001
+  vecnormalize_epsilon: 1.0e-08
+  refolded: entries [7, 8] re-scaled from the fold's std to 1 (python -m agents.common.fold
+    --refold)
 observation:
   dim: 18
   names:

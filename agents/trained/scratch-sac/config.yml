@@ -42,7 +42,9 @@ normalization_folded:
   from: vecnormalize.pkl
   clip_obs: 10.0
   min_std: 1.0e-06
-  guarded: []
+  guarded:
+  - 7
+  - 8
   obs_low:
   - -1.812929364412664
   - -2.4872086898084014
@@ -51,8 +53,8 @@ normalization_folded:
   - -7.072057612954643
   - -7.061938545728358
   - -3.9425741896134987
-  - 1.9989692245562385
-  - 1.9989692245562385
+  - null
+  - null
   - -0.7094989841545598
   - -0.2845231636978431
   - -1.099016722020967
@@ -70,8 +72,8 @@ normalization_folded:
   - 7.078170215006903
   - 7.071635686529165
   - 4.746091755338618
-  - 2.001030774943773
-  - 2.001030774943773
+  - null
+  - null
   - 2.205413317626048
   - 0.36654238777491593
   - 1.534523571497503
@@ -81,6 +83,10 @@ normalization_folded:
   - 2.698995623533037
   - 1.7143049865977815
   - 2.700436843855004
+  count: 800032.0001
+  vecnormalize_epsilon: 1.0e-08
+  refolded: entries [7, 8] re-scaled from the fold's std to 1 (python -m agents.common.fold
+    --refold)
 observation:
   dim: 18
   names:

@@ -42,7 +42,9 @@ normalization_folded:
   from: vecnormalize.pkl
   clip_obs: 10.0
   min_std: 1.0e-06
-  guarded: []
+  guarded:
+  - 7
+  - 8
   obs_low:
   - -2.9612910234852703
   - -4.241040454924303
@@ -51,8 +53,8 @@ normalization_folded:
   - -7.075678385615512
   - -7.043257637199388
   - -3.9092747655141
-  - 1.9987753184301873
-  - 1.9987753184301873
+  - null
+  - null
   - -0.7888605657969953
   - -0.2805299311888261
   - -1.0259758417638687
@@ -70,8 +72,8 @@ normalization_folded:
   - 7.086500463127192
   - 7.074856235738067
   - 4.70784061438715
-  - 2.0012246775710927
-  - 2.0012246775710927
+  - null
+  - null
   - 2.298992213783959
   - 0.3608717681407573
   - 1.4442107069505683
@@ -81,6 +83,10 @@ normalization_folded:
   - 4.639625484746777
   - 3.133264492453566
   - 4.760989499928698
+  count: 100032.0001
+  vecnormalize_epsilon: 1.0e-08
+  refolded: entries [7, 8] re-scaled from the fold's std to 1 (python -m agents.common.fold
+    --refold)
 observation:
   dim: 18
   names:
