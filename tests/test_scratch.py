@@ -595,3 +595,36 @@ def test_sac_entry_cost_is_the_only_one_whose_every_seed_beats_the_paper_on_vali
     assert costs == {2.0, 8.0, 16.0, 32.0}
     old = json.loads(SAC_054.read_text())["over_seeds"]["validation"]["optimality_score"]
     assert kept["over_seeds"]["validation"]["optimality_score"]["mean"] > old["mean"]
+
+
+def test_sac_entry_budget_stands_where_its_curves_turn_down():
+    """0.5.7: the entry's 3 seeds run on to 1.2e6 steps (docs/agents/scratch/sac_12e5.json).
+    The same seed and settings give the same learning curve, so the first 8e5 steps are the
+    entry's own (sac.json), to the last digit; past them no seed's validation score rises by
+    more than 0.005, and at 1.2e6 every seed is below its best within 8e5. The entry keeps its
+    8e5 steps (the curve tells the budget)."""
+    entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    kept = json.loads(RECORDS["sac"].read_text())
+    longer = json.loads((ROOT / "docs" / "agents" / "scratch" / "sac_12e5.json").read_text())
+    json.dumps(longer, allow_nan=False)
+    assert entry["n_timesteps"] == 8e5
+    by_seed = {r["seed"]: r for r in kept["runs"]}
+    assert sorted(r["seed"] for r in longer["runs"]) == sorted(by_seed) == [0, 1, 2]
+    for r in longer["runs"]:
+        base = by_seed[r["seed"]]
+        assert r["timesteps"] == 1_200_000 and base["timesteps"] == 800_000
+        assert r["env_kwargs"] == base["env_kwargs"] == entry["env_kwargs"]
+        assert ({k: v for k, v in r["hyperparams"].items() if k != "n_timesteps"}
+                == {k: v for k, v in base["hyperparams"].items() if k != "n_timesteps"})
+        n = len(base["curve"]["score"])
+        assert r["curve"]["timesteps"][:n] == base["curve"]["timesteps"]
+        assert r["curve"]["score"][:n] == base["curve"]["score"]  # the same curve, exactly
+        assert len(r["curve"]["score"]) == 12
+        assert max(r["curve"]["score"][n:]) < max(base["curve"]["score"]) + 0.005
+        assert r["curve"]["score"][-1] < max(base["curve"]["score"])
+    # the one seed whose best moved past 8e5 (seed 2, to 1e6) is slower at the median than
+    # the paper's law there: the longer budget would break issue 30's Must
+    paper = next(p for p in kept["references_validation"] if p["policy"] == "paper-proportional")
+    moved = [r for r in longer["runs"] if r["selected_at_timesteps"] > 800_000]
+    assert [r["seed"] for r in moved] == [2]
+    assert moved[0]["validation"]["median_damping_time_orbits"] > paper["median_damping_time_orbits"]

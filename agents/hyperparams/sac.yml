@@ -39,7 +39,11 @@
 # score (0.212 +- 0.008 against 0.216 +- 0.014 for 8 and 0.221 +- 0.003 for 16,
 # sac_ac16.json) and tumbles more (21.3 against 12.7; the paper's law 29). Its curves are
 # still rising at 8e5 steps. 39-41 min a seed at one job a core (0.5.5; 80 min with three
-# seeds and the CI on the 2 cores).
+# seeds and the CI on the 2 cores). 8e5 steps is where the curves turn (0.5.7,
+# docs/agents/scratch/sac_12e5.json): the same 3 seeds run on to 1.2e6 steps gain at most
+# 0.003 past 8e5, end below their best within it, and seed 2's later best (1e6) is slower
+# than the paper's law at the median; 1.2e6 steps took 62-64 min of one core's CPU time
+# (about 42 for 8e5).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (see ppo.yml for its keys), over the entry above: 64 members,
