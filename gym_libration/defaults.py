@@ -59,6 +59,9 @@ SHAPING_KNEE = 0.0
 #: Form of the observation's phase entries (:data:`gym_libration.observation.PHASE_FORMS`):
 #: ``"angle"`` (cos θ, sin θ) or ``"eccentric"`` (e cos θ, e sin θ).
 PHASE_OBSERVATION = "angle"
+#: Form of the observation's change over the last orbit
+#: (:data:`gym_libration.observation.CYCLE_FORMS`): ``"orbit"`` or ``"off"`` (the entries 0).
+CYCLE_OBSERVATION = "orbit"
 #: The legacy reward's weights and Huber width.
 W_ANGLE = 1.0
 W_RATE = 1.0
@@ -77,4 +80,5 @@ ENV_KWARGS = {
     "shaping_gamma": SHAPING_GAMMA, "shaping_cap": SHAPING_CAP, "shaping_knee": SHAPING_KNEE,
     "band_tol": TOL, "band_rate_tol": RATE_TOL, "w_angle": W_ANGLE, "w_rate": W_RATE,
     "huber_delta": HUBER_DELTA, "phase_observation": PHASE_OBSERVATION,
+    "cycle_observation": CYCLE_OBSERVATION,
 }

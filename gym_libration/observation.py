@@ -22,7 +22,7 @@ index  name                meaning [unit]
 14–17  ``CYC_*``           change of ``(ψ, ψ', φ, φ')`` over the last orbit (names
                            ``cycle_psi_angle``, ``cycle_psi_rate``, ``cycle_phi_*``),
                            ``x(θ) − x(θ − 2π)`` (before one orbit has passed: ``x − x_ref``)
-                           [rad, rad/rad]
+                           [rad, rad/rad]; 0 with ``cycle_observation="off"``
 =====  ==================  =========================================================
 
 The reference motion (12–13) is the forced periodic libration of the uncontrolled satellite
@@ -38,8 +38,18 @@ default, ``cos θ``, ``sin θ``) and ``"eccentric"`` (``e cos θ``, ``e sin θ``
 functions of ``e cos θ`` too), so in a circular orbit the eccentric form is zero and a policy
 reading it cannot answer a phase that changes nothing. Policies see the default form and
 convert it to the one they were trained on (:func:`convert`, from the layout their
-``config.yml`` records). The parameters (7–11) are always present, constant within an episode, so
-that one layout serves fixed and randomized parameters alike. Every entry is clipped to the
+``config.yml`` records).
+
+The change over the last orbit (14–17) has two forms too (``cycle_observation``): ``"orbit"``
+(the default) and ``"off"`` (the four entries 0, names ``off_cycle_*``). At one orbit after
+the start the entries jump, from ``x − x_ref`` to ``x − x(θ0)``, the change since the start:
+in a circular orbit that is the size of the initial motion however settled the satellite is,
+and a policy that reads them answers the jump (the shipped from-scratch PPO kicks the
+satellite out of the band there). The reward reads the entries before the form is applied,
+so its periodic settling test is the same in both forms.
+
+The parameters (7–11) are always present, constant within an episode, so that one layout
+serves fixed and randomized parameters alike. Every entry is clipped to the
 observation space's finite bounds (angles ±π, roll ±π/2, rates ±``RATE_BOUND``).
 """
 
@@ -66,32 +76,50 @@ PHASE_FORMS = {"angle": ("cos_theta", "sin_theta"), "eccentric": ("e_cos_theta",
 #: ``cycle_dpsi_*``, "dpsi" being the pitch *rate* of entry 1); a recorded layout is read
 #: through this map (:func:`same_layout`), so models saved before a rename still load.
 RENAMED = {"cycle_dpsi_angle": "cycle_psi_angle", "cycle_dpsi_rate": "cycle_psi_rate"}
+#: The forms of the change over the last orbit (14–17), the env keyword
+#: ``cycle_observation``: their names (``"off"``: the entries are 0).
+CYCLE_FORMS = {"orbit": NAMES[CYC_PSI:], "off": tuple(f"off_{n}" for n in NAMES[CYC_PSI:])}
+#: The env keywords that choose an observation form, each with its forms (the default
+#: first): what a policy trained on a form records and converts the default observation to.
+OBSERVATION_FORMS = {"phase_observation": tuple(PHASE_FORMS), "cycle_observation": tuple(CYCLE_FORMS)}
+#: The default form of each keyword of :data:`OBSERVATION_FORMS`.
+DEFAULT_FORMS = {k: v[0] for k, v in OBSERVATION_FORMS.items()}
 
 
-def names(phase: str = "angle") -> tuple[str, ...]:
-    """The entries' names with the phase entries in form ``phase`` (:data:`PHASE_FORMS`)."""
-    return NAMES[:COS_TH] + PHASE_FORMS[phase] + NAMES[SIN_TH + 1:]
+def names(phase: str = "angle", cycle: str = "orbit") -> tuple[str, ...]:
+    """The entries' names with the phase entries in form ``phase`` (:data:`PHASE_FORMS`) and
+    the change over the last orbit in form ``cycle`` (:data:`CYCLE_FORMS`)."""
+    return NAMES[:COS_TH] + PHASE_FORMS[phase] + NAMES[SIN_TH + 1:CYC_PSI] + CYCLE_FORMS[cycle]
 
 
-def layout(phase: str = "angle") -> dict:
+def layout(phase: str = "angle", cycle: str = "orbit") -> dict:
     """The observation layout, as every saved model's ``config.yml`` records it:
-    ``{"dim": OBS_DIM, "names": [...]}`` (the phase entries in form ``phase``)."""
-    return {"dim": OBS_DIM, "names": list(names(phase))}
+    ``{"dim": OBS_DIM, "names": [...]}`` (the entries in forms ``phase`` and ``cycle``)."""
+    return {"dim": OBS_DIM, "names": list(names(phase, cycle))}
 
 
-def layout_phase(recorded: dict) -> str | None:
-    """The phase form (a key of :data:`PHASE_FORMS`) of a recorded layout (``config.yml``'s
-    ``observation``), names of earlier releases (:data:`RENAMED`) read as today's; None when
-    it is not one of today's layouts."""
+def layout_forms(recorded: dict) -> dict[str, str] | None:
+    """The forms (``{"phase_observation": …, "cycle_observation": …}``) of a recorded layout
+    (``config.yml``'s ``observation``), names of earlier releases (:data:`RENAMED`) read as
+    today's; None when it is not one of today's layouts."""
     if recorded.get("dim") != OBS_DIM:
         return None
     got = [RENAMED.get(n, n) for n in recorded.get("names", [])]
-    return next((phase for phase in PHASE_FORMS if got == list(names(phase))), None)
+    return next(({"phase_observation": phase, "cycle_observation": cycle}
+                 for phase in PHASE_FORMS for cycle in CYCLE_FORMS
+                 if got == list(names(phase, cycle))), None)
+
+
+def layout_phase(recorded: dict) -> str | None:
+    """The phase form (a key of :data:`PHASE_FORMS`) of a recorded layout (:func:`layout_forms`);
+    None when it is not one of today's layouts."""
+    forms = layout_forms(recorded)
+    return None if forms is None else forms["phase_observation"]
 
 
 def same_layout(recorded: dict) -> bool:
-    """Whether a recorded layout is one of today's (either phase form)."""
-    return layout_phase(recorded) is not None
+    """Whether a recorded layout is one of today's (any form)."""
+    return layout_forms(recorded) is not None
 
 
 def scale_phase(obs: np.ndarray) -> None:
@@ -101,13 +129,29 @@ def scale_phase(obs: np.ndarray) -> None:
     obs[..., SIN_TH] *= obs[..., E]
 
 
-def convert(obs: np.ndarray, phase: str) -> np.ndarray:
-    """Observations ``obs`` (..., OBS_DIM) of the default (``"angle"``) form in form
-    ``phase``: ``obs`` itself for ``"angle"``, a scaled copy for ``"eccentric"``."""
-    if phase == "angle":
+def zero_cycle(obs: np.ndarray) -> None:
+    """In place: the change over the last orbit (14–17) of observations ``obs`` (...,
+    OBS_DIM) set to 0: the ``"off"`` cycle form from the ``"orbit"`` one."""
+    obs[..., CYC_PSI:] = 0.0
+
+
+def to_forms(obs: np.ndarray, phase: str, cycle: str) -> None:
+    """In place: observations ``obs`` (..., OBS_DIM) of the default forms (``"angle"``,
+    ``"orbit"``) in forms ``phase`` and ``cycle`` (the phase entries scaled for
+    ``"eccentric"``, the cycle entries 0 for ``"off"``)."""
+    if phase == "eccentric":
+        scale_phase(obs)
+    if cycle == "off":
+        zero_cycle(obs)
+
+
+def convert(obs: np.ndarray, phase: str, cycle: str = "orbit") -> np.ndarray:
+    """Observations ``obs`` (..., OBS_DIM) of the default forms in forms ``phase`` and
+    ``cycle`` (:func:`to_forms`): ``obs`` itself for the defaults, else a converted copy."""
+    if phase == "angle" and cycle == "orbit":
         return obs
     out = np.array(obs, dtype=np.float32)
-    scale_phase(out)
+    to_forms(out, phase, cycle)
     return out
 
 

@@ -201,7 +201,7 @@ def test_a_config_whose_layout_and_keyword_disagree_is_refused(tmp_path):
 
     d, _ = _tiny_ppo(tmp_path, {"algo": "ppo", "observation": ob.layout("angle"),
                                 "env_kwargs": {"phase_observation": "eccentric"}})
-    with pytest.raises(ValueError, match="phase entries but its env_kwargs phase_observation"):
+    with pytest.raises(ValueError, match="form of phase_observation but its env_kwargs phase_observation"):
         SB3Policy(d)
     d, _ = _tiny_ppo(tmp_path / "b", {"algo": "ppo", "env_kwargs": {"phase_observation": "e"}})
     with pytest.raises(ValueError, match="phase_observation='e'; allowed"):

@@ -22,7 +22,7 @@ from agents.common.hyperparams import check_algo, load_hyperparams, split_hyperp
 from agents.common.records import package_versions
 from gym_libration import observation as ob
 from gym_libration.benchmark.residual import base_controller
-from gym_libration.benchmark.sb3_models import CONFIG_FILE, MODEL_FILE, recorded_phase
+from gym_libration.benchmark.sb3_models import CONFIG_FILE, MODEL_FILE, recorded_forms
 from gym_libration.envs.version import ENV_VERSION
 
 ENV_IDS = ("Libration-v0", "LibrationCircular-v0")
@@ -128,7 +128,8 @@ class Experiment:
         if self.bc is not None and residual:
             raise ValueError("bc_teacher clones a law into a pure agent; it cannot be combined "
                              "with residual (a residual agent already starts as its base law)")
-        phase = recorded_phase({"env_kwargs": script["env_kwargs"]}, f"{self.algo} entry")
+        forms = recorded_forms({"env_kwargs": script["env_kwargs"]}, f"{self.algo} entry")
+        phase = forms["phase_observation"]  # the laws read no cycle entry: any cycle form
         if phase != "angle" and (self.bc is not None or residual):
             raise ValueError(f"phase_observation={phase!r} with bc_teacher or residual: the "
                              f"classical laws and the teachers read the default observation; "
@@ -138,7 +139,8 @@ class Experiment:
             "seed": self.seed, "timesteps": self.timesteps,
             "env_seed": f"{ENV_SEED_STRIDE} * seed + member index",
             "hyperparams": hp_raw, "env_kwargs": script["env_kwargs"],
-            "normalize": script["normalize"] or False, "observation": ob.layout(phase),
+            "normalize": script["normalize"] or False,
+            "observation": ob.layout(phase, forms["cycle_observation"]),
             "residual": residual,
             "residual_gains": tuned_gains(residual) if residual else None,
             "residual_scale": float(script["residual_scale"] or 1.0),

@@ -23,6 +23,7 @@ from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.optimal import cached_bound
 from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy
 from gym_libration.checks import InputError
+from gym_libration.observation import DEFAULT_FORMS, OBSERVATION_FORMS
 from gym_libration.suites.bounds import bounds_for
 from gym_libration.suites.scenarios import load_scenarios
 
@@ -301,38 +302,41 @@ class BestVecNormalize(BaseCallback):
             shutil.copy2(d / "vecnormalize.pkl", d / self.FILE)
 
 
-def phase_observation_of(venv: Any) -> str:
-    """The phase form (``phase_observation``) a ``VecEnv`` of libration envs observes,
-    ``"angle"`` for an env without the attribute."""
+def observation_form_of(venv: Any, key: str = "phase_observation") -> str:
+    """The observation form ``key`` (a keyword of
+    :data:`gym_libration.observation.OBSERVATION_FORMS`) a ``VecEnv`` of libration envs
+    observes, the default form for an env without the attribute."""
     try:
-        return str(venv.get_attr("phase_observation", indices=[0])[0])
+        return str(venv.get_attr(key, indices=[0])[0])
     except AttributeError:
-        return "angle"
+        return DEFAULT_FORMS[key]
 
 
 class SameObservation(BaseCallback):
     """Refuse, when training starts, an eval env that observes otherwise than the training env.
 
     rl_zoo3 builds its eval env from ``--eval-env-kwargs`` alone (``score_suite:'validation'``),
-    not from the entry's ``env_kwargs``; an entry with ``phase_observation: eccentric`` whose
-    eval env observes the default form would score, and select the best model, on an
-    observation the agent never saw. Named in the zoo entry's ``callback``, this compares the
-    training env's ``phase_observation`` with every ``EvalCallback``'s eval env and raises an
-    ``InputError`` naming the keyword to add.
+    not from the entry's ``env_kwargs``; an entry with ``phase_observation: eccentric`` (or
+    ``cycle_observation: "off"``) whose eval env observes the default form would score, and
+    select the best model, on an observation the agent never saw. Named in the zoo entry's
+    ``callback``, this compares each observation form of the training env
+    (:data:`~gym_libration.observation.OBSERVATION_FORMS`) with every ``EvalCallback``'s eval
+    env and raises an ``InputError`` naming the keyword to add.
     """
 
     def _on_training_start(self) -> None:
-        train = phase_observation_of(self.training_env)
-        for cb in getattr(self.locals.get("callback"), "callbacks", []):
-            eval_env = getattr(cb, "eval_env", None)
-            if eval_env is None:
-                continue
-            seen = phase_observation_of(eval_env)
-            if seen != train:
-                raise InputError(
-                    f"the training env observes phase_observation={train!r} but the eval env "
-                    f"{seen!r}, so the evaluation would score an observation the agent never "
-                    f"sees; add phase_observation:\"'{train}'\" to --eval-env-kwargs")
+        for key in OBSERVATION_FORMS:
+            train = observation_form_of(self.training_env, key)
+            for cb in getattr(self.locals.get("callback"), "callbacks", []):
+                eval_env = getattr(cb, "eval_env", None)
+                if eval_env is None:
+                    continue
+                seen = observation_form_of(eval_env, key)
+                if seen != train:
+                    raise InputError(
+                        f"the training env observes {key}={train!r} but the eval env "
+                        f"{seen!r}, so the evaluation would score an observation the agent "
+                        f"never sees; add {key}:\"'{train}'\" to --eval-env-kwargs")
 
     def _on_step(self) -> bool:
         return True

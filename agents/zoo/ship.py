@@ -37,7 +37,7 @@ from agents.common.records import portable_args
 from gym_libration import observation as ob
 from gym_libration.benchmark.comparison import aggregate
 from gym_libration.benchmark.evaluation import evaluate
-from gym_libration.benchmark.sb3_models import SB3Policy, read_run_yaml, recorded_phase
+from gym_libration.benchmark.sb3_models import SB3Policy, read_run_yaml, recorded_forms
 from gym_libration.defaults import STEP_DEG
 from gym_libration.dynamics import equilibrium_pitch
 from gym_libration.envs.vector import LibrationVectorEnv
@@ -103,13 +103,12 @@ def zoo_run(run: Path) -> dict[str, Any]:
         raise ValueError(f"{run}: its eval env was {eval_kwargs!r}, so its curve and the zoo's "
                          f"best model are not an optimality score; train with --eval-env-kwargs "
                          f"score_suite:\"'validation'\"")
-    phase = recorded_phase(cfg, str(run))
-    seen = eval_kwargs.get("phase_observation", "angle")
-    if seen != phase:
-        raise ValueError(f"{run}: it trained with phase_observation={phase!r} but its eval env "
-                         f"observed {seen!r}, so its "
-                         f"curve and the zoo's best model scored another observation; add "
-                         f"phase_observation:\"'{phase}'\" to --eval-env-kwargs")
+    for key, form in recorded_forms(cfg, str(run)).items():
+        seen = eval_kwargs.get(key, ob.DEFAULT_FORMS[key])
+        if seen != form:
+            raise ValueError(f"{run}: it trained with {key}={form!r} but its eval env observed "
+                             f"{seen!r}, so its curve and the zoo's best model scored another "
+                             f"observation; add {key}:\"'{form}'\" to --eval-env-kwargs")
     steps = int(args.get("n_timesteps") or -1)
     return {"run": str(run), "algo": str(args["algo"]), "seed": int(args["seed"]),
             "eval_suite": str(eval_kwargs["score_suite"]),
@@ -293,7 +292,7 @@ def ship(row: dict[str, Any], dest: Path) -> Path:
                         "of the project's evaluation over the seeds",
            "env_kwargs": row["env_kwargs"], "hyperparams": row["hyperparams"],
            "normalize": False, "normalization_folded": folded,
-           "observation": ob.layout(pol.phase)}
+           "observation": ob.layout(pol.phase, pol.cycle)}
     (dest / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     args = read_run_yaml(run / ENV_ID / "args.yml", "args.yml")
     (dest / "args.yml").write_text(yaml.safe_dump(portable_args({k: str(v) if not isinstance(

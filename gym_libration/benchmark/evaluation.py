@@ -178,12 +178,13 @@ def _env_keywords(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
             and not (k in ("band_tol", "band_rate_tol") and k in unread)}
 
 
-def trained_phase(pol: Any) -> str | None:
-    """The phase form (:data:`gym_libration.observation.PHASE_FORMS`) a saved SB3 model was
-    trained on, alone or as a residual's correction (it converts the default observation to
-    it itself, :meth:`SB3Policy.predict`); ``None`` for any other policy."""
+def trained_forms(pol: Any) -> dict[str, str] | None:
+    """The observation forms (:data:`gym_libration.observation.OBSERVATION_FORMS`: the phase
+    and the cycle form) a saved SB3 model was trained on, alone or as a residual's correction
+    (it converts the default observation to them itself, :meth:`SB3Policy.predict`); ``None``
+    for any other policy."""
     learned = pol.learned if isinstance(pol, ResidualPolicy) else pol
-    return learned.phase if isinstance(learned, SB3Policy) else None
+    return dict(learned.forms) if isinstance(learned, SB3Policy) else None
 
 
 def policy_for_run(pol: Policy, settings: Mapping[str, Any], env_kwargs: Mapping[str, Any]
@@ -197,9 +198,10 @@ def policy_for_run(pol: Policy, settings: Mapping[str, Any], env_kwargs: Mapping
     * a policy with ``required_settings`` (a mapping setting → value: the ``optimal`` replay's
       sequences were solved at the default control interval, lift curve and band) is refused
       at any other value, naming the value it requires;
-    * a saved SB3 model (:func:`trained_phase`) is evaluated in the phase form it was trained
-      on, converting the default observation itself: its env gives the default form, and a
-      ``phase_observation`` other than its own is refused, naming both.
+    * a saved SB3 model (:func:`trained_forms`) is evaluated in the observation forms it was
+      trained on, converting the default observation itself: its env gives the default forms,
+      and a ``phase_observation`` or ``cycle_observation`` other than its own is refused,
+      naming both.
     """
     kw = dict(env_kwargs)
     lift = settings["lift_curve"]
@@ -217,15 +219,13 @@ def policy_for_run(pol: Policy, settings: Mapping[str, Any], env_kwargs: Mapping
                                    f"setting its actions were computed for), got {k}="
                                    f"{settings.get(k, D.ENV_KWARGS.get(k))!r}; drop {k} or pass "
                                    f"{k}={v!r}" for k, v in wrong))
-    phase = trained_phase(pol)
-    if phase is not None:
-        given = kw.pop("phase_observation", None)
-        if given is not None and given != phase:
-            raise InputError(f"rollout: phase_observation={given!r} is not the phase form policy "
-                             f"{pol!r} was trained on ({phase!r}, recorded in its config): it "
-                             f"is evaluated in its own form (it converts the default "
-                             f"observation itself), so leave phase_observation out or pass "
-                             f"{phase!r}")
+    for key, own in (trained_forms(pol) or {}).items():
+        given = kw.pop(key, None)
+        if given is not None and given != own:
+            raise InputError(f"rollout: {key}={given!r} is not the {key.split('_')[0]} form "
+                             f"policy {pol!r} was trained on ({own!r}, recorded in its config): "
+                             f"it is evaluated in its own form (it converts the default "
+                             f"observation itself), so leave {key} out or pass {own!r}")
     return pol, kw
 
 

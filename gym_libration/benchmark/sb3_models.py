@@ -207,8 +207,9 @@ class SB3Policy:
     records normalisation without a ``vecnormalize.pkl`` is refused unless
     ``vecnormalize="none"``. The algorithm is the recorded one (``config.yml``'s ``algo``, the
     zoo's ``args.yml``, else the zip's policy class). A model trained with
-    ``phase_observation="eccentric"`` (recorded in its config's layout or ``env_kwargs``) is
-    given the default observation converted to that form (:meth:`predict`).
+    ``phase_observation="eccentric"`` or ``cycle_observation="off"`` (recorded in its config's
+    layout or ``env_kwargs``) is given the default observation converted to that form
+    (:meth:`predict`).
 
     SB3 model files and ``vecnormalize.pkl`` are pickles: loading one runs its code. Load only
     files you trust.
@@ -241,7 +242,7 @@ class SB3Policy:
                              f"normalisation and residual base are unknown; {how} (or "
                              f"config=none for a model trained without either)")
         self.config = _model_config(p, cfg_file) if cfg_file is not None else {}
-        self.phase = recorded_phase(self.config, f"sb3 model {str(p)!r}")
+        self.forms = recorded_forms(self.config, f"sb3 model {str(p)!r}")
         vn_file = _explicit(vecnormalize, "vecnormalize", found["vecnormalize"])
         if vn_file is None and vecnormalize is None and _normalize_wanted(self.config):
             raise ValueError(f"sb3 model {str(p)!r}: its config.yml records observation "
@@ -282,7 +283,7 @@ class SB3Policy:
         pol = cls.__new__(cls)
         pol.model, pol.normalizer, pol.path = model, normalizer, None
         pol.config = dict(config or {})
-        pol.phase = recorded_phase(pol.config, "the live model's config")
+        pol.forms = recorded_forms(pol.config, "the live model's config")
         pol.algo = type(model).__name__.lower()
         pol.files = {}
         return _with_residual(pol)
@@ -302,12 +303,23 @@ class SB3Policy:
                              f"allowed: {list(SB3_ALGOS)}")
         return a
 
+    @property
+    def phase(self) -> str:
+        """The phase form the model was trained on (``phase_observation``)."""
+        return self.forms["phase_observation"]
+
+    @property
+    def cycle(self) -> str:
+        """The form of the change over the last orbit it was trained on (``cycle_observation``)."""
+        return self.forms["cycle_observation"]
+
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """The model's action for observations of the default layout (``phase_observation=
-        "angle"``, what the evaluation's env gives), converted first to the phase form the
-        model was trained on (``self.phase``, :func:`recorded_phase`), then normalised."""
-        obs = ob.convert(np.asarray(observation, dtype=np.float32), self.phase)
+        "angle"``, ``cycle_observation="orbit"``: what the evaluation's env gives), converted
+        first to the forms the model was trained on (``self.forms``, :func:`recorded_forms`),
+        then normalised."""
+        obs = ob.convert(np.asarray(observation, dtype=np.float32), self.phase, self.cycle)
         if self.normalizer is not None and getattr(self.normalizer, "norm_obs", True):
             obs = self.normalizer.normalize_obs(obs).astype(np.float32)
         box = self.config.get("normalization_folded") if isinstance(self.config, dict) else None
@@ -378,21 +390,31 @@ def recorded_env_kwargs(config: Mapping[str, Any], what: str) -> dict[str, Any]:
     return dict(kw)
 
 
-def recorded_phase(config: Mapping[str, Any], what: str) -> str:
-    """The form of the phase entries a run was trained on
-    (:data:`gym_libration.observation.PHASE_FORMS`): its recorded observation layout's, and its
-    env keyword ``phase_observation`` (a zoo run records only that), ``"angle"`` when neither
-    names one; ValueError when the two disagree or the keyword is not a form."""
-    kw = recorded_env_kwargs(config, what).get("phase_observation")
-    if kw is not None and kw not in ob.PHASE_FORMS:
-        raise ValueError(f"{what}: env_kwargs phase_observation={kw!r}; allowed: "
-                         f"{list(ob.PHASE_FORMS)}")
+def recorded_forms(config: Mapping[str, Any], what: str) -> dict[str, str]:
+    """The observation forms a run was trained on, one per keyword of
+    :data:`gym_libration.observation.OBSERVATION_FORMS` (``phase_observation``,
+    ``cycle_observation``): its recorded observation layout's, and its env keywords (a zoo
+    run records only those), the default form where neither names one; ValueError when the
+    two disagree or a keyword is not one of its forms."""
+    kwargs = recorded_env_kwargs(config, what)
     layout = config.get("observation")
-    phase = ob.layout_phase(layout) if isinstance(layout, Mapping) else None
-    if phase is not None and kw is not None and phase != kw:
-        raise ValueError(f"{what}: its observation layout has the {phase!r} phase entries but "
-                         f"its env_kwargs phase_observation is {kw!r}")
-    return phase or kw or "angle"
+    in_layout = ob.layout_forms(layout) if isinstance(layout, Mapping) else None
+    forms = {}
+    for key, allowed in ob.OBSERVATION_FORMS.items():
+        kw = kwargs.get(key)
+        if kw is not None and kw not in allowed:
+            raise ValueError(f"{what}: env_kwargs {key}={kw!r}; allowed: {list(allowed)}")
+        form = None if in_layout is None else in_layout[key]
+        if form is not None and kw is not None and form != kw:
+            raise ValueError(f"{what}: its observation layout has the {form!r} form of {key} "
+                             f"but its env_kwargs {key} is {kw!r}")
+        forms[key] = form or kw or ob.DEFAULT_FORMS[key]
+    return forms
+
+
+def recorded_phase(config: Mapping[str, Any], what: str) -> str:
+    """The form of the phase entries a run was trained on (:func:`recorded_forms`)."""
+    return recorded_forms(config, what)["phase_observation"]
 
 
 def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
@@ -412,7 +434,8 @@ def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
     if layout is not None and not ob.same_layout(layout):
         raise ValueError(f"sb3 model {str(model_file)!r} was trained for the observation layout "
                          f"{layout}, this package produces {list(ob.NAMES)} (or, with "
-                         f"phase_observation='eccentric', {list(ob.names('eccentric'))}); "
+                         f"phase_observation='eccentric' or cycle_observation='off', the "
+                         f"names of those entries as in {list(ob.names('eccentric', 'off'))}); "
                          f"retrain it")
     check_env_version(data.get("env_version"), f"sb3 model {str(model_file)!r}")
     if data.get("residual") and not isinstance(data.get("residual_gains"), dict):

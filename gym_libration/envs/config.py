@@ -119,6 +119,7 @@ class EnvConfig:
     suite: bool = False
     fixed: frozenset[str] = frozenset()
     phase_observation: str = D.PHASE_OBSERVATION
+    cycle_observation: str = D.CYCLE_OBSERVATION
 
     @property
     def h(self) -> float:
@@ -144,17 +145,19 @@ class EnvConfig:
               band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
               w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
               huber_delta: float = D.HUBER_DELTA,
-              phase_observation: str = D.PHASE_OBSERVATION) -> EnvConfig:
+              phase_observation: str = D.PHASE_OBSERVATION,
+              cycle_observation: str = D.CYCLE_OBSERVATION) -> EnvConfig:
         """Validate the environment keywords (InputError naming the field and its range).
 
         ``action_cost`` defaults to 0 for ``reward="min_time"`` and 0.01 for ``"legacy"``;
         ``w_angle``, ``w_rate``, ``huber_delta`` are the legacy reward's, ``shaping_*`` and
         ``band_*`` the min-time reward's (see :mod:`gym_libration.envs.reward`);
         ``phase_observation`` the form of the observation's phase entries
-        (:data:`gym_libration.observation.PHASE_FORMS`). A keyword of the other reward form,
-        or ``tau_max`` beside both ``tau1_max`` and ``tau2_max``, is refused by the envs
-        (:func:`~gym_libration.envs.inputs.check_combinations`, which knows the keywords given
-        explicitly; here a default cannot be told from a given value).
+        (:data:`gym_libration.observation.PHASE_FORMS`) and ``cycle_observation`` that of its
+        change over the last orbit (:data:`~gym_libration.observation.CYCLE_FORMS`). A keyword
+        of the other reward form, or ``tau_max`` beside both ``tau1_max`` and ``tau2_max``, is
+        refused by the envs (:func:`~gym_libration.envs.inputs.check_combinations`, which knows
+        the keywords given explicitly; here a default cannot be told from a given value).
         """
         kw = env_keywords_checked(locals())  # the typed boundary (envs.inputs.EnvKeywords)
         params = LibrationParams(  # the physical keywords: LibrationParams' rules
@@ -165,7 +168,8 @@ class EnvConfig:
         rw = reward_weights(kw.reward, **{k: getattr(kw, k) for k in REWARD_KEYWORDS})
         return cls(params=params, step_deg=kw.step_deg, disturbance=kw.disturbance,
                    randomize=_ranges(kw.randomize), reward_weights=rw, reward=kw.reward,
-                   suite=kw.randomize == SUITE, phase_observation=kw.phase_observation)
+                   suite=kw.randomize == SUITE, phase_observation=kw.phase_observation,
+                   cycle_observation=kw.cycle_observation)
 
     def keeping(self, given: Collection[str]) -> EnvConfig:
         """This configuration with the physical fields named in ``given`` (the keywords the

@@ -17,7 +17,7 @@ from pydantic import BaseModel, Field, InstanceOf, create_model
 
 from ..checks import InputError, shown
 from ..inputs import MAX_NUM_ENVS, STRICT, Count, OneOf, Real, validate
-from ..observation import PHASE_FORMS
+from ..observation import CYCLE_FORMS, PHASE_FORMS
 from .reward import FORM_KEYWORDS, REWARD_KEYWORDS, REWARDS
 
 
@@ -34,6 +34,7 @@ class _EnvFields(BaseModel):
                                            "to (low, high)")]
     reward: OneOf(*REWARDS)
     phase_observation: OneOf(*PHASE_FORMS)
+    cycle_observation: OneOf(*CYCLE_FORMS)
 
 
 #: The model of the env keywords: :class:`_EnvFields` and one field per reward keyword,
@@ -67,10 +68,11 @@ class VectorArgs(BaseModel):
 
 #: The keywords a ``score_suite`` env takes: its scenarios set the parameters, the start and
 #: the horizon, and its reward is the score, so every other keyword would be dropped; the
-#: first four are checked against the bounds' settings instead, ``phase_observation`` sets what
-#: the policy sees (an agent trained on the eccentric form is scored on it).
+#: first four are checked against the bounds' settings instead, ``phase_observation`` and
+#: ``cycle_observation`` set what the policy sees (an agent trained on the eccentric form is
+#: scored on it).
 SCORE_SUITE_KEYWORDS = ("step_deg", "lift_curve", "band_tol", "band_rate_tol",
-                        "phase_observation")
+                        "phase_observation", "cycle_observation")
 #: The physical keywords: :class:`~gym_libration.params.LibrationParams`' fields (``tau_max``
 #: sets both flap bounds, ``tau1_max`` and ``tau2_max`` one each), which the vector env's
 #: ``params`` sets instead.

@@ -98,7 +98,7 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     | 11    | B_fp                                          | -       |
     | 12    | ψ − ψ_ref(θ)                                  | rad     |
     | 13    | ψ' − ψ'_ref(θ)                                | rad/rad |
-    | 14–17 | x(θ) − x(θ − 2π), x = (ψ, ψ', φ, φ')          | rad, rad/rad |
+    | 14–17 | x(θ) − x(θ − 2π), x = (ψ, ψ', φ, φ') (``cycle_observation="off"``: 0) | rad, rad/rad |
 
     The system is nonautonomous: the phase (4, 5) and the flap authority (6) make the
     observation Markov; the parameters (7–11) are always present (constant within an
@@ -117,6 +117,14 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     where θ changes nothing (:mod:`gym_libration.observation`). An agent trained on it records
     the form in its ``config.yml`` (its ``observation`` layout and ``env_kwargs``); the
     evaluation converts the default observation to it.
+
+    ``cycle_observation="off"`` observes the change over the last orbit (14–17) as 0. At one
+    orbit after the start those entries jump from the deviation from the reference to the
+    change since the start (in a circular orbit, the size of the initial motion however
+    settled the satellite is), and a policy that reads them can answer the jump; with
+    ``"off"`` it cannot. The reward's periodic settling test reads the entries before the form
+    is applied, so the reward is the same in both forms; an agent records the form as for the
+    phase.
 
     ## Rewards
 
@@ -186,13 +194,14 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     disturbance=1.5, randomize=False, reward="min_time", tumble_penalty=20.0,
     action_cost=None, shaping_weight=0.2, shaping_gamma=1.0, shaping_cap=2.5, shaping_knee=0.0,
     band_tol=0.02, band_rate_tol=0.02, w_angle=1.0, w_rate=1.0, huber_delta=0.02,
-    phase_observation="angle", render_mode=None)``
+    phase_observation="angle", cycle_observation="orbit", render_mode=None)``
     (``w_*`` and ``huber_delta`` are the legacy reward's; ``action_cost`` defaults to 0 for
     min_time and 0.01 for legacy). Bad values raise :class:`~gym_libration.checks.InputError`
     (a ``ValueError``) naming the field and its allowed range
     (:class:`gym_libration.envs.inputs.EnvKeywords`); unknown keywords ``TypeError``. With
     ``score_suite`` every keyword but ``step_deg``, ``lift_curve``, ``band_tol``,
-    ``band_rate_tol`` and ``phase_observation`` is refused (it would be dropped), as is
+    ``band_rate_tol``, ``phase_observation`` and ``cycle_observation`` is refused (it would be
+    dropped), as is
     ``disturbance`` with ``randomize="suite"``, a keyword of the other reward form (``w_*``
     and ``huber_delta`` with ``reward="min_time"``, ``shaping_*`` and ``band_*`` with
     ``"legacy"``) and ``tau_max`` with both ``tau1_max`` and ``tau2_max`` (with one of them,
@@ -224,6 +233,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     version, as it refuses another observation layout. From 1.0 on, a change of observation,
     action, reward or dynamics bumps the id (``Libration-v1``).
 
+    * v0 (0.5.8): ``cycle_observation`` added; its default (``"orbit"``) is the 0.2.0
+      observation, so the contract is unchanged (env_version 0.2.0).
     * v0 (0.5.2): ``phase_observation`` added; its default (``"angle"``) is the 0.2.0
       observation, so the contract is unchanged (env_version 0.2.0).
     * v0 (0.3.0, 0.4.0): unchanged (env_version 0.2.0).
@@ -250,7 +261,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
                  band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
                  w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
                  huber_delta: float = D.HUBER_DELTA,
-                 phase_observation: str = D.PHASE_OBSERVATION) -> None:
+                 phase_observation: str = D.PHASE_OBSERVATION,
+                 cycle_observation: str = D.CYCLE_OBSERVATION) -> None:
         # the keywords of EnvConfig.build, spelled out so that help() and IDEs show them,
         # with the defaults of defaults.ENV_KWARGS (tests/test_env_api.py holds them)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -271,7 +283,9 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._k = 0
         self._x = np.zeros(4)
         self._obs = np.zeros(ob.OBS_DIM, dtype=np.float32)
-        self._eccentric = self.config.phase_observation == "eccentric"
+        # the observation's forms (observation.OBSERVATION_FORMS), applied after the reward
+        self._forms = (self.config.phase_observation, self.config.cycle_observation)
+        self._converted = self._forms != ("angle", "orbit")
         self._out = np.zeros(N_OUT)
         self._psi_e = 0.0
         n = self.config.steps_per_orbit
@@ -298,6 +312,11 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
     def phase_observation(self) -> str:
         """Form of the observation's phase entries, ``"angle"`` or ``"eccentric"``."""
         return self.config.phase_observation
+
+    @property
+    def cycle_observation(self) -> str:
+        """Form of the observation's change over the last orbit, ``"orbit"`` or ``"off"``."""
+        return self.config.cycle_observation
 
     @property
     def params(self) -> LibrationParams:
@@ -339,8 +358,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         self._x[:] = x0
         self._reference = self.config.start_reference(self._p, theta0, self._ref)
         self._psi_e = start_member(theta0, self._x, self._p, self._ref, self._buf, self._obs)
-        if self._eccentric:
-            ob.scale_phase(self._obs)
+        if self._converted:
+            ob.to_forms(self._obs, *self._forms)
         self._last_action = None
         self._tumbled = self._warned_after_tumble = False
         if self._suite is not None:
@@ -377,8 +396,8 @@ class LibrationEnv(gym.Env[np.ndarray, np.ndarray]):
         o = self._out
         step_member(theta, self._k, self._x, self._p, a1, a2, self._h, self._rw, self._ref,
                     self._buf, self._obs, o)
-        if self._eccentric:
-            ob.scale_phase(self._obs)
+        if self._converted:
+            ob.to_forms(self._obs, *self._forms)
         self._k += 1
         v = o.tolist()  # Python floats: one conversion instead of one per field
         self._psi_e = v[O_PSI_E]

@@ -177,7 +177,8 @@ class LibrationVectorEnv(VectorEnv):
                  band_tol: float = D.TOL, band_rate_tol: float = D.RATE_TOL,
                  w_angle: float = D.W_ANGLE, w_rate: float = D.W_RATE,
                  huber_delta: float = D.HUBER_DELTA,
-                 phase_observation: str = D.PHASE_OBSERVATION) -> None:
+                 phase_observation: str = D.PHASE_OBSERVATION,
+                 cycle_observation: str = D.CYCLE_OBSERVATION) -> None:
         args = validate(VectorArgs, {"num_envs": num_envs, "max_episode_steps": max_episode_steps})
         check_combinations(self._given, locals())  # names both settings
         self.config = EnvConfig.build(**env_keywords(locals())).keeping(self._given)
@@ -226,7 +227,9 @@ class LibrationVectorEnv(VectorEnv):
         self._theta0 = np.zeros(n)
         self._steps = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, ob.OBS_DIM), dtype=np.float32)
-        self._eccentric = self.config.phase_observation == "eccentric"
+        # the observation's forms (observation.OBSERVATION_FORMS), applied after the reward
+        self._forms = (self.config.phase_observation, self.config.cycle_observation)
+        self._converted = self._forms != ("angle", "orbit")
         self._phi = np.zeros(n)  # potential of each member's state (the shaping term's)
         self._true = _all_true(n)  # the mask of an info key every member reports
         self._prev_done = np.zeros(n, dtype=np.bool_)
@@ -239,6 +242,11 @@ class LibrationVectorEnv(VectorEnv):
     def phase_observation(self) -> str:
         """Form of the observation's phase entries, ``"angle"`` or ``"eccentric"``."""
         return self.config.phase_observation
+
+    @property
+    def cycle_observation(self) -> str:
+        """Form of the observation's change over the last orbit, ``"orbit"`` or ``"off"``."""
+        return self.config.cycle_observation
 
     @property
     def params(self) -> list[LibrationParams]:
@@ -278,8 +286,8 @@ class LibrationVectorEnv(VectorEnv):
             self._last_action[done] = 0.0
             start_batch(done, self._theta0, self._X, self._P, self._rw, self._REF, self._BUF,
                         self._phi, self._obs, self._psi_e0)
-            if self._eccentric:
-                self._obs[done] = ob.convert(self._obs[done], "eccentric")
+            if self._converted:
+                self._obs[done] = ob.convert(self._obs[done], *self._forms)
 
     def _member_options(self, options: Mapping[str, Any] | None) -> list[dict[str, Any]]:
         """Split vector reset options into per-member ones: each key holds one value for all
@@ -345,9 +353,9 @@ class LibrationVectorEnv(VectorEnv):
         out = np.empty((self.num_envs, N_OUT))  # this step's: the info's arrays are views
         step_members(self._theta0, self._steps, self._X, self._P, A, self._h, self._rw, self._REF,
                      self._BUF, self._phi, skip, self._obs, out)
-        if self._eccentric:  # the rows stepped (a skipped one is started below)
+        if self._converted:  # the rows stepped (a skipped one is started below)
             live = np.flatnonzero(~skip)
-            self._obs[live] = ob.convert(self._obs[live], "eccentric")
+            self._obs[live] = ob.convert(self._obs[live], *self._forms)
         self._steps += 1
         if self.render_mode is not None:
             self._last_action[:] = np.clip(A, -1.0, 1.0)
