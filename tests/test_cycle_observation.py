@@ -286,3 +286,37 @@ def test_records_refuse_a_zoo_run_scored_with_the_cycle_entries_it_never_saw(tmp
             with pytest.raises(ValueError, match="cycle_observation:\"'off'\" to "
                                                  "--eval-env-kwargs"):
                 zoo_run(run)
+
+
+def test_cycle_jump_script_changes_only_what_the_policy_reads(tmp_path, capsys):
+    """``scripts/cycle_jump.py``: a law that reads no cycle entry scores the same both ways;
+    the wrapper hands a policy the first orbit's form (``x − x_ref``) of entries 14–17."""
+    import importlib.util
+
+    from gym_libration.suites.scenarios import dump_scenarios, load_scenarios
+
+    spec = importlib.util.spec_from_file_location("cycle_jump", "scripts/cycle_jump.py")
+    cj = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cj)
+    f = tmp_path / "four.json"
+    dump_scenarios(load_scenarios("validation")[:4], f)
+    assert cj.main(["tuned-pd", "--suite", str(f), "--json"]) == 0
+    row = json.loads(capsys.readouterr().out)["policies"]["tuned-pd"]
+    assert row["as_is"] == row["first_orbit_cycle"]
+    assert row["as_is"]["median_damping_time_orbits"] is not None  # it settled
+
+    class Seen:
+        obs: list = []
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            self.obs.append(np.array(obs))
+            return np.zeros((len(obs), 2), np.float32), None
+
+    env = gym.make("Libration-v0", e=0.1)
+    o, _ = env.reset(seed=0)
+    for _ in range(130):
+        o, *_ = env.step(np.array([0.5, -0.5], np.float32))
+    seen = Seen()
+    cj.FirstOrbitCycle(seen).predict(o[None])
+    np.testing.assert_array_equal(seen.obs[0][0, CYC], o[cj.FIRST_ORBIT])
+    assert not np.allclose(o[CYC], o[cj.FIRST_ORBIT])  # past one orbit the forms differ

@@ -102,11 +102,11 @@ def test_shipped_scratch_agent_config_and_plain_sb3_act_as_the_evaluation(algo):
 
     pol = make_policy(f"sb3:{d}")
     # the evaluation steps the default env; a user makes the env with the recorded keywords'
-    # phase form (the layout says the same), in lock-step here
-    phase = (cfg["env_kwargs"] or {}).get("phase_observation", "angle")
-    assert cfg["observation"]["names"][4:6] == list(ob.PHASE_FORMS[phase])
+    # observation forms (the layout says the same), in lock-step here
+    forms = {k: (cfg["env_kwargs"] or {}).get(k, v) for k, v in ob.DEFAULT_FORMS.items()}
+    assert cfg["observation"] == ob.layout(forms["phase_observation"], forms["cycle_observation"])
     env = gym.make("Libration-v0", randomize="suite")
-    user = gym.make("Libration-v0", randomize="suite", phase_observation=phase)
+    user = gym.make("Libration-v0", randomize="suite", **forms)
     o, _ = env.reset(seed=1)
     u, _ = user.reset(seed=1)
     batch, seen = [], []
