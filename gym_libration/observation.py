@@ -44,7 +44,7 @@ The change over the last orbit (14–17) has two forms too (``cycle_observation`
 (the default) and ``"off"`` (the four entries 0, names ``off_cycle_*``). At one orbit after
 the start the entries jump, from ``x − x_ref`` to ``x − x(θ0)``, the change since the start:
 in a circular orbit that is the size of the initial motion however settled the satellite is,
-and a policy that reads them answers the jump (the shipped from-scratch PPO kicks the
+and a policy that reads them answers the jump (the from-scratch PPO of 0.5.7 kicked the
 satellite out of the band there). The reward reads the entries before the form is applied,
 so its periodic settling test is the same in both forms.
 

@@ -74,6 +74,9 @@ TABLES: dict[str, Callable[[], str]] = {
     "sac-cost": lambda: ship.entries_table(
         [_json(SCRATCH / f"{name}.json") for name in SAC_COST_RECORDS]),
     "sac-gs2": lambda: ship.probes_table(_json(SCRATCH / "sac_gs2.json")),
+    "sac-cycle": lambda: ship.probes_table(_json(SCRATCH / "sac_cycle.json")),
+    "ppo-cycle": lambda: ship.entries_table([_json(SCRATCH / "ppo_050.json"),
+                                             _json(SCRATCH / "ppo.json")]),
 }
 
 

@@ -228,7 +228,7 @@ def test_an_off_agent_is_evaluated_as_plain_sb3_on_the_off_env_and_another_form_
         rollout(f"sb3:{tmp_path / 'm'}", SCS, cycle_observation="orbit")
     with pytest.raises(InputError, match=r"cycle_observation='off' is not the cycle form "
                                          r"policy .* was trained on \('orbit'"):
-        rollout("sb3:agents/trained/scratch-ppo", SCS, cycle_observation="off")
+        rollout("sb3:agents/trained/scratch-sac", SCS, cycle_observation="off")
 
 
 def test_a_config_whose_layout_and_keyword_disagree_is_refused(tmp_path):
@@ -320,3 +320,32 @@ def test_cycle_jump_script_changes_only_what_the_policy_reads(tmp_path, capsys):
     cj.FirstOrbitCycle(seen).predict(o[None])
     np.testing.assert_array_equal(seen.obs[0][0, CYC], o[cj.FIRST_ORBIT])
     assert not np.allclose(o[CYC], o[cj.FIRST_ORBIT])  # past one orbit the forms differ
+
+
+def test_a_live_model_observes_as_its_training_env_without_a_config():
+    """``SB3Policy.live(model)`` (the distillation's and the tests' evaluation of a model being
+    trained) reads the forms from the model's env where no config records them, so a model
+    trained on ``cycle_observation="off"`` is not handed the default entries; a config that
+    disagrees with the env is refused."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from gym_libration.benchmark.sb3_models import SB3Policy
+    from gym_libration.envs.sb3 import LibrationSB3VecEnv
+
+    venv = VecNormalize(LibrationSB3VecEnv(2, randomize="suite", cycle_observation="off"))
+    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=16, policy_kwargs={"net_arch": [8]},
+                seed=0, device="cpu")
+    pol = SB3Policy.live(model, venv)
+    assert pol.forms == {"phase_observation": "angle", "cycle_observation": "off"}
+    env = gym.make("Libration-v0", e=0.1)
+    o, _ = env.reset(seed=0)
+    for _ in range(130):
+        o, *_ = env.step(np.array([0.4, -0.4], np.float32))
+    got, _ = pol.predict(o[None])
+    want, _ = model.predict(venv.normalize_obs(ob.convert(o[None], "angle", "off")),
+                            deterministic=True)
+    np.testing.assert_allclose(got, want, atol=1e-6)
+    with pytest.raises(ValueError, match="records cycle_observation='orbit' but its training "
+                                         "env observes 'off'"):
+        SB3Policy.live(model, venv, {"env_kwargs": {"cycle_observation": "orbit"}})

@@ -208,7 +208,9 @@ ALGOS = ["ppo", "sac", "tqc", "crossq"]
 
 def _plain_and_evaluation(d, algo, env_kwargs, seeds=(0, 1), steps=150):
     """Max |action| difference between plain ``<ALGO>.load(model.zip).predict(raw_obs)`` and the
-    evaluation's SB3Policy along the evaluation policy's rollouts in ``Libration-v0(**env_kwargs)``."""
+    evaluation's SB3Policy along the evaluation policy's rollouts in ``Libration-v0(**env_kwargs)``
+    (plain SB3 on the env made with the agent's recorded observation forms, as a user makes it,
+    in lock-step; the evaluation on the default env)."""
     from sb3_contrib import TQC, CrossQ
     from stable_baselines3 import PPO, SAC
 
@@ -216,14 +218,17 @@ def _plain_and_evaluation(d, algo, env_kwargs, seeds=(0, 1), steps=150):
                                                                             device="cpu")
     pol = SB3Policy(d)
     env = gym.make("Libration-v0", **env_kwargs)
+    user = gym.make("Libration-v0", **env_kwargs, **pol.forms)
     diff = 0.0
     for seed in seeds:
         o, _ = env.reset(seed=seed)
+        u, _ = user.reset(seed=seed)
         for _ in range(steps):
             a = pol.predict(o[None])[0][0]
-            p = np.clip(plain.predict(o, deterministic=True)[0], -1, 1)
+            p = np.clip(plain.predict(u, deterministic=True)[0], -1, 1)
             diff = max(diff, float(np.abs(p - a).max()))
             o, _, term, trunc, _ = env.step(a)
+            u, *_ = user.step(a)
             if term or trunc:
                 break
     return diff
@@ -237,9 +242,14 @@ def test_plain_sb3_load_of_a_shipped_scratch_agent_acts_as_the_evaluation_off_th
     from gym_libration.sb3_layers import ClippedFlatten
 
     d = ROOT / "agents" / "trained" / f"scratch-{algo}"
-    rec = yaml.safe_load((d / "config.yml").read_text())["normalization_folded"]
-    assert rec["guarded"] == CONST
-    assert all(rec["obs_low"][i] is None and rec["obs_high"][i] is None for i in CONST)
+    cfg = yaml.safe_load((d / "config.yml").read_text())
+    rec = cfg["normalization_folded"]
+    # constant in training: the flap bounds, and the cycle entries where the agent observes
+    # them as 0 (cycle_observation "off")
+    off = (cfg.get("env_kwargs") or {}).get("cycle_observation") == "off"
+    const = CONST + (list(range(ob.CYC_PSI, ob.OBS_DIM)) if off else [])
+    assert rec["guarded"] == const
+    assert all(rec["obs_low"][i] is None and rec["obs_high"][i] is None for i in const)
     pol = SB3Policy(d)
     extractors = [m for m in pol.model.policy.modules() if isinstance(m, ClippedFlatten)]
     assert extractors

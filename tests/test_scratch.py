@@ -34,6 +34,18 @@ SAC_054 = ROOT / "docs" / "agents" / "scratch" / "sac_054.json"
 SAC_055 = ROOT / "docs" / "agents" / "scratch" / "sac_055.json"
 #: The SAC entry's action cost (0.5.6), read by the tests of the older probes.
 SAC_ENTRY_KWARGS = {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 32.0}
+#: What the 0.5.8 PPO entry added to the env keywords of the entry before it: the observation
+#: without the change over the last orbit (RESULTS 0.5.8).
+ADDED_058 = {"cycle_observation": "off"}
+#: The record of the PPO entry before 0.5.8 (the shipped records are RECORDS).
+PPO_050 = ROOT / "docs" / "agents" / "scratch" / "ppo_050.json"
+
+
+def before_058(kwargs: dict) -> dict:
+    """The PPO entry's env keywords without what 0.5.8 added: the keywords of the entry the
+    earlier PPO records were measured against."""
+    assert all(kwargs[k] == v for k, v in ADDED_058.items()), kwargs
+    return {k: v for k, v in kwargs.items() if k not in ADDED_058}
 
 
 def _sac_054_seed0() -> dict:
@@ -162,9 +174,9 @@ def _probe_record(name):
 def test_ppo_plateau_probes_are_below_the_entry_at_their_budget_and_none_is_kept(record):
     """The PPO probes of 0.5.1 and 0.5.3's band at half the metric's (seed 0, 1.2e7 steps):
     each best model scores below the entry's own seed 0 at the same budget (its curve in
-    ppo.json), so the entry holds none of them (no band keywords either)."""
+    ppo_050.json), so the entry holds none of them (no band keywords either)."""
     rec = _probe_record(record)
-    seeds = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo.json").read_text())["runs"]
+    seeds = json.loads(PPO_050.read_text())["runs"]
     base = next(r for r in seeds if r["seed"] == 0)["curve"]
     for r in rec["runs"]:
         budget = r["timesteps"]
@@ -172,7 +184,7 @@ def test_ppo_plateau_probes_are_below_the_entry_at_their_budget_and_none_is_kept
         assert r["seed"] == 0 and r["validation"]["optimality_score"] < at_budget, r["change"]
     entry = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
     assert entry["learning_rate"] == 3e-4  # constant, not the probed lin_ schedule
-    assert set(entry["env_kwargs"]) == {"randomize", "shaping_weight"}  # no action cost, no knee
+    assert set(before_058(entry["env_kwargs"])) == {"randomize", "shaping_weight"}  # no cost, knee
 
 
 def test_sac_entry_probes_name_the_kept_update_ratio():
@@ -434,13 +446,13 @@ def test_sac_action_cost_8_over_three_seeds_beats_the_054_entry_on_validation():
 
 def test_ppo_phase_record_holds_the_eccentric_seeds_and_the_entry_keeps_the_angle_form():
     """0.5.2: the eccentric phase observation over 3 PPO seeds (docs/agents/scratch/
-    ppo_phase.json) scores no better on validation than the entry's seeds (ppo.json), so the
-    entry keeps the angle form."""
+    ppo_phase.json) scores no better on validation than the entry's seeds (ppo_050.json), so
+    the entry keeps the angle form."""
     rec = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo_phase.json").read_text())
     json.dumps(rec, allow_nan=False)
     assert sorted(r["seed"] for r in rec["runs"]) == [0, 1, 2]
     assert all(r["env_kwargs"]["phase_observation"] == "eccentric" for r in rec["runs"])
-    entry_rec = json.loads((ROOT / "docs" / "agents" / "scratch" / "ppo.json").read_text())
+    entry_rec = json.loads(PPO_050.read_text())
     new = rec["over_seeds"]["validation"]["optimality_score"]
     old = entry_rec["over_seeds"]["validation"]["optimality_score"]
     assert new["mean"] <= old["mean"] + max(old["std"], new["std"])
@@ -628,3 +640,32 @@ def test_sac_entry_budget_stands_where_its_curves_turn_down():
     moved = [r for r in longer["runs"] if r["selected_at_timesteps"] > 800_000]
     assert [r["seed"] for r in moved] == [2]
     assert moved[0]["validation"]["median_damping_time_orbits"] > paper["median_damping_time_orbits"]
+
+
+def test_cycle_off_lifts_every_ppo_seed_and_the_entries_hold_what_was_measured():
+    """0.5.8: PPO with ``cycle_observation="off"`` over the 0.5.0 entry's 3 seeds and budget
+    (docs/agents/scratch/ppo.json, the shipped record, against ppo_050.json): every seed
+    scores above every seed of the entry on both suites and settles every circular orbit, so
+    ppo.yml holds the keyword. SAC's one seed with it (sac_cycle.json, against the entry's
+    seed 0) is level on validation and settles no circular orbit, so sac.yml does not."""
+    new, old = (json.loads(f.read_text()) for f in (RECORDS["ppo"], PPO_050))
+    assert sorted(r["seed"] for r in new["runs"]) == sorted(r["seed"] for r in old["runs"]) == [0, 1, 2]
+    for r in new["runs"]:
+        assert r["env_kwargs"] == {**old["runs"][0]["env_kwargs"], **ADDED_058}
+        assert r["timesteps"] == old["runs"][0]["timesteps"]
+        assert r["validation"]["by_class"]["circular"]["settled"] == 50
+        for suite in ("validation", "standard"):
+            assert r[suite]["optimality_score"] > max(o[suite]["optimality_score"]
+                                                      for o in old["runs"])
+    ppo = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    assert ppo["env_kwargs"]["cycle_observation"] == "off"
+    rec = _probe_record("sac_cycle.json")
+    (run,) = rec["runs"]
+    base = next(r for r in json.loads(RECORDS["sac"].read_text())["runs"] if r["seed"] == 0)
+    assert rec["base_run"] == base["run"] and run["change"] == "env cycle_observation off"
+    assert run["timesteps"] == base["timesteps"] == 800_000
+    assert abs(run["validation"]["optimality_score"] - base["validation"]["optimality_score"]) < 0.01
+    assert run["validation"]["by_class"]["circular"]["settled"] == 0
+    assert base["validation"]["by_class"]["circular"]["settled"] > 0
+    sac = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
+    assert "cycle_observation" not in sac["env_kwargs"]

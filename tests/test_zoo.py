@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TINY = {"train": ["-n", "256", "-params", "n_envs:2", "n_steps:64", "batch_size:64",
                   "policy_kwargs:dict(net_arch=[16], activation_fn=th.nn.ReLU)",
                   "--eval-freq", "128", "--n-eval-envs", "2", "--eval-episodes", "2",
-                  "--eval-env-kwargs", "score_suite:'EVAL_FILE'", "PHASE", "--seed", "0"],
+                  "--eval-env-kwargs", "score_suite:'EVAL_FILE'", "FORMS", "--seed", "0"],
         "enjoy": ["-n", "700"]}  # one 5-orbit episode (600 steps) ends
 #: Keys the tiny budget overrides (all others must be the project's values).
 OVERRIDDEN = {"n_envs", "n_steps", "batch_size", "n_timesteps", "policy_kwargs"}
@@ -51,9 +51,13 @@ def eval_env_kwargs(argv: list[str]) -> list[str]:
     return out
 
 
-def phase_item(entry: dict) -> str:
-    """The ``--eval-env-kwargs`` item that makes the eval env observe as the entry's env."""
-    return f"phase_observation:'{(entry.get('env_kwargs') or {}).get('phase_observation', 'angle')}'"
+def form_items(entry: dict) -> list[str]:
+    """The ``--eval-env-kwargs`` items that make the eval env observe as the entry's env (one
+    per observation form keyword: ``phase_observation``, ``cycle_observation``)."""
+    from gym_libration.observation import DEFAULT_FORMS
+
+    kw = entry.get("env_kwargs") or {}
+    return [f"{k}:'{kw.get(k, v)}'" for k, v in DEFAULT_FORMS.items()]
 
 
 def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
@@ -74,15 +78,16 @@ def test_documented_zoo_commands_use_the_project_hyperparameters(tmp_path):
     project = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
     # the eval env scores the validation suite and observes as the training env does
     assert "score_suite:'validation'" in eval_env_kwargs(train)
-    if "phase_observation" in (project.get("env_kwargs") or {}):
-        assert phase_item(project) in eval_env_kwargs(train)
+    for key, item in zip(("phase_observation", "cycle_observation"), form_items(project)):
+        if key in (project.get("env_kwargs") or {}):
+            assert item in eval_env_kwargs(train)
     (tmp_path / "agents").symlink_to(ROOT / "agents", target_is_directory=True)
     from gym_libration.suites.scenarios import load_scenarios
 
     eval_file = tmp_path / "two.json"  # two validation scenarios with best known times
     eval_file.write_text(json.dumps([s.to_dict() for s in load_scenarios("validation")[:2]]))
-    tiny = [a.replace("EVAL_FILE", str(eval_file)).replace("PHASE", phase_item(project))
-            for a in TINY["train"]]
+    tiny = [b for a in TINY["train"] for b in (
+        form_items(project) if a == "FORMS" else [a.replace("EVAL_FILE", str(eval_file))])]
 
     out = _run(train + tiny, tmp_path).stdout
     assert "Loading hyperparameters from: agents/hyperparams/ppo.yml" in out
@@ -139,8 +144,8 @@ def _train_tiny(tmp_path: Path, folder: str, *extra: str) -> Path:
     argv = train + ["-n", "1024", "-params", "n_envs:4", "n_steps:64", "batch_size:64", *extra,
                     "--eval-freq", "512", "--n-eval-envs", "2", "--eval-episodes", "2",
                     "--eval-env-kwargs", f"score_suite:'{eval_file}'",
-                    phase_item(yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml")
-                                              .read_text())["Libration-v0"]), "--seed", "5",
+                    *form_items(yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml")
+                                               .read_text())["Libration-v0"]), "--seed", "5",
                     "--log-folder", folder]
     out = _run(argv, tmp_path).stdout
     assert "ep_rew_mean" in out  # episode statistics reach the zoo's logger

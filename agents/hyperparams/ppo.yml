@@ -4,7 +4,7 @@
 # classical law): what rl_zoo3 trains with
 #   python -m rl_zoo3.train --algo ppo --env Libration-v0 --gym-packages gym_libration \
 #       --conf-file agents/hyperparams/ppo.yml --eval-env-kwargs score_suite:"'validation'" \
-#       --n-eval-envs 187 --eval-episodes 187 --eval-freq 1000000
+#       cycle_observation:"'off'" --n-eval-envs 187 --eval-episodes 187 --eval-freq 1000000
 # (without --conf-file rl_zoo3 trains with its own defaults). `vec_env_wrapper` makes the zoo
 # step the native vector env (gym_libration.envs.sb3.native_vec_env: same members, same seeds,
 # the DummyVecEnv's learning curve at the native env's speed). The algorithm settings are the
@@ -21,7 +21,12 @@
 # and e sin θ, zero in a circular orbit) is not kept: over 3 seeds at 1.2e7 steps it scored
 # 0.351 ± 0.018 on validation (this entry: 0.351 ± 0.003 at 1.4e7) and 0.350 on standard
 # (0.374), its first seed's 0.374 a lucky draw (docs/agents/scratch/ppo_phase.json,
-# docs/RESULTS.md 0.5.2).
+# docs/RESULTS.md 0.5.2). cycle_observation 'off' (0.5.8; quoted: YAML reads a bare off as
+# false) hides the observation's change over the last orbit, whose jump at one orbit after the
+# start the 0.5.0 entry's agents answered with a kick out of the band (scripts/cycle_jump.py);
+# the eval env observes alike (cycle_observation:"'off'" in --eval-env-kwargs, which
+# agents.common.callbacks.SameObservation checks). Over 3 seeds at 1.4e7 steps it lifts the
+# plateau (docs/agents/scratch/ppo.json against ppo_050.json, the 0.5.0 entry's; RESULTS 0.5.8).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (the 0.2.0 agents): each of its keys replaces the entry's
@@ -41,7 +46,7 @@ Libration-v0:
   n_timesteps: !!float 1.4e7
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: suite, shaping_weight: 5.0}
+  env_kwargs: {randomize: suite, shaping_weight: 5.0, cycle_observation: 'off'}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   n_steps: 64
   batch_size: 4096

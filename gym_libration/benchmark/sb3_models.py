@@ -283,7 +283,8 @@ class SB3Policy:
         pol = cls.__new__(cls)
         pol.model, pol.normalizer, pol.path = model, normalizer, None
         pol.config = dict(config or {})
-        pol.forms = recorded_forms(pol.config, "the live model's config")
+        pol.forms = {**recorded_forms(pol.config, "the live model's config"),
+                     **_env_forms(model, pol.config)}
         pol.algo = type(model).__name__.lower()
         pol.files = {}
         return _with_residual(pol)
@@ -410,6 +411,30 @@ def recorded_forms(config: Mapping[str, Any], what: str) -> dict[str, str]:
                              f"but its env_kwargs {key} is {kw!r}")
         forms[key] = form or kw or ob.DEFAULT_FORMS[key]
     return forms
+
+
+def _env_forms(model: Any, config: Mapping[str, Any]) -> dict[str, str]:
+    """The observation forms a live model's training env observes (its ``get_attr``), for the
+    keywords its ``config`` does not record; ValueError where a recorded form disagrees with
+    the env's. A model without an env, or an env without the attribute, adds nothing."""
+    env = model.get_env() if callable(getattr(model, "get_env", None)) else None
+    if env is None:
+        return {}
+    recorded = recorded_forms(config, "the live model's config")
+    given = set(recorded_env_kwargs(config, "the live model's config"))
+    if isinstance(config.get("observation"), Mapping):
+        given |= set(ob.OBSERVATION_FORMS)
+    out = {}
+    for key in ob.OBSERVATION_FORMS:
+        try:
+            seen = str(env.get_attr(key, indices=[0])[0])
+        except (AttributeError, TypeError):
+            continue
+        if key in given and seen != recorded[key]:
+            raise ValueError(f"the live model's config records {key}={recorded[key]!r} but its "
+                             f"training env observes {seen!r}")
+        out[key] = seen
+    return out
 
 
 def recorded_phase(config: Mapping[str, Any], what: str) -> str:

@@ -1,21 +1,22 @@
 algo: ppo
-conf_file: agents/hyperparams/ppo.yml
+conf_file: hyperparams/ppo.yml
 device: auto
 env: Libration-v0
 env_kwargs: null
-eval_env_kwargs: '{''score_suite'': ''validation''}'
+eval_env_kwargs: '{''cycle_observation'': ''off'', ''score_suite'': ''validation''}'
 eval_episodes: 187
 eval_freq: 1000000
 gym_packages: '[''gym_libration'']'
-hyperparams: null
-log_folder: logs
+hyperparams: '{''env_kwargs'': {''cycle_observation'': ''off'', ''randomize'': ''suite'',
+  ''shaping_weight'': 5.0}}'
+log_folder: logs/ppo_cycoff_s0
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187
 n_evaluations: null
 n_jobs: 1
 n_startup_trials: 10
-n_timesteps: -1
+n_timesteps: 14000000
 n_trials: 500
 no_optim_plots: false
 num_threads: -1
@@ -26,7 +27,7 @@ pruner: median
 sampler: tpe
 save_freq: -1
 save_replay_buffer: false
-seed: 1
+seed: 0
 storage: null
 study_name: null
 tensorboard_log: ''

@@ -5,22 +5,24 @@ from_scratch: true
 pure: true
 residual: null
 trainer: rl_zoo3 (python -m rl_zoo3.train, the README's command)
-seed: 1
+seed: 0
 timesteps: 14000000
-train_wall_s: 784.5
-selected_at_timesteps: 13999104
+train_wall_s: 3437.3
+selected_at_timesteps: 12999168
 selection: 'the zoo''s EvalCallback: highest validation optimality score (score_suite
   eval env) within the run; the shipped seed: highest validation score of the project''s
   evaluation over the seeds'
 env_kwargs:
+  cycle_observation: 'off'
   randomize: suite
   shaping_weight: 5.0
 hyperparams:
   batch_size: '4096'
-  callback: '[''agents.callbacks.BestVecNormalize'']'
+  callback: '[''agents.common.callbacks.BestVecNormalize'', ''agents.common.callbacks.SameObservation'']'
   clip_range: '0.2'
   ent_coef: '0.0'
-  env_kwargs: '{''randomize'': ''suite'', ''shaping_weight'': 5.0}'
+  env_kwargs: '{''cycle_observation'': ''off'', ''randomize'': ''suite'', ''shaping_weight'':
+    5.0}'
   gae_lambda: '0.95'
   gamma: '0.995'
   learning_rate: '0.0003'
@@ -43,48 +45,50 @@ normalization_folded:
   guarded:
   - 7
   - 8
-  obs_low:
-  - -1.880309371100726
-  - -2.4429751166721347
-  - -1.3544882209883502
-  - -1.968149148800912
-  - -7.069166608142237
-  - -7.068295757560347
-  - -3.9096125810891915
-  - null
-  - null
-  - -0.7093691378935449
-  - -0.2825982905824373
-  - -1.0990387643815747
-  - -1.7692882112140496
-  - -2.2167362300465885
-  - -2.0417910468461886
-  - -2.6603520308634327
-  - -1.8496214106290156
-  - -2.762158827621717
-  obs_high:
-  - 1.8950684815741823
-  - 2.448761856179596
-  - 1.3551395682023104
-  - 1.9682075499143972
-  - 7.072019936884668
-  - 7.07461900880219
-  - 4.669581460712754
-  - null
-  - null
-  - 2.1853518588938297
-  - 0.36943077538965846
-  - 1.5436703127392981
-  - 1.782916512619862
-  - 2.2215566979353185
-  - 2.047430186528621
-  - 2.6638358047246142
-  - 1.8498517373049275
-  - 2.762087524174922
-  count: 13999360.0001
+  - 14
+  - 15
+  - 16
+  - 17
+  count: 12999424.0001
   vecnormalize_epsilon: 1.0e-08
-  refolded: entries [7, 8] re-scaled from the fold's std to 1 (python -m agents.common.fold
-    --refold)
+  obs_low:
+  - -1.847866768183427
+  - -2.427704127687496
+  - -1.356621645272116
+  - -1.9715634472124834
+  - -7.06932560374817
+  - -7.068330978325342
+  - -3.9082678075977024
+  - null
+  - null
+  - -0.7106167150694049
+  - -0.2821738916483463
+  - -1.1002484699531638
+  - -1.7321650672963742
+  - -2.1945747316391477
+  - null
+  - null
+  - null
+  - null
+  obs_high:
+  - 1.860773108523585
+  - 2.433140058128662
+  - 1.3564317079167119
+  - 1.9715178627548637
+  - 7.071927059887275
+  - 7.074528085872537
+  - 4.666412921082917
+  - null
+  - null
+  - 2.186683226461111
+  - 0.36915872806069494
+  - 1.5453507915639715
+  - 1.7439379226104628
+  - 2.199100140828481
+  - null
+  - null
+  - null
+  - null
 observation:
   dim: 18
   names:
@@ -102,7 +106,7 @@ observation:
   - B_fp
   - psi_minus_psi_ref
   - dpsi_minus_dpsi_ref
-  - cycle_psi_angle
-  - cycle_psi_rate
-  - cycle_phi_angle
-  - cycle_phi_rate
+  - off_cycle_psi_angle
+  - off_cycle_psi_rate
+  - off_cycle_phi_angle
+  - off_cycle_phi_rate
