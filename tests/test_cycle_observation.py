@@ -15,6 +15,7 @@ import pytest
 import yaml
 from hypothesis import given
 from hypothesis import strategies as st
+from test_phase_observation import _tiny_ppo
 
 import gym_libration  # noqa: F401 (registers the envs)
 from gym_libration import observation as ob
@@ -86,19 +87,27 @@ def test_the_default_entries_jump_at_one_orbit_to_the_change_since_the_start():
             assert not o[CYC].any()
 
 
+#: Each observation form keyword with a form other than its default: (keyword, form).
+OTHER_FORMS = [("phase_observation", "eccentric"), ("cycle_observation", "off")]
+
+
+@pytest.mark.parametrize("key, form", OTHER_FORMS)
 @pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
-def test_vector_env_members_are_the_single_env_without_the_cycle_entries(mode):
+def test_vector_env_members_are_the_single_env_in_the_form(mode, key, form):
+    """Member i seeded s + i equals the single env of the same form seeded s + i, resets
+    included (the final observation too, in SameStep mode)."""
     n = 3
-    venv = LibrationVectorEnv(n, randomize="suite", cycle_observation="off",
-                              autoreset_mode=mode, max_episode_steps=150)
-    singles = [gym.make("Libration-v0", randomize="suite", cycle_observation="off",
-                        max_episode_steps=150) for _ in range(n)]
+    venv = LibrationVectorEnv(n, randomize="suite", autoreset_mode=mode, max_episode_steps=150,
+                              **{key: form})
+    singles = [gym.make("Libration-v0", randomize="suite", max_episode_steps=150, **{key: form})
+               for _ in range(n)]
     obs, _ = venv.reset(seed=20)
     exp = [s.reset(seed=20 + i)[0] for i, s in enumerate(singles)]
     pending = [False] * n
+    finals = 0
     for k in range(320):
         np.testing.assert_array_equal(obs, np.array(exp))
-        assert not obs[:, CYC].any()
+        assert key != "cycle_observation" or not obs[:, CYC].any()
         A = _actions(k, n)
         obs, _, _, _, info = venv.step(A)
         for i, s in enumerate(singles):
@@ -110,9 +119,11 @@ def test_vector_env_members_are_the_single_env_without_the_cycle_entries(mode):
             if t or tr:
                 if mode == "SameStep":
                     np.testing.assert_array_equal(info["final_obs"][i], exp[i])
+                    finals += 1
                     exp[i], _ = s.reset()
                 else:
                     pending[i] = True
+    assert finals or mode == "NextStep"
 
 
 def test_scored_eval_env_takes_the_keyword_and_scores_alike(tmp_path):
@@ -139,16 +150,21 @@ def test_scored_eval_env_takes_the_keyword_and_scores_alike(tmp_path):
     assert total[0] == total[1] > 0.0
 
 
+@pytest.mark.parametrize("key", list(ob.OBSERVATION_FORMS))
 @given(value=st.one_of(st.text(max_size=12), st.integers(), st.booleans(), st.none(),
-                       st.floats(allow_nan=True), st.sampled_from(["Off", "off ", "orbit\n",
-                                                                    "none", "zero"])))
-def test_cycle_observation_is_one_of_its_forms_or_refused_naming_them(value):
+                       st.floats(allow_nan=True),
+                       st.sampled_from(["Angle", "eccentric ", "e_cos", "angle\n", "Off", "off ",
+                                        "orbit\n", "none", "zero"])))
+def test_an_observation_form_is_one_of_its_forms_or_refused_naming_them(key, value):
+    """``phase_observation`` and ``cycle_observation``: a form of the keyword, or an
+    InputError naming the keyword and every form."""
+    forms = ob.OBSERVATION_FORMS[key]
     try:
-        env = gym.make("Libration-v0", cycle_observation=value).unwrapped
+        env = gym.make("Libration-v0", **{key: value}).unwrapped
     except InputError as exc:
-        assert "cycle_observation" in str(exc) and "'orbit', 'off'" in str(exc)
+        assert key in str(exc) and ", ".join(map(repr, forms)) in str(exc)
         return
-    assert value in ob.CYCLE_FORMS and env.cycle_observation == value
+    assert value in forms and getattr(env, key) == value
 
 
 def test_layouts_name_both_forms_and_a_recorded_one_is_read_back():
@@ -163,19 +179,6 @@ def test_layouts_name_both_forms_and_a_recorded_one_is_read_back():
     mixed = ob.layout("angle", "off")
     mixed["names"][ob.CYC_PSI] = "cycle_psi_angle"  # one entry of each form: neither
     assert ob.layout_forms(mixed) is None and not ob.same_layout(mixed)
-
-
-def _tiny_ppo(d, config: dict):
-    from stable_baselines3 import PPO
-
-    from gym_libration.envs.sb3 import LibrationSB3VecEnv
-
-    model = PPO("MlpPolicy", LibrationSB3VecEnv(2, randomize="suite"), n_steps=16,
-                batch_size=16, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
-    d.mkdir(parents=True)
-    model.save(d / "model.zip")
-    (d / "config.yml").write_text(yaml.safe_dump(config))
-    return model
 
 
 def test_a_policy_trained_without_the_cycle_entries_converts_the_evaluation_s_observation(
@@ -199,8 +202,8 @@ def test_a_policy_trained_without_the_cycle_entries_converts_the_evaluation_s_ob
             {"algo": "ppo", "observation": ob.layout("angle", "off")},
             {"algo": "ppo", "env_kwargs": {"cycle_observation": "off"}},
             {"algo": "ppo", "env_kwargs": "dict(cycle_observation='off')"})):
-        model = _tiny_ppo(tmp_path / str(i), config)
-        pol = SB3Policy(tmp_path / str(i))
+        d, model = _tiny_ppo(tmp_path / str(i), config)
+        pol = SB3Policy(d)
         assert (pol.phase, pol.cycle) == ("angle", "off")
         want, _ = model.predict(ob.convert(batch, "angle", "off"), deterministic=True)
         got, _ = pol.predict(batch)
@@ -217,15 +220,15 @@ def test_an_off_agent_is_evaluated_as_plain_sb3_on_the_off_env_and_another_form_
         tmp_path):
     from gym_libration.benchmark.evaluation import rollout
 
-    model = _tiny_ppo(tmp_path / "m", {"algo": "ppo", "observation": ob.layout("angle", "off")})
+    d, model = _tiny_ppo(tmp_path, {"algo": "ppo", "observation": ob.layout("angle", "off")})
     plain = rollout(lambda o: model.predict(o, deterministic=True)[0], SCS,
                     cycle_observation="off")
     for kw in ({}, {"cycle_observation": "off"}):
-        ro = rollout(f"sb3:{tmp_path / 'm'}", SCS, **kw)
+        ro = rollout(f"sb3:{d}", SCS, **kw)
         np.testing.assert_allclose(ro.torques, plain.torques, atol=1e-9, equal_nan=True)
     with pytest.raises(InputError, match=r"cycle_observation='orbit' is not the cycle form "
                                          r"policy SB3Policy\(PPO, .*\) was trained on \('off'"):
-        rollout(f"sb3:{tmp_path / 'm'}", SCS, cycle_observation="orbit")
+        rollout(f"sb3:{d}", SCS, cycle_observation="orbit")
     with pytest.raises(InputError, match=r"cycle_observation='off' is not the cycle form "
                                          r"policy .* was trained on \('orbit'"):
         rollout("sb3:agents/trained/scratch-sac", SCS, cycle_observation="off")
@@ -234,18 +237,21 @@ def test_an_off_agent_is_evaluated_as_plain_sb3_on_the_off_env_and_another_form_
 def test_a_config_whose_layout_and_keyword_disagree_is_refused(tmp_path):
     from gym_libration.benchmark.sb3_models import SB3Policy
 
-    _tiny_ppo(tmp_path / "a", {"algo": "ppo", "observation": ob.layout("angle", "orbit"),
-                               "env_kwargs": {"cycle_observation": "off"}})
+    d, _ = _tiny_ppo(tmp_path / "a", {"algo": "ppo", "observation": ob.layout("angle", "orbit"),
+                                      "env_kwargs": {"cycle_observation": "off"}})
     with pytest.raises(ValueError, match="'orbit' form of cycle_observation but its env_kwargs "
                                          "cycle_observation is 'off'"):
-        SB3Policy(tmp_path / "a")
-    _tiny_ppo(tmp_path / "b", {"algo": "ppo", "env_kwargs": {"cycle_observation": 0}})
+        SB3Policy(d)
+    d, _ = _tiny_ppo(tmp_path / "b", {"algo": "ppo", "env_kwargs": {"cycle_observation": 0}})
     with pytest.raises(ValueError, match=r"cycle_observation=0; allowed: \['orbit', 'off'\]"):
-        SB3Policy(tmp_path / "b")
+        SB3Policy(d)
 
 
-@pytest.mark.parametrize("eval_cycle", ["orbit", "off"])
-def test_same_observation_refuses_an_eval_env_without_the_training_env_s_cycle_form(eval_cycle):
+@pytest.mark.parametrize("key, form", OTHER_FORMS)
+@pytest.mark.parametrize("same", [True, False])
+def test_same_observation_refuses_an_eval_env_that_observes_otherwise(key, form, same):
+    """rl_zoo3 builds the eval env from ``--eval-env-kwargs`` alone: the entry's callback
+    refuses the run before it trains when a form differs, naming the item to add."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
@@ -253,21 +259,24 @@ def test_same_observation_refuses_an_eval_env_without_the_training_env_s_cycle_f
     from agents.common.callbacks import SameObservation
     from gym_libration.envs.sb3 import LibrationSB3VecEnv
 
-    train = LibrationSB3VecEnv(2, randomize="suite", cycle_observation="off")
+    train = LibrationSB3VecEnv(2, randomize="suite", **{key: form})
     evenv = make_vec_env("Libration-v0", n_envs=1, env_kwargs={
-        "score_suite": "validation", "cycle_observation": eval_cycle})
+        "score_suite": "validation", **({key: form} if same else {})})
     model = PPO("MlpPolicy", train, n_steps=16, batch_size=16, policy_kwargs={"net_arch": [8]},
                 seed=0, device="cpu")
     cbs = [SameObservation(), EvalCallback(evenv, eval_freq=10**6, verbose=0)]
-    if eval_cycle == "off":
+    if same:
         model.learn(32, callback=cbs)
         assert model.num_timesteps >= 32
     else:
-        with pytest.raises(InputError, match="cycle_observation:\"'off'\" to --eval-env-kwargs"):
+        with pytest.raises(InputError, match=f"{key}:\"'{form}'\" to --eval-env-kwargs"):
             model.learn(32, callback=cbs)
 
 
-def test_records_refuse_a_zoo_run_scored_with_the_cycle_entries_it_never_saw(tmp_path):
+@pytest.mark.parametrize("key, form", OTHER_FORMS)
+def test_records_refuse_a_zoo_run_scored_on_another_observation(tmp_path, key, form):
+    """``agents.zoo.ship`` reads a zoo run's facts; a run that trained on a form and was
+    scored on the default one (its curve, its best model) is refused, naming the fix."""
     from agents.zoo.ship import zoo_run
 
     run = tmp_path / "logs" / "ppo" / "Libration-v0_1"
@@ -275,16 +284,15 @@ def test_records_refuse_a_zoo_run_scored_with_the_cycle_entries_it_never_saw(tmp
     (run / "best_model.zip").write_bytes(b"")
     np.savez(run / "evaluations.npz", timesteps=np.array([100]), results=np.zeros((1, 2)))
     (run / "Libration-v0" / "config.yml").write_text(yaml.safe_dump(
-        {"n_timesteps": 100, "env_kwargs": {"randomize": "suite", "cycle_observation": "off"}}))
+        {"n_timesteps": 100, "env_kwargs": {"randomize": "suite", key: form}}))
     for kwargs, ok in (({"score_suite": "validation"}, False),
-                       ({"score_suite": "validation", "cycle_observation": "off"}, True)):
+                       ({"score_suite": "validation", key: form}, True)):
         (run / "Libration-v0" / "args.yml").write_text(yaml.safe_dump(
             {"algo": "ppo", "seed": 0, "n_timesteps": -1, "eval_env_kwargs": kwargs}))
         if ok:
-            assert zoo_run(run)["env_kwargs"]["cycle_observation"] == "off"
+            assert zoo_run(run)["env_kwargs"][key] == form
         else:
-            with pytest.raises(ValueError, match="cycle_observation:\"'off'\" to "
-                                                 "--eval-env-kwargs"):
+            with pytest.raises(ValueError, match=f"{key}:\"'{form}'\" to --eval-env-kwargs"):
                 zoo_run(run)
 
 

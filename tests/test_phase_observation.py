@@ -12,13 +12,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given
-from hypothesis import strategies as st
 
 import gym_libration  # noqa: F401 (registers the envs)
 from gym_libration import observation as ob
-from gym_libration.checks import InputError
-from gym_libration.envs.vector import LibrationVectorEnv
 
 
 def _actions(k: int, n: int | None = None) -> np.ndarray:
@@ -64,37 +60,7 @@ def test_circular_orbit_gives_a_policy_no_phase_to_read():
         assert not term
 
 
-@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
-def test_vector_env_members_are_the_single_env_in_the_eccentric_form(mode):
-    """Member i seeded s + i equals the single eccentric env seeded s + i, resets included
-    (the final observation too, in SameStep mode)."""
-    n = 4
-    venv = LibrationVectorEnv(n, randomize="suite", phase_observation="eccentric",
-                              autoreset_mode=mode, max_episode_steps=50)
-    singles = [gym.make("Libration-v0", randomize="suite", phase_observation="eccentric",
-                        max_episode_steps=50) for _ in range(n)]
-    obs, _ = venv.reset(seed=10)
-    exp = [s.reset(seed=10 + i)[0] for i, s in enumerate(singles)]
-    pending = [False] * n  # NextStep: the member resets on the step after its episode ended
-    finals = 0
-    for k in range(130):
-        np.testing.assert_array_equal(obs, np.array(exp))
-        A = _actions(k, n)
-        obs, _, term, trunc, info = venv.step(A)
-        for i, s in enumerate(singles):
-            if pending[i]:
-                exp[i], _ = s.reset()
-                pending[i] = False
-                continue
-            exp[i], _, t, tr, _ = s.step(A[i])
-            if t or tr:
-                if mode == "SameStep":
-                    np.testing.assert_array_equal(info["final_obs"][i], exp[i])
-                    finals += 1
-                    exp[i], _ = s.reset()
-                else:
-                    pending[i] = True
-    assert finals or mode == "NextStep"
+# the vector env's members in each form: tests/test_cycle_observation.py
 
 
 def test_scored_eval_env_takes_the_keyword_and_scores_alike(tmp_path):
@@ -130,16 +96,7 @@ def test_scored_eval_env_takes_the_keyword_and_scores_alike(tmp_path):
     assert max(scores) > 0.0
 
 
-@given(value=st.one_of(st.text(max_size=12), st.integers(), st.booleans(), st.none(),
-                       st.floats(allow_nan=True), st.sampled_from(["Angle", "eccentric ",
-                                                                    "e_cos", "angle\n"])))
-def test_phase_observation_is_one_of_its_forms_or_refused_naming_them(value):
-    try:
-        env = gym.make("Libration-v0", phase_observation=value).unwrapped
-    except InputError as exc:
-        assert "phase_observation" in str(exc) and "'angle', 'eccentric'" in str(exc)
-        return
-    assert value in ob.PHASE_FORMS and env.phase_observation == value
+# the keyword's property test (each form or refused): tests/test_cycle_observation.py
 
 
 def test_layouts_name_the_form_and_a_recorded_one_is_read_back():
@@ -208,53 +165,7 @@ def test_a_config_whose_layout_and_keyword_disagree_is_refused(tmp_path):
         SB3Policy(d)
 
 
-@pytest.mark.parametrize("eval_phase", ["angle", "eccentric"])
-def test_same_observation_refuses_an_eval_env_that_observes_otherwise(eval_phase):
-    """rl_zoo3 builds the eval env from ``--eval-env-kwargs`` alone: the entry's callback
-    refuses the run before it trains when the forms differ."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import EvalCallback
-    from stable_baselines3.common.env_util import make_vec_env
-
-    from agents.common.callbacks import SameObservation
-    from gym_libration.envs.sb3 import LibrationSB3VecEnv
-
-    train = LibrationSB3VecEnv(2, randomize="suite", phase_observation="eccentric")
-    evenv = make_vec_env("Libration-v0", n_envs=1, env_kwargs={
-        "score_suite": "validation", "phase_observation": eval_phase})
-    model = PPO("MlpPolicy", train, n_steps=16, batch_size=16, policy_kwargs={"net_arch": [8]},
-                seed=0, device="cpu")
-    cbs = [SameObservation(), EvalCallback(evenv, eval_freq=10**6, verbose=0)]
-    if eval_phase == "eccentric":
-        model.learn(32, callback=cbs)
-        assert model.num_timesteps >= 32
-    else:
-        with pytest.raises(InputError, match="phase_observation:\"'eccentric'\""):
-            model.learn(32, callback=cbs)
-
-
-def test_records_refuse_a_zoo_run_scored_on_another_observation(tmp_path):
-    """``agents.zoo.ship`` reads a zoo run's facts; a run that trained eccentric and was
-    scored on the default form (its curve, its best model) is refused, naming the fix."""
-    from agents.zoo.ship import zoo_run
-
-    run = tmp_path / "logs" / "sac" / "Libration-v0_1"
-    (run / "Libration-v0").mkdir(parents=True)
-    (run / "best_model.zip").write_bytes(b"")
-    np.savez(run / "evaluations.npz", timesteps=np.array([100]), results=np.zeros((1, 2)))
-    (run / "Libration-v0" / "config.yml").write_text(yaml.safe_dump(
-        {"n_timesteps": 100, "env_kwargs": {"randomize": "suite",
-                                            "phase_observation": "eccentric"}}))
-    for kwargs, ok in (({"score_suite": "validation"}, False),
-                       ({"score_suite": "validation", "phase_observation": "eccentric"}, True)):
-        (run / "Libration-v0" / "args.yml").write_text(yaml.safe_dump(
-            {"algo": "sac", "seed": 0, "n_timesteps": -1, "eval_env_kwargs": kwargs}))
-        if ok:
-            assert zoo_run(run)["env_kwargs"]["phase_observation"] == "eccentric"
-        else:
-            with pytest.raises(ValueError, match="phase_observation:\"'eccentric'\" to "
-                                                 "--eval-env-kwargs"):
-                zoo_run(run)
+# SameObservation and the records' check of each form: tests/test_cycle_observation.py
 
 
 def test_cloning_refuses_the_eccentric_form_with_a_teacher(tmp_path, capsys):
