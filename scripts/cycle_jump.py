@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from gym_libration import observation as ob  # noqa: E402
 from gym_libration.benchmark.evaluation import as_policy, evaluate  # noqa: E402
+from gym_libration.inputs import parse_once  # noqa: E402
 
 #: The entries 14–17 in their first orbit's form: ψ − ψ_ref, ψ' − ψ'_ref, φ, φ'.
 FIRST_ORBIT = [ob.REF_PSI, ob.REF_DPSI, ob.PHI, ob.DPHI]
@@ -66,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("policies", nargs="+", metavar="SPEC", help="policy SPECs (libration evaluate's)")
     p.add_argument("--suite", default="validation", help="suite name or JSON file (default validation)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    args = p.parse_args(argv)
+    args = parse_once(p, argv)
     try:
         policies = {spec: as_policy(spec) for spec in args.policies}
         rows = {spec: {"as_is": summary_row(evaluate(pol, args.suite)),
