@@ -157,8 +157,9 @@ def test_hyperparameter_files_are_zoo_format() -> None:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> None:
     """One file, two readers, each holding what it trains with: rl_zoo3 the entry alone
-    (its env keywords: shaping weight 5.0 for PPO, 20.0 and an action cost 32.0 for SAC; its
-    callback and the native vector env); agents.cloning.train the entry without the zoo-only
+    (its env keywords: shaping weight 5.0 and the observation without the change over the last
+    orbit for PPO, 20.0 and an action cost 32.0 for SAC; its callback and the native vector
+    env); agents.cloning.train the entry without the zoo-only
     keys, its section's keys replacing the entry's whole, ``env_kwargs`` included (so the env's
     default shaping weight 0.2 and no action cost)."""
     import inspect
@@ -171,7 +172,7 @@ def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> Non
 
     raw = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
     entry, section = raw["Libration-v0"], raw["agents.train"]["Libration-v0"]
-    zoo_kwargs = {"ppo": {"randomize": "suite", "shaping_weight": 5.0},
+    zoo_kwargs = {"ppo": {"randomize": "suite", "shaping_weight": 5.0, "cycle_observation": "off"},
                   "sac": {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 32.0}}[algo]
     assert entry["env_kwargs"] == zoo_kwargs
     assert entry["callback"] and entry["vec_env_wrapper"] == "gym_libration.envs.sb3.native_vec_env"
@@ -183,6 +184,8 @@ def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> Non
     assert zoo_env.config.reward_weights[RW_ACTION] == zoo_kwargs.get("action_cost", 0.0)
     assert train_env.config.reward_weights[RW_SHAPING] == 0.2
     assert train_env.config.reward_weights[RW_ACTION] == 0.0
+    assert zoo_env.cycle_observation == zoo_kwargs.get("cycle_observation", "orbit")
+    assert train_env.cycle_observation == "orbit"
     assert not set(kwargs) & set(ZOO_ONLY_KEYS)
     assert set(kwargs) <= set(inspect.signature({"ppo": PPO, "sac": SAC}[algo]).parameters)
     for key, value in section.items():  # every key the section states is used as stated
