@@ -21,7 +21,12 @@ from stable_baselines3.common.callbacks import BaseCallback
 from agents.common.actor import policy_parameters
 from gym_libration.benchmark.evaluation import evaluate
 from gym_libration.benchmark.optimal import cached_bound
-from gym_libration.benchmark.sb3_models import MODEL_FILE, VECNORMALIZE_FILE, SB3Policy
+from gym_libration.benchmark.sb3_models import (
+    MODEL_FILE,
+    VECNORMALIZE_FILE,
+    SB3Policy,
+    observed_form,
+)
 from gym_libration.checks import InputError
 from gym_libration.observation import DEFAULT_FORMS, OBSERVATION_FORMS
 from gym_libration.suites.bounds import bounds_for
@@ -302,16 +307,6 @@ class BestVecNormalize(BaseCallback):
             shutil.copy2(d / "vecnormalize.pkl", d / self.FILE)
 
 
-def observation_form_of(venv: Any, key: str = "phase_observation") -> str:
-    """The observation form ``key`` (a keyword of
-    :data:`gym_libration.observation.OBSERVATION_FORMS`) a ``VecEnv`` of libration envs
-    observes, the default form for an env without the attribute."""
-    try:
-        return str(venv.get_attr(key, indices=[0])[0])
-    except AttributeError:
-        return DEFAULT_FORMS[key]
-
-
 class SameObservation(BaseCallback):
     """Refuse, when training starts, an eval env that observes otherwise than the training env.
 
@@ -326,12 +321,12 @@ class SameObservation(BaseCallback):
 
     def _on_training_start(self) -> None:
         for key in OBSERVATION_FORMS:
-            train = observation_form_of(self.training_env, key)
+            train = observed_form(self.training_env, key) or DEFAULT_FORMS[key]
             for cb in getattr(self.locals.get("callback"), "callbacks", []):
                 eval_env = getattr(cb, "eval_env", None)
                 if eval_env is None:
                     continue
-                seen = observation_form_of(eval_env, key)
+                seen = observed_form(eval_env, key) or DEFAULT_FORMS[key]
                 if seen != train:
                     raise InputError(
                         f"the training env observes {key}={train!r} but the eval env "

@@ -283,8 +283,7 @@ class SB3Policy:
         pol = cls.__new__(cls)
         pol.model, pol.normalizer, pol.path = model, normalizer, None
         pol.config = dict(config or {})
-        pol.forms = {**recorded_forms(pol.config, "the live model's config"),
-                     **_env_forms(model, pol.config)}
+        pol.forms = _live_forms(model, pol.config, "the live model's config")
         pol.algo = type(model).__name__.lower()
         pol.files = {}
         return _with_residual(pol)
@@ -413,33 +412,36 @@ def recorded_forms(config: Mapping[str, Any], what: str) -> dict[str, str]:
     return forms
 
 
-def _env_forms(model: Any, config: Mapping[str, Any]) -> dict[str, str]:
-    """The observation forms a live model's training env observes (its ``get_attr``), for the
-    keywords its ``config`` does not record; ValueError where a recorded form disagrees with
-    the env's. A model without an env, or an env without the attribute, adds nothing."""
+def observed_form(venv: Any, key: str) -> str | None:
+    """The observation form ``key`` (a keyword of
+    :data:`gym_libration.observation.OBSERVATION_FORMS`) that a ``VecEnv`` of libration envs
+    observes (its ``get_attr``); None for an env without the attribute."""
+    try:
+        return str(venv.get_attr(key, indices=[0])[0])
+    except (AttributeError, TypeError):
+        return None
+
+
+def _live_forms(model: Any, config: Mapping[str, Any], what: str) -> dict[str, str]:
+    """The forms of a live model: :func:`recorded_forms` of its ``config``, and for each
+    keyword the config does not record, the form its training env observes
+    (:func:`observed_form`); ValueError where a recorded form disagrees with the env's."""
+    forms = recorded_forms(config, what)
     env = model.get_env() if callable(getattr(model, "get_env", None)) else None
     if env is None:
-        return {}
-    recorded = recorded_forms(config, "the live model's config")
-    given = set(recorded_env_kwargs(config, "the live model's config"))
+        return forms
+    given = set(recorded_env_kwargs(config, what))
     if isinstance(config.get("observation"), Mapping):
         given |= set(ob.OBSERVATION_FORMS)
-    out = {}
     for key in ob.OBSERVATION_FORMS:
-        try:
-            seen = str(env.get_attr(key, indices=[0])[0])
-        except (AttributeError, TypeError):
+        seen = observed_form(env, key)
+        if seen is None:
             continue
-        if key in given and seen != recorded[key]:
-            raise ValueError(f"the live model's config records {key}={recorded[key]!r} but its "
-                             f"training env observes {seen!r}")
-        out[key] = seen
-    return out
-
-
-def recorded_phase(config: Mapping[str, Any], what: str) -> str:
-    """The form of the phase entries a run was trained on (:func:`recorded_forms`)."""
-    return recorded_forms(config, what)["phase_observation"]
+        if key in given and seen != forms[key]:
+            raise ValueError(f"{what} records {key}={forms[key]!r} but its training env "
+                             f"observes {seen!r}")
+        forms[key] = seen
+    return forms
 
 
 def _model_config(model_file: Path, cfg: Path) -> dict[str, Any]:
