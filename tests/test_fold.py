@@ -128,18 +128,19 @@ def test_python_m_agents_fold_refuses_a_run_without_normalisation(tmp_path):
     assert "no observation normalisation to fold" in r.stderr
 
 
-@pytest.mark.parametrize("algo", ["sac", "tqc", "crossq"])
+@pytest.mark.parametrize("algo", ["sac", "td3", "tqc", "crossq"])
 def test_fold_normalization_of_the_off_policy_learners_acts_as_the_unfolded_one(algo):
-    """SAC and TQC read the observation with a linear layer, CrossQ (sb3-contrib) with a batch
-    renormalisation first, whose running statistics take the fold: on raw observations the
-    folded actor and critics give what the unfolded ones give on ``(obs − mean)/std``."""
+    """SAC, TD3 and TQC read the observation with a linear layer, CrossQ (sb3-contrib) with a
+    batch renormalisation first, whose running statistics take the fold: on raw observations
+    the folded actor and critics (TD3's target actor too) give what the unfolded ones give on
+    ``(obs − mean)/std``."""
     import torch
     from sb3_contrib import TQC, CrossQ
-    from stable_baselines3 import SAC
+    from stable_baselines3 import SAC, TD3
 
     from agents.common.fold import first_layers, fold_normalization
 
-    cls = {"sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo]
+    cls = {"sac": SAC, "td3": TD3, "tqc": TQC, "crossq": CrossQ}[algo]
     model = cls("MlpPolicy", gym.make("Libration-v0"), device="cpu", seed=0,
                 policy_kwargs={"net_arch": [32, 32]})
     rng = np.random.default_rng(1)
@@ -157,7 +158,10 @@ def test_fold_normalization_of_the_off_policy_learners_acts_as_the_unfolded_one(
     def outputs(x):
         with torch.no_grad():
             t = torch.as_tensor(x, dtype=torch.float32)
-            a = model.policy.actor(t, deterministic=True)
+            if algo == "td3":  # a deterministic actor, and a target actor that reads obs too
+                a = torch.cat([model.policy.actor(t), model.policy.actor_target(t)], dim=1)
+            else:
+                a = model.policy.actor(t, deterministic=True)
             q = model.policy.critic(t, torch.as_tensor(act))
             q = q if isinstance(q, torch.Tensor) else torch.cat(q, dim=1)
         return a.numpy(), q.numpy()

@@ -129,11 +129,30 @@ def test_loads_by_the_recorded_algo(saved, tmp_path):
         make_policy(f"sb3:{d}")
     (d / "config.yml").write_text(_config(algo="dqn", residual=None))
     with pytest.raises(ValueError, match=r"algo='dqn' is not supported; allowed: "
-                                         r"\['ppo', 'sac', 'tqc', 'crossq'\]"):
+                                         r"\['ppo', 'sac', 'td3', 'tqc', 'crossq'\]"):
         make_policy(f"sb3:{d}")
     (d / "config.yml").write_text(_config(algo="tqc", residual=None))  # sb3-contrib's, by name
     with pytest.raises(ValueError, match="does not load as TQC"):
         make_policy(f"sb3:{d}")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "tqc", "crossq"])
+def test_a_zip_without_its_algo_recorded_loads_by_its_own_attributes(algo, tmp_path):
+    """No config and no ``args.yml``: the algorithm is read from the zip's JSON data (TD3's
+    target policy noise, TQC's dropped quantiles, CrossQ's policy delay with an entropy
+    target, SAC's entropy target, PPO's clip range), and the policy acts as the model does."""
+    from sb3_contrib import TQC, CrossQ
+    from stable_baselines3 import PPO, SAC, TD3
+
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3, "tqc": TQC, "crossq": CrossQ}[algo]
+    model = cls("MlpPolicy", gym.make("Libration-v0"), device="cpu", seed=0,
+                policy_kwargs={"net_arch": [16, 16]})
+    model.save(tmp_path / "model.zip")
+    pol = make_policy(f"sb3:{tmp_path / 'model.zip'},config=none")
+    assert pol.algo == algo and type(pol.model) is cls
+    obs = np.stack([gym.make("Libration-v0").reset(seed=s)[0] for s in range(4)])
+    np.testing.assert_allclose(pol.predict(obs)[0],
+                               np.clip(model.predict(obs, deterministic=True)[0], -1, 1), atol=1e-6)
 
 
 @pytest.mark.parametrize("name,content,fragment", [

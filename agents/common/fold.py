@@ -69,16 +69,18 @@ def _is_renorm(module: Any) -> bool:
 
 def first_layers(model: Any) -> list[Any]:
     """The layers that read the observation: PPO's policy and value MLPs; SAC's and TQC's actor
-    and its critics and target critics (whose first columns are the observation), each its
-    first linear layer; CrossQ's actor and critics (no target critics), each its first batch
-    renormalisation, which precedes the first linear layer."""
+    and its critics and target critics (whose first columns are the observation), TD3's actor,
+    target actor, critics and target critics, each its first linear layer; CrossQ's actor and
+    critics (no target critics), each its first batch renormalisation, which precedes the
+    first linear layer."""
     import torch.nn as nn
 
     pol = model.policy
     if hasattr(pol, "actor"):
+        actors = [a for a in (pol.actor, getattr(pol, "actor_target", None)) if a is not None]
         target = getattr(pol, "critic_target", None)
-        nets = [pol.actor.latent_pi] + list(pol.critic.q_networks) + (
-            list(target.q_networks) if target is not None else [])
+        nets = [a.latent_pi if hasattr(a, "latent_pi") else a.mu for a in actors] + list(
+            pol.critic.q_networks) + (list(target.q_networks) if target is not None else [])
     else:
         nets = [pol.mlp_extractor.policy_net, pol.mlp_extractor.value_net]
     out = []

@@ -32,7 +32,7 @@ VECNORMALIZE_FILE = "vecnormalize.pkl"
 #: ``best_model.zip``, kept by ``agents.common.callbacks.BestVecNormalize``.
 BEST_VECNORMALIZE_FILE = "vecnormalize_best.pkl"
 #: Algorithms a ``sb3:`` model may be (``config.yml``'s ``algo``).
-SB3_ALGOS = ("ppo", "sac", "tqc", "crossq")
+SB3_ALGOS = ("ppo", "sac", "td3", "tqc", "crossq")
 
 
 #: Module prefixes whose ``!!python/name:`` tags a zoo YAML may hold (rl_zoo3 writes them for
@@ -179,6 +179,8 @@ def _zip_algo(p: Path) -> str | None:
         return "crossq"
     if "target_entropy" in data:  # SAC's own attributes
         return "sac"
+    if "target_policy_noise" in data:  # TD3's
+        return "td3"
     if "clip_range" in data:  # PPO's
         return "ppo"
     return None
@@ -198,8 +200,8 @@ def _normalize_wanted(config: Mapping[str, Any]) -> bool:
 
 
 class SB3Policy:
-    """A saved Stable-Baselines3 model (PPO or SAC) as a policy, with the observation
-    normalisation and the configuration of the run that saved it.
+    """A saved Stable-Baselines3 model (PPO, SAC, TD3; sb3-contrib's TQC, CrossQ) as a policy,
+    with the observation normalisation and the configuration of the run that saved it.
 
     The run's ``config.yml`` and ``vecnormalize.pkl`` are found by :func:`sb3_run_files`
     (model directory, checkpoint, rl_zoo3 layout) or given explicitly. A model without a
@@ -218,7 +220,7 @@ class SB3Policy:
         ``model.zip``.
     :param config: ``config.yml`` path, ``"none"``, or ``None`` to look it up.
     :param vecnormalize: ``vecnormalize.pkl`` path, ``"none"``, or ``None`` to look it up.
-    :param algo: ``"ppo"`` or ``"sac"`` to override the recorded algorithm.
+    :param algo: one of :data:`SB3_ALGOS` to override the recorded algorithm.
     """
 
     def __init__(self, path: str | Path, config: str | Path | None = None,
@@ -249,14 +251,14 @@ class SB3Policy:
                              f"normalisation but no vecnormalize.pkl was found beside it, in "
                              f"its run directory or in the rl_zoo3 layout; {how}")
         self.algo = self._algo(p, algo, found["args"])
-        from stable_baselines3 import PPO, SAC
+        from stable_baselines3 import PPO, SAC, TD3
 
         if self.algo in ("tqc", "crossq"):
             from sb3_contrib import TQC, CrossQ  # the zoo's off-policy learners (zoo extra)
 
             cls = {"tqc": TQC, "crossq": CrossQ}[self.algo]
         else:
-            cls = {"ppo": PPO, "sac": SAC}[self.algo]
+            cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[self.algo]
         try:
             model = cls.load(p, device="cpu")
         except Exception as exc:  # noqa: BLE001 (a corrupt zip or one of another algorithm)
@@ -484,7 +486,7 @@ def load_sb3_policy(path: str | Path, config: str | Path | None = None,
     """A saved model (a model directory or its ``model.zip``, arguments of
     :class:`SB3Policy`) as the policy it was trained to be: with its residual base when its
     ``config.yml`` names one. FileNotFoundError for a missing model, ValueError for a file
-    that is not a PPO or SAC model or one trained for another observation layout."""
+    that is not a model of :data:`SB3_ALGOS` or one trained for another observation layout."""
     return _with_residual(SB3Policy(path, config=config, vecnormalize=vecnormalize, algo=algo))
 
 
