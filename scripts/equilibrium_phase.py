@@ -37,6 +37,13 @@ the saturated chatter the metric never counts as settled. Per scenario: the spec
 at θ0, the most negative real eigenvalue at θ0 and over the orbit's intervals, and the
 orbit's spectral radius per interval (the product of the orbit's maps, to the power 1/n);
 medians over the scenarios. Below 1 the equilibrium is an attractor of the sampled loop.
+
+With ``--approach``, how fast the closed loop gets there: each of the first ``--scenarios``
+circular scenarios run by the evaluation, and its distance from the equilibrium,
+``|x − x_e|₂`` with ``x_e = (ψ_e, 0, 0, 0)`` [rad, rad/rad], at each of
+:data:`APPROACH_ORBITS` orbits after the start; medians over the scenarios (a tumbled scenario
+is skipped). The damping band is 0.02 in each entry: a law that reaches it later than
+another, from the same start, loses its score in the approach, not at the equilibrium.
 """
 
 from __future__ import annotations
@@ -148,6 +155,32 @@ def loop_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
                                  for k in LOOP_KEYS}}
 
 
+#: The times of --approach [orbits after the start].
+APPROACH_ORBITS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0)
+
+
+def approach_row(policy: Any, scenarios: list[Any]) -> dict[str, Any]:
+    """Per circular scenario, the distance ``|x − x_e|₂`` from the equilibrium at each of
+    :data:`APPROACH_ORBITS` (the interval nearest that time; NaN-free: a tumbled scenario,
+    or one whose horizon ends first, is skipped); medians over the scenarios, keyed by the
+    time in orbits."""
+    ro = rollout(policy, scenarios)
+    n = 360.0 / ro.step_deg
+    ks = [int(round(t * n)) for t in APPROACH_ORBITS]
+    per = []
+    for i, sc in enumerate(scenarios):
+        _, x, _ = ro.member(i)
+        if ro.tumbled[i] or len(x) <= ks[-1]:
+            continue
+        xe = np.array([equilibrium_pitch(0.0, sc.params().as_array()), 0.0, 0.0, 0.0])
+        d = np.linalg.norm(x[ks] - xe, axis=1)
+        per.append({"scenario": sc.name, "distance": [float(v) for v in d]})
+    med = (np.median([r["distance"] for r in per], axis=0) if per
+           else [None] * len(APPROACH_ORBITS))
+    return {"orbits": list(APPROACH_ORBITS), "scenarios": per,
+            "median_distance": [None if v is None else float(v) for v in med]}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -163,6 +196,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--loop", action="store_true",
                    help="also linearize the closed loop's one-interval map at the equilibrium of "
                         "the first N circular scenarios (its eigenvalues)")
+    p.add_argument("--approach", action="store_true",
+                   help="also show the distance from the equilibrium over the first orbit of the "
+                        "first N circular scenarios")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = parse_once(p, argv)
     if args.scenarios < 1:
@@ -181,12 +217,15 @@ def main(argv: list[str] | None = None) -> int:
     cycle = ({spec: limit_cycle_row(pol, circular) for spec, pol in policies.items()}
              if args.limit_cycle else {})
     loop = {spec: loop_row(pol, circular) for spec, pol in policies.items()} if args.loop else {}
+    approach = ({spec: approach_row(pol, circular) for spec, pol in policies.items()}
+                if args.approach else {})
     if args.json:
         print(json.dumps({"suite": args.suite, "n_scenarios": len(circular), "policies": rows,
                           **({"settle": {"n_scenarios": len(every), "policies": settle}}
                              if settle else {}),
                           **({"limit_cycle": cycle} if cycle else {}),
-                          **({"loop": loop} if loop else {})}, allow_nan=False))
+                          **({"loop": loop} if loop else {}),
+                          **({"approach": approach} if approach else {})}, allow_nan=False))
         return 0
     print(f"deflection at the circular equilibrium, medians over {len(circular)} scenarios "
           f"of {args.suite}")
@@ -221,6 +260,14 @@ def main(argv: list[str] | None = None) -> int:
         print("|---|---|---|---|---|")
         for spec, r in loop.items():
             print(f"| {spec} | " + " | ".join(f"{r[f'median_{k}']:.3f}" for k in LOOP_KEYS) + " |")
+    if approach:
+        print(f"\ndistance from the equilibrium |x − x_e| [rad, rad/rad], medians over "
+              f"{len(circular)} circular scenarios, at t orbits after the start (the band is 0.02)")
+        print("| policy | " + " | ".join(f"t = {t:g}" for t in APPROACH_ORBITS) + " |")
+        print("|---|" + "---|" * len(APPROACH_ORBITS))
+        for spec, r in approach.items():
+            print(f"| {spec} | " + " | ".join("—" if v is None else f"{v:.3f}"
+                                             for v in r["median_distance"]) + " |")
     return 0
 
 

@@ -323,6 +323,33 @@ def test_equilibrium_phase_limit_cycle_finds_a_held_roll_offset():
     assert abs(held["median_pitch_offset"]) < 0.005
 
 
+def test_equilibrium_phase_approach_orders_the_laws_by_their_damping(capsys):
+    """From the same starts, an overdamped PD (rate gain 15, about twice critical at stiffness
+    10) creeps to the equilibrium and is still outside the band at 0.3 orbits, while the
+    tuned PD is inside it by 0.3 orbits; with no control the free libration keeps its size
+    (and one of the four starts tumbles, so it is skipped)."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import equilibrium_phase
+
+    from gym_libration.benchmark.evaluation import as_policy
+    from gym_libration.suites.scenarios import load_scenarios
+
+    circular = [s for s in load_scenarios("validation") if s.e == 0][:4]
+    t = list(equilibrium_phase.APPROACH_ORBITS)
+    rows = {spec: equilibrium_phase.approach_row(as_policy(spec), circular)
+            for spec in ("tuned-pd", "pd:kp1=10,kd1=15,kp2=10,kd2=15", "none")}
+    d = {spec: r["median_distance"] for spec, r in rows.items()}
+    assert [len(r["scenarios"]) for r in rows.values()] == [4, 4, 3]
+    assert all(r["orbits"] == t for r in rows.values())
+    assert d["tuned-pd"][0] == d["pd:kp1=10,kd1=15,kp2=10,kd2=15"][0] > 0.3
+    i = t.index(0.3)
+    assert d["tuned-pd"][i] < 0.02 < d["pd:kp1=10,kd1=15,kp2=10,kd2=15"][i]
+    assert d["none"][-1] > 0.5 * d["none"][0]
+    assert equilibrium_phase.main(["tuned-pd", "--scenarios", "1", "--approach", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["approach"]["tuned-pd"]["orbits"] == t
+
+
 def test_equilibrium_phase_loop_finds_the_sampled_loops_rate_gain_limit(capsys):
     """Zero control leaves the free libration (every eigenvalue of the one-interval map on
     the unit circle); a PD's rate gain k moves the rate's eigenvalue to about 1 − h·k, so the
