@@ -76,7 +76,10 @@ TABLES: dict[str, Callable[[], str]] = {
     "sac-gs2": lambda: ship.probes_table(_json(SCRATCH / "sac_gs2.json")),
     "sac-cycle": lambda: ship.probes_table(_json(SCRATCH / "sac_cycle.json")),
     "ppo-cycle": lambda: ship.entries_table([_json(SCRATCH / "ppo_050.json"),
-                                             _json(SCRATCH / "ppo.json")]),
+                                             _json(SCRATCH / "ppo_058.json")]),
+    "ppo-shaping": lambda: ship.entries_table([_json(SCRATCH / "ppo_058.json"),
+                                               _json(SCRATCH / "ppo.json")]),
+    "scratch-td3": lambda: ship.seeds_table([_json(SCRATCH / "td3.json")]),
 }
 
 

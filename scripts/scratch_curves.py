@@ -55,7 +55,8 @@ def plot(curves: dict[str, list[dict]], refs: list[dict[str, Any]], out: Path) -
 
     algos = sorted(curves)
     fig, axes = plt.subplots(1, len(algos), figsize=(6.0 * len(algos), 5.0), squeeze=False)
-    colours = {"ppo": "tab:blue", "sac": "tab:orange", "tqc": "tab:green", "crossq": "tab:purple"}
+    colours = {"ppo": "tab:blue", "sac": "tab:orange", "tqc": "tab:green", "crossq": "tab:purple",
+               "td3": "darkgoldenrod"}
     styles = [(0, (1, 1)), "--", "-.", ":", (0, (5, 1)), (0, (3, 1, 1, 1))]
     greys = ["tab:red", "tab:brown", "tab:olive", "tab:gray", "tab:cyan", "tab:pink"]
     for ax, algo in zip(axes[0], algos):

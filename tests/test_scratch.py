@@ -39,6 +39,10 @@ SAC_ENTRY_KWARGS = {"randomize": "suite", "shaping_weight": 20.0, "action_cost":
 ADDED_058 = {"cycle_observation": "off"}
 #: The record of the PPO entry before 0.5.8 (the shipped records are RECORDS).
 PPO_050 = ROOT / "docs" / "agents" / "scratch" / "ppo_050.json"
+#: The record of the 0.5.8 PPO entry (shaping weight 5.0), the base of 0.5.9's.
+PPO_058 = ROOT / "docs" / "agents" / "scratch" / "ppo_058.json"
+#: What the 0.5.9 PPO entry changed in the env keywords of the 0.5.8 entry: SAC's shaping weight.
+CHANGED_059 = {"shaping_weight": 20.0}
 
 
 def before_058(kwargs: dict) -> dict:
@@ -671,11 +675,11 @@ def test_sac_entry_budget_stands_where_its_curves_turn_down():
 
 def test_cycle_off_lifts_every_ppo_seed_and_the_entries_hold_what_was_measured():
     """0.5.8: PPO with ``cycle_observation="off"`` over the 0.5.0 entry's 3 seeds and budget
-    (docs/agents/scratch/ppo.json, the shipped record, against ppo_050.json): every seed
-    scores above every seed of the entry on both suites and settles every circular orbit, so
-    ppo.yml holds the keyword. SAC's one seed with it (sac_cycle.json, against the entry's
-    seed 0) is level on validation and settles no circular orbit, so sac.yml does not."""
-    new, old = (json.loads(f.read_text()) for f in (RECORDS["ppo"], PPO_050))
+    (docs/agents/scratch/ppo_058.json, the record of the 0.5.8 entry, against ppo_050.json):
+    every seed scores above every seed of the entry on both suites and settles every circular
+    orbit, so ppo.yml holds the keyword. SAC's one seed with it (sac_cycle.json, against the
+    entry's seed 0) is level on validation and settles no circular orbit, so sac.yml does not."""
+    new, old = (json.loads(f.read_text()) for f in (PPO_058, PPO_050))
     assert sorted(r["seed"] for r in new["runs"]) == sorted(r["seed"] for r in old["runs"]) == [0, 1, 2]
     for r in new["runs"]:
         assert r["env_kwargs"] == {**old["runs"][0]["env_kwargs"], **ADDED_058}
@@ -696,3 +700,26 @@ def test_cycle_off_lifts_every_ppo_seed_and_the_entries_hold_what_was_measured()
     assert base["validation"]["by_class"]["circular"]["settled"] > 0
     sac = yaml.safe_load((ROOT / "agents" / "hyperparams" / "sac.yml").read_text())["Libration-v0"]
     assert "cycle_observation" not in sac["env_kwargs"]
+
+
+def test_sacs_shaping_weight_lifts_every_ppo_seed_and_the_entry_holds_it():
+    """0.5.9: PPO with the shaping weight 20.0 (SAC's) over the 0.5.8 entry's 3 seeds and budget
+    (docs/agents/scratch/ppo.json, the shipped record, against ppo_058.json): every seed scores
+    above every seed of the 0.5.8 entry on both suites, is faster at the median on validation
+    than every one of them, and settles every circular orbit; ppo.yml holds the weight and the
+    shipped agent is the seed best on validation."""
+    new, old = (json.loads(f.read_text()) for f in (RECORDS["ppo"], PPO_058))
+    assert sorted(r["seed"] for r in new["runs"]) == sorted(r["seed"] for r in old["runs"]) == [0, 1, 2]
+    for r in new["runs"]:
+        assert r["env_kwargs"] == {**old["runs"][0]["env_kwargs"], **CHANGED_059}
+        assert r["timesteps"] == old["runs"][0]["timesteps"]
+        assert r["validation"]["by_class"]["circular"]["settled"] == 50
+        for suite in ("validation", "standard"):
+            assert r[suite]["optimality_score"] > max(o[suite]["optimality_score"]
+                                                      for o in old["runs"])
+        assert r["validation"]["median_damping_time_orbits"] < min(
+            o["validation"]["median_damping_time_orbits"] for o in old["runs"])
+    ppo = yaml.safe_load((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())["Libration-v0"]
+    assert ppo["env_kwargs"] == new["runs"][0]["env_kwargs"]
+    cfg = yaml.safe_load((ROOT / "agents" / "trained" / "scratch-ppo" / "config.yml").read_text())
+    assert cfg["env_kwargs"]["shaping_weight"] == CHANGED_059["shaping_weight"]

@@ -157,7 +157,7 @@ def test_hyperparameter_files_are_zoo_format() -> None:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> None:
     """One file, two readers, each holding what it trains with: rl_zoo3 the entry alone
-    (its env keywords: shaping weight 5.0 and the observation without the change over the last
+    (its env keywords: shaping weight 20.0 and the observation without the change over the last
     orbit for PPO, 20.0 and an action cost 32.0 for SAC; its callback and the native vector
     env); agents.cloning.train the entry without the zoo-only
     keys, its section's keys replacing the entry's whole, ``env_kwargs`` included (so the env's
@@ -172,7 +172,7 @@ def test_the_effective_settings_of_the_zoo_and_of_agents_train(algo: str) -> Non
 
     raw = yaml.safe_load((HYPERPARAMS_DIR / f"{algo}.yml").read_text())
     entry, section = raw["Libration-v0"], raw["agents.train"]["Libration-v0"]
-    zoo_kwargs = {"ppo": {"randomize": "suite", "shaping_weight": 5.0, "cycle_observation": "off"},
+    zoo_kwargs = {"ppo": {"randomize": "suite", "shaping_weight": 20.0, "cycle_observation": "off"},
                   "sac": {"randomize": "suite", "shaping_weight": 20.0, "action_cost": 32.0}}[algo]
     assert entry["env_kwargs"] == zoo_kwargs
     assert entry["callback"] and entry["vec_env_wrapper"] == "gym_libration.envs.sb3.native_vec_env"

@@ -15,9 +15,9 @@
 # convergence, so the entry stays hand-set); its record is docs/agents/scratch/optuna_ppo.json.
 # The env keywords are the learnability
 # findings of docs/RESULTS.md (0.4.0, from scratch): whole scenarios of the benchmark
-# distribution (randomize: suite) and a 25x stronger potential shaping (shaping_weight 5.0;
-# the env's default is 0.2), which with gamma < 1 acts as a dense cost on the distance from
-# the reference motion. The eccentric phase observation (phase_observation: eccentric, e cos θ
+# distribution (randomize: suite) and a stronger potential shaping (shaping_weight 5.0 then,
+# 20.0 since 0.5.9; the env's default is 0.2), which with gamma < 1 acts as a dense cost on
+# the distance from the reference motion. The eccentric phase observation (phase_observation: eccentric, e cos θ
 # and e sin θ, zero in a circular orbit) is not kept: over 3 seeds at 1.2e7 steps it scored
 # 0.351 ± 0.018 on validation (this entry: 0.351 ± 0.003 at 1.4e7) and 0.350 on standard
 # (0.374), its first seed's 0.374 a lucky draw (docs/agents/scratch/ppo_phase.json,
@@ -26,7 +26,11 @@
 # start the 0.5.0 entry's agents answered with a kick out of the band (scripts/cycle_jump.py);
 # the eval env observes alike (cycle_observation:"'off'" in --eval-env-kwargs, which
 # agents.common.callbacks.SameObservation checks). Over 3 seeds at 1.4e7 steps it lifts the
-# plateau (docs/agents/scratch/ppo.json against ppo_050.json, the 0.5.0 entry's; RESULTS 0.5.8).
+# plateau (docs/agents/scratch/ppo_058.json against ppo_050.json, the 0.5.0 entry's; RESULTS
+# 0.5.8). shaping_weight 20.0 (0.5.9, SAC's; it was 5.0): 4x the dense distance cost
+# (1 - gamma) * w * d, 0.1 * d a step against the time term's 1/120. Over 3 seeds at 1.4e7
+# steps every seed beats every seed of the 0.5.8 entry on both suites
+# (docs/agents/scratch/ppo.json against ppo_058.json; RESULTS 0.5.9).
 #
 # The section `agents.train` at the end is the BEHAVIOUR-CLONING + FINE-TUNING configuration of
 # `python -m agents.cloning.train` (the 0.2.0 agents): each of its keys replaces the entry's
@@ -46,7 +50,7 @@ Libration-v0:
   n_timesteps: !!float 1.4e7
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
-  env_kwargs: {randomize: suite, shaping_weight: 5.0, cycle_observation: 'off'}
+  env_kwargs: {randomize: suite, shaping_weight: 20.0, cycle_observation: 'off'}
   vec_env_wrapper: gym_libration.envs.sb3.native_vec_env
   n_steps: 64
   batch_size: 4096

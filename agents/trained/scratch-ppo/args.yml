@@ -8,8 +8,8 @@ eval_episodes: 187
 eval_freq: 1000000
 gym_packages: '[''gym_libration'']'
 hyperparams: '{''env_kwargs'': {''cycle_observation'': ''off'', ''randomize'': ''suite'',
-  ''shaping_weight'': 5.0}}'
-log_folder: logs/ppo_cycoff_s0
+  ''shaping_weight'': 20.0}}'
+log_folder: logs/ppo_sw20_s2
 log_interval: -1
 max_total_trials: null
 n_eval_envs: 187
@@ -27,7 +27,7 @@ pruner: median
 sampler: tpe
 save_freq: -1
 save_replay_buffer: false
-seed: 0
+seed: 2
 storage: null
 study_name: null
 tensorboard_log: ''

@@ -5,9 +5,9 @@ from_scratch: true
 pure: true
 residual: null
 trainer: rl_zoo3 (python -m rl_zoo3.train, the README's command)
-seed: 0
+seed: 2
 timesteps: 14000000
-train_wall_s: 3437.3
+train_wall_s: 1972.8
 selected_at_timesteps: 12999168
 selection: 'the zoo''s EvalCallback: highest validation optimality score (score_suite
   eval env) within the run; the shipped seed: highest validation score of the project''s
@@ -15,14 +15,14 @@ selection: 'the zoo''s EvalCallback: highest validation optimality score (score_
 env_kwargs:
   cycle_observation: 'off'
   randomize: suite
-  shaping_weight: 5.0
+  shaping_weight: 20.0
 hyperparams:
   batch_size: '4096'
   callback: '[''agents.common.callbacks.BestVecNormalize'', ''agents.common.callbacks.SameObservation'']'
   clip_range: '0.2'
   ent_coef: '0.0'
   env_kwargs: '{''cycle_observation'': ''off'', ''randomize'': ''suite'', ''shaping_weight'':
-    5.0}'
+    20.0}'
   gae_lambda: '0.95'
   gamma: '0.995'
   learning_rate: '0.0003'
@@ -52,39 +52,39 @@ normalization_folded:
   count: 12999424.0001
   vecnormalize_epsilon: 1.0e-08
   obs_low:
-  - -1.847866768183427
-  - -2.427704127687496
-  - -1.356621645272116
-  - -1.9715634472124834
-  - -7.06932560374817
-  - -7.068330978325342
-  - -3.9082678075977024
+  - -1.809254872062765
+  - -2.4112599219848385
+  - -1.3131269074461676
+  - -1.9505172839177727
+  - -7.069117685293117
+  - -7.068422508968305
+  - -3.9090961650730485
   - null
   - null
-  - -0.7106167150694049
-  - -0.2821738916483463
-  - -1.1002484699531638
-  - -1.7321650672963742
-  - -2.1945747316391477
+  - -0.7115044725129133
+  - -0.2822042947393407
+  - -1.1003636850792053
+  - -1.6825129818508058
+  - -2.1659526610449156
   - null
   - null
   - null
   - null
   obs_high:
-  - 1.860773108523585
-  - 2.433140058128662
-  - 1.3564317079167119
-  - 1.9715178627548637
-  - 7.071927059887275
-  - 7.074528085872537
-  - 4.666412921082917
+  - 1.8200101793806536
+  - 2.4172176429966465
+  - 1.3138017676461202
+  - 1.950599593966692
+  - 7.07180057253041
+  - 7.074763039766828
+  - 4.668250585896171
   - null
   - null
-  - 2.186683226461111
-  - 0.36915872806069494
-  - 1.5453507915639715
-  - 1.7439379226104628
-  - 2.199100140828481
+  - 2.187500345171117
+  - 0.36908365345736927
+  - 1.545409973456741
+  - 1.6920945718872014
+  - 2.1709578760155974
   - null
   - null
   - null
