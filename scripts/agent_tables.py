@@ -80,6 +80,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "ppo-shaping": lambda: ship.entries_table([_json(SCRATCH / "ppo_058.json"),
                                                _json(SCRATCH / "ppo.json")]),
     "scratch-td3": lambda: ship.seeds_table([_json(SCRATCH / "td3.json")]),
+    "ppo-sw80": lambda: ship.probes_table(_json(SCRATCH / "ppo_sw80.json")),
 }
 
 
