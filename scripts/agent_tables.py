@@ -81,6 +81,7 @@ TABLES: dict[str, Callable[[], str]] = {
                                                _json(SCRATCH / "ppo.json")]),
     "scratch-td3": lambda: ship.seeds_table([_json(SCRATCH / "td3.json")]),
     "ppo-sw80": lambda: ship.probes_table(_json(SCRATCH / "ppo_sw80.json")),
+    "sac-sw80": lambda: ship.probes_table(_json(SCRATCH / "sac_sw80.json")),
 }
 
 

@@ -723,3 +723,39 @@ def test_sacs_shaping_weight_lifts_every_ppo_seed_and_the_entry_holds_it():
     assert ppo["env_kwargs"] == new["runs"][0]["env_kwargs"]
     cfg = yaml.safe_load((ROOT / "agents" / "trained" / "scratch-ppo" / "config.yml").read_text())
     assert cfg["env_kwargs"]["shaping_weight"] == CHANGED_059["shaping_weight"]
+
+
+def test_the_0_5_9_probes_that_are_not_kept_hold_what_results_says():
+    """0.5.9's records beside the entries: PPO at shaping weight 80 (one seed) is level with
+    the new entry's seed 0, within 0.01 on validation, so ppo.yml keeps 20; SAC at 80 (three
+    seeds at 4e5 steps) settles no circular orbit and every seed is slower at the median than
+    the paper's law on validation, so sac.yml keeps 20; TD3 (two seeds) is slower at the median
+    than the paper's law on validation and below SAC's entry on score, and is not shipped."""
+    scratch_dir = ROOT / "docs" / "agents" / "scratch"
+    ppo80 = _probe_record("ppo_sw80.json")
+    (run,) = ppo80["runs"]
+    base = next(r for r in json.loads(RECORDS["ppo"].read_text())["runs"] if r["seed"] == 0)
+    assert ppo80["base_run"] == base["run"] and run["change"] == "env shaping_weight 80.0"
+    assert abs(run["validation"]["optimality_score"] - base["validation"]["optimality_score"]) < 0.01
+    entries = {a: yaml.safe_load((ROOT / "agents" / "hyperparams" / f"{a}.yml").read_text())[
+        "Libration-v0"] for a in ("ppo", "sac")}
+    assert entries["ppo"]["env_kwargs"]["shaping_weight"] == 20.0
+
+    sac = json.loads(RECORDS["sac"].read_text())
+    paper = next(p for p in sac["references_validation"] if p["policy"] == "paper-proportional")
+    sac80 = json.loads((scratch_dir / "sac_sw80.json").read_text())
+    json.dumps(sac80, allow_nan=False)
+    assert sorted(r["seed"] for r in sac80["runs"]) == [0, 1, 2]
+    for r in sac80["runs"]:
+        assert r["change"] == "env shaping_weight 80.0" and r["timesteps"] == 400_000
+        assert r["validation"]["by_class"]["circular"]["settled"] == 0
+        assert r["validation"]["median_damping_time_orbits"] > paper["median_damping_time_orbits"]
+    assert entries["sac"]["env_kwargs"] == SAC_ENTRY_KWARGS
+
+    td3 = json.loads((scratch_dir / "td3.json").read_text())
+    assert td3["algo"] == "td3" and td3["shipped_seed"] is None
+    assert not (ROOT / "agents" / "trained" / "scratch-td3").exists()
+    sac_mean = sac["over_seeds"]["validation"]["optimality_score"]["mean"]
+    for r in td3["runs"]:
+        assert r["validation"]["median_damping_time_orbits"] > paper["median_damping_time_orbits"]
+        assert r["validation"]["optimality_score"] < sac_mean
